@@ -1,0 +1,136 @@
+"""The roll-yaw plant against the thesis (ch. 2, 3.2, appendix A.1/A.2/A.5)."""
+
+import control as ct
+import numpy as np
+import pytest
+
+from aarb_env.plant import (FULL_INPUTS, FULL_STATES, REDUCED_INPUTS, REDUCED_STATES, SIGNALS, UNITS,
+                            full_model, reduced_model, thesis_reference_model)
+from aarb_env.vehicle import KMH, preset
+
+# A(8,3) and A(8,5): the published yaw row is not consistent with one-track lever arms (see plant.py).
+INCONSISTENT_PUBLISHED = {(7, 2), (7, 4)}
+
+
+@pytest.fixture(scope="module")
+def reduced():
+    return reduced_model(preset("sedan", "setup1"), 100 * KMH)
+
+
+def test_names_and_shapes(reduced):
+    assert tuple(reduced.state_labels) == REDUCED_STATES == (
+        "z", "z_dot", "pitch", "pitch_rate", "roll", "roll_rate", "v_y", "yaw_rate")
+    assert tuple(reduced.input_labels) == REDUCED_INPUTS and reduced.input_labels[0] == "roll_torque"
+    assert tuple(reduced.output_labels) == REDUCED_STATES + SIGNALS
+    full = full_model(preset())
+    assert full.nstates == 16 and tuple(full.state_labels) == FULL_STATES
+    assert tuple(full.input_labels) == FULL_INPUTS
+    assert all(name in UNITS for name in REDUCED_INPUTS + FULL_STATES + SIGNALS)
+
+
+def test_reduced_model_reproduces_published_A(reduced):
+    published = thesis_reference_model().A
+    for (i, j), value in np.ndenumerate(published):
+        if (i, j) in INCONSISTENT_PUBLISHED:
+            continue
+        assert reduced.A[i, j] == pytest.approx(value, rel=5e-3, abs=1e-12), f"A({i + 1},{j + 1})"
+
+
+def test_published_yaw_row_inconsistency_is_what_we_say(reduced):
+    m, izz = 2000.0, 3796.2
+    published = thesis_reference_model().A
+    assert published[7, 0] == pytest.approx(-(m / izz) * published[6, 2], rel=5e-3)  # holds for heave
+    assert reduced.A[7, 2] == pytest.approx(-0.083, abs=1e-3)  # the same lever arms, for pitch
+    assert published[7, 2] == pytest.approx(0.7754)
+
+
+def test_input_matrices_match_published_B_and_E(reduced):
+    ref = thesis_reference_model()
+    b_ours = reduced.B[:, reduced.input_labels.index("roll_torque")]
+    assert abs(b_ours[5]) == pytest.approx(0.00846, rel=5e-3)
+    np.testing.assert_array_equal(np.delete(b_ours, 5), 0.0)
+    for name in ref.input_labels[1:]:
+        np.testing.assert_allclose(reduced.B[:, reduced.input_labels.index(name)],
+                                   ref.B[:, ref.input_labels.index(name)], rtol=1e-2, atol=1e-9, err_msg=name)
+
+
+def test_peak_gain_and_dc_gains(reduced):
+    G = reduced[list(range(8)), 0]  # roll torque -> states
+    assert ct.system_norm(G, p="inf") == pytest.approx(7.9926e-4, rel=1e-2)  # thesis 3.2
+    dc = ct.dcgain(G)
+    roll_db = 20 * np.log10(abs(dc[REDUCED_STATES.index("roll")]))
+    assert roll_db == pytest.approx(-85.0, abs=2.5)  # thesis 2.11: "about -85 dB"
+
+
+def test_poles_stable_and_stabilisable_not_controllable(reduced):
+    for model in (reduced, full_model(preset())):
+        assert np.all(np.linalg.eigvals(model.A).real < 0)
+    # only roll and the lateral states are reachable from the roll torque (thesis 2.9)
+    ctrb = ct.ctrb(reduced.A, reduced.B[:, [0]])
+    assert np.linalg.matrix_rank(ctrb) == 4
+
+
+def test_setups_yaw_the_car_in_opposite_directions():
+    gains = {}
+    for setup in ("setup1", "setup2"):
+        sys = reduced_model(preset(setup=setup))
+        gains[setup] = ct.dcgain(sys[REDUCED_STATES.index("yaw_rate"), 0])
+    assert gains["setup1"] > 0 > gains["setup2"]  # setup 1: a positive torque yaws the car to the left
+
+
+def _haversine_bump(x, height=0.05, length=5.0, start=5.0):
+    s = np.clip((x - start) / length, 0.0, 1.0)
+    inside = (x > start) & (x < start + length)
+    z = height / 2 * (1 - np.cos(2 * np.pi * s))
+    dzdx = np.where(inside, height / 2 * 2 * np.pi / length * np.sin(2 * np.pi * s), 0.0)
+    return z, dzdx
+
+
+def test_full_and_reduced_agree_on_a_slow_bump():
+    params = preset()
+    speed = params.speed_mps
+    t = np.arange(0.0, 3.0, 1e-3)
+    z_front, slope_front = _haversine_bump(speed * t)
+    z_rear, slope_rear = _haversine_bump(speed * t - params.wheelbase_m)
+    peaks = {}
+    for model in (reduced_model(params), full_model(params)):
+        u = np.zeros((model.ninputs, t.size))
+        u[model.input_labels.index("road_fr")] = z_front
+        u[model.input_labels.index("road_rr")] = z_rear
+        if "road_rate_fr" in model.input_labels:
+            u[model.input_labels.index("road_rate_fr")] = slope_front * speed
+            u[model.input_labels.index("road_rate_rr")] = slope_rear * speed
+        y = ct.forced_response(model, t, u).outputs
+        peaks[model.nstates] = {s: np.abs(y[model.output_labels.index(s)]).max() for s in ("roll", "yaw_rate")}
+    for signal in ("roll", "yaw_rate"):
+        assert peaks[8][signal] == pytest.approx(peaks[16][signal], rel=0.10), signal
+    assert peaks[16]["roll"] > 0.01  # the bump does roll the car (about 1 degree)
+
+
+def test_lateral_gravity_drifts_a_passive_car():
+    """Without the gravity input a passive car on a 4 % bank feels nothing; with it the car yaws."""
+    sys = reduced_model(preset())
+    dc = ct.dcgain(sys[REDUCED_STATES.index("v_y"), REDUCED_INPUTS.index("lateral_gravity")])
+    assert np.isfinite(dc) and abs(dc) > 0
+    a_y = sys.D[sys.output_labels.index("lateral_acceleration"), REDUCED_INPUTS.index("lateral_gravity")]
+    assert a_y == pytest.approx(1.0)
+
+
+def test_roll_torque_leans_the_body_left_side_down(reduced):
+    roll_dc = ct.dcgain(reduced[REDUCED_STATES.index("roll"), 0])
+    assert roll_dc < 0  # positive T_arb: negative (left-side-down) roll, the sign of A.2
+
+
+def test_roll_moment_of_lateral_force_option_couples_roll_to_lateral():
+    plain = full_model(preset())
+    coupled = full_model(preset(), roll_moment_of_lateral_force=True)
+    roll_acc = FULL_STATES.index("roll_rate")
+    assert plain.A[roll_acc, FULL_STATES.index("v_y")] == 0.0
+    assert coupled.A[roll_acc, FULL_STATES.index("v_y")] != 0.0
+    assert np.all(np.linalg.eigvals(coupled.A).real < 0)
+
+
+@pytest.mark.parametrize("speed", [0.0, -10.0, float("nan"), 500.0])
+def test_bad_speed_is_rejected(speed):
+    with pytest.raises(ValueError, match=r"speed_mps = .* out of range; allowed \[0\.5, 100\] m/s"):
+        reduced_model(preset(), speed)
