@@ -17,7 +17,8 @@ left (thesis 4.3: "the steering angle moves in the direction of roll torque").
 
 Every model is a ``control.StateSpace`` with named states, inputs and outputs; its outputs are the states
 followed by the named signals in ``SIGNALS`` (lateral acceleration, tyre lateral forces, wheel-load
-changes and suspension extensions).
+changes from the static load, suspension extensions, slip and camber angles). With ``linear_tyres=False``
+the tyre lateral forces become inputs (``TYRE_FORCE_INPUTS``), for a nonlinear tyre model outside.
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ from __future__ import annotations
 import control
 import numpy as np
 
+from aarb_env.linear import Lin, Signals, without_roundoff
 from aarb_env.vehicle import WHEELS, VehicleParams
 
 GRAVITY_MPS2 = 9.81
@@ -42,11 +44,15 @@ EXTERNAL_INPUTS = ("lateral_gravity", "wind_force", "wind_yaw_moment")
 REDUCED_INPUTS = ("roll_torque",) + STEER_INPUTS + ROAD_INPUTS + ROAD_RATE_INPUTS + EXTERNAL_INPUTS
 FULL_INPUTS = ("roll_torque",) + STEER_INPUTS + ROAD_INPUTS + EXTERNAL_INPUTS
 
+TYRE_FORCE_INPUTS = tuple(f"tyre_force_{w}" for w in WHEELS)
+
 SIGNALS = (
     ("lateral_acceleration",)
     + tuple(f"lateral_force_{w}" for w in WHEELS)
-    + tuple(f"wheel_load_{w}" for w in WHEELS)
+    + tuple(f"wheel_load_change_{w}" for w in WHEELS)
     + tuple(f"extension_{w}" for w in WHEELS)
+    + tuple(f"slip_angle_{w}" for w in WHEELS)
+    + tuple(f"camber_{w}" for w in WHEELS)
 )
 
 UNITS = {
@@ -56,53 +62,11 @@ UNITS = {
     **{f"zu_{w}": "m" for w in WHEELS}, **{f"zu_{w}_dot": "m/s" for w in WHEELS},
     **{name: "rad" for name in STEER_INPUTS}, **{name: "m" for name in ROAD_INPUTS},
     **{name: "m/s" for name in ROAD_RATE_INPUTS},
-    **{f"lateral_force_{w}": "N" for w in WHEELS}, **{f"wheel_load_{w}": "N" for w in WHEELS},
-    **{f"extension_{w}": "m" for w in WHEELS},
+    **{f"lateral_force_{w}": "N" for w in WHEELS}, **{f"wheel_load_change_{w}": "N" for w in WHEELS},
+    **{f"extension_{w}": "m" for w in WHEELS}, **{f"slip_angle_{w}": "rad" for w in WHEELS},
+    **{f"camber_{w}": "rad" for w in WHEELS}, **{name: "N" for name in TYRE_FORCE_INPUTS},
 }
 """SI unit of every state, input and output signal."""
-
-
-class _Lin:
-    """A stack of k signals as a linear function of state x and input u: s = X @ x + U @ u."""
-
-    __array_ufunc__ = None  # let numpy arrays defer to __rmul__ / __rmatmul__
-
-    def __init__(self, X: np.ndarray, U: np.ndarray):
-        self.X, self.U = np.atleast_2d(X).astype(float), np.atleast_2d(U).astype(float)
-
-    def __add__(self, other: "_Lin") -> "_Lin":
-        return _Lin(self.X + other.X, self.U + other.U)
-
-    def __sub__(self, other: "_Lin") -> "_Lin":
-        return _Lin(self.X - other.X, self.U - other.U)
-
-    def __rmul__(self, scale) -> "_Lin":
-        """Scale by a number, or by a per-row vector of numbers."""
-        s = np.asarray(scale, dtype=float).reshape(-1, 1)
-        return _Lin(s * self.X, s * self.U)
-
-    def __rmatmul__(self, matrix: np.ndarray) -> "_Lin":
-        return _Lin(matrix @ self.X, matrix @ self.U)
-
-    def sum(self) -> "_Lin":
-        return _Lin(self.X.sum(axis=0), self.U.sum(axis=0))
-
-
-class _Signals:
-    """Picks named states and inputs as _Lin expressions."""
-
-    def __init__(self, states: tuple[str, ...], inputs: tuple[str, ...]):
-        self.states, self.inputs = states, inputs
-
-    def __call__(self, *names: str) -> _Lin:
-        X = np.zeros((len(names), len(self.states)))
-        U = np.zeros((len(names), len(self.inputs)))
-        for row, name in enumerate(names):
-            if name in self.states:
-                X[row, self.states.index(name)] = 1.0
-            else:
-                U[row, self.inputs.index(name)] = 1.0
-        return _Lin(X, U)
 
 
 def _check_speed(params: VehicleParams, speed_mps: float | None) -> float:
@@ -133,18 +97,11 @@ def _suspension_stiffness(params: VehicleParams) -> np.ndarray:
     return K
 
 
-def _without_roundoff(X: np.ndarray, U: np.ndarray, rel: float = 1e-12) -> tuple[np.ndarray, np.ndarray]:
-    """Set to exactly zero the entries that left-right or front-rear symmetry cancels but floating point
-    leaves at ~1e-16 of their row (e.g. pitch from roll): the matrices show the model's true structure."""
-    scale = np.maximum(np.abs(X).max(axis=1, initial=0.0), np.abs(U).max(axis=1, initial=0.0))[:, None]
-    return np.where(np.abs(X) <= rel * scale, 0.0, X), np.where(np.abs(U) <= rel * scale, 0.0, U)
-
-
 def _build(params: VehicleParams, speed: float, full: bool, roll_moment_of_lateral_force: bool,
-           name: str) -> control.StateSpace:
+           linear_tyres: bool, name: str) -> control.StateSpace:
     states = FULL_STATES if full else REDUCED_STATES
-    inputs = FULL_INPUTS if full else REDUCED_INPUTS
-    sig = _Signals(states, inputs)
+    inputs = (FULL_INPUTS if full else REDUCED_INPUTS) + (() if linear_tyres else TYRE_FORCE_INPUTS)
+    sig = Signals(states, inputs)
     arm, lateral, G = _corner_geometry(params)
 
     q = sig("z", "pitch", "roll")
@@ -163,7 +120,7 @@ def _build(params: VehicleParams, speed: float, full: bool, roll_moment_of_later
     # and right; on the body the left corner is pushed down (body moment -T*w/L, the sign of A.2).
     r, lever = params.arb_front_share, params.arb_lever_m
     bar_on_body = np.array([-r, r, -(1 - r), 1 - r]) / lever
-    bar_force = _Lin(np.zeros((4, len(states))), np.outer(bar_on_body, sig("roll_torque").U[0]))
+    bar_force = Lin(np.zeros((4, len(states))), np.outer(bar_on_body, sig("roll_torque").U[0]))
 
     damping = np.diag(params.per_wheel("damping_front_ns_per_m", "damping_rear_ns_per_m"))
     suspension_force = -1.0 * (_suspension_stiffness(params) @ extension) - 1.0 * (damping @ extension_rate)
@@ -175,7 +132,10 @@ def _build(params: VehicleParams, speed: float, full: bool, roll_moment_of_later
     wheel_velocity_angle = (1.0 / speed) * (np.column_stack([np.ones(4), arm]) @ sig("v_y", "yaw_rate"))
     slip = sig(*STEER_INPUTS) + np.array(kc.bump_steer_rad_per_m) * extension - wheel_velocity_angle
     camber = np.array(kc.bump_camber_rad_per_m) * extension
-    tyre_force = cornering * slip + np.array(kc.camber_stiffness_n_per_rad()) * camber  # F_y,i [N]
+    if linear_tyres:
+        tyre_force = cornering * slip + np.array(kc.camber_stiffness_n_per_rad()) * camber  # F_y,i [N]
+    else:
+        tyre_force = sig(*TYRE_FORCE_INPUTS)
 
     m = params.mass_kg
     force_y = tyre_force.sum()
@@ -188,7 +148,7 @@ def _build(params: VehicleParams, speed: float, full: bool, roll_moment_of_later
         # The tyres' lateral force acts at the roll axis, a height h under the CoG: roll moment h*sum(F_y);
         # and gravity's overturning moment m*g*h*roll (Rajamani 2005, sec. 3.? roll dynamics).
         h = params.roll_arm_m
-        body_force = body_force + _Lin(
+        body_force = body_force + Lin(
             np.vstack([np.zeros((2, len(states))), h * force_y.X + m * GRAVITY_MPS2 * h * sig("roll").X]),
             np.vstack([np.zeros((2, len(inputs))), h * force_y.U]))
     inertia = np.array([m, params.pitch_inertia_kgm2, params.roll_inertia_kgm2])
@@ -197,7 +157,7 @@ def _build(params: VehicleParams, speed: float, full: bool, roll_moment_of_later
     derivative = {"z": sig("z_dot"), "pitch": sig("pitch_rate"), "roll": sig("roll_rate"),
                   "v_y": v_y_dot, "yaw_rate": yaw_acc}
     for row, state in enumerate(("z_dot", "pitch_rate", "roll_rate")):
-        derivative[state] = _Lin(body_acc.X[row], body_acc.U[row])
+        derivative[state] = Lin(body_acc.X[row], body_acc.U[row])
 
     tyre_stiffness = params.tyre_vertical_stiffness_n_per_m
     if full:
@@ -207,21 +167,21 @@ def _build(params: VehicleParams, speed: float, full: bool, roll_moment_of_later
             tyre_load - corner_force)
         for i, w in enumerate(WHEELS):
             derivative[f"zu_{w}"] = sig(f"zu_{w}_dot")
-            derivative[f"zu_{w}_dot"] = _Lin(wheel_acc.X[i], wheel_acc.U[i])
+            derivative[f"zu_{w}_dot"] = Lin(wheel_acc.X[i], wheel_acc.U[i])
         wheel_load = tyre_load
     else:
         wheel_load = corner_force  # a massless wheel passes the corner force to the road
 
-    A, B = _without_roundoff(np.vstack([derivative[s].X for s in states]),
+    A, B = without_roundoff(np.vstack([derivative[s].X for s in states]),
                              np.vstack([derivative[s].U for s in states]))
-    outputs_lin = [sig(*states), lateral_acceleration, tyre_force, wheel_load, extension]
-    C, D = _without_roundoff(np.vstack([o.X for o in outputs_lin]), np.vstack([o.U for o in outputs_lin]))
+    outputs_lin = [sig(*states), lateral_acceleration, tyre_force, wheel_load, extension, slip, camber]
+    C, D = without_roundoff(np.vstack([o.X for o in outputs_lin]), np.vstack([o.U for o in outputs_lin]))
     return control.ss(A, B, C, D, states=list(states), inputs=list(inputs),
                       outputs=list(states) + list(SIGNALS), name=name)
 
 
 def reduced_model(params: VehicleParams, speed_mps: float | None = None,
-                  roll_moment_of_lateral_force: bool = False) -> control.StateSpace:
+                  roll_moment_of_lateral_force: bool = False, linear_tyres: bool = True) -> control.StateSpace:
     """The reduced roll-yaw model (8 states, eq. 2.44) at forward speed ``speed_mps`` [m/s]
     (default: the parameters' nominal speed). Inputs: ``REDUCED_INPUTS``; outputs: states + ``SIGNALS``.
 
@@ -230,16 +190,16 @@ def reduced_model(params: VehicleParams, speed_mps: float | None = None,
     """
     speed = _check_speed(params, speed_mps)
     return _build(params, speed, full=False, roll_moment_of_lateral_force=roll_moment_of_lateral_force,
-                  name="reduced_roll_yaw")
+                  linear_tyres=linear_tyres, name="reduced_roll_yaw")
 
 
 def full_model(params: VehicleParams, speed_mps: float | None = None,
-               roll_moment_of_lateral_force: bool = False) -> control.StateSpace:
+               roll_moment_of_lateral_force: bool = False, linear_tyres: bool = True) -> control.StateSpace:
     """The full roll-yaw model (16 states, eq. 2.41) with unsprung masses on tyre springs.
     Inputs: ``FULL_INPUTS`` (no road rates: the tyre is a spring); outputs: states + ``SIGNALS``."""
     speed = _check_speed(params, speed_mps)
     return _build(params, speed, full=True, roll_moment_of_lateral_force=roll_moment_of_lateral_force,
-                  name="full_roll_yaw")
+                  linear_tyres=linear_tyres, name="full_roll_yaw")
 
 
 # --- the thesis's published reduced model, appendix A.1/A.2/A.5 -----------------------------------------

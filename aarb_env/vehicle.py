@@ -18,7 +18,7 @@ WHEELS = ("fl", "fr", "rl", "rr")
 KMH = 1.0 / 3.6  # m/s per km/h
 
 
-def _check_range(owner: str, name: str, value: float, low: float, high: float,
+def check_range(owner: str, name: str, value: float, low: float, high: float,
                  low_open: bool = True) -> None:
     """Raise ValueError naming the field, the value and the allowed range."""
     ok = math.isfinite(value) and (value > low if low_open else value >= low) and value <= high
@@ -27,11 +27,11 @@ def _check_range(owner: str, name: str, value: float, low: float, high: float,
         raise ValueError(f"{owner}.{name} = {value!r} is out of range; allowed {bracket}{low}, {high}]")
 
 
-def _check_wheel_tuple(owner: str, name: str, value: tuple, bound: float) -> None:
+def check_wheel_tuple(owner: str, name: str, value: tuple, bound: float) -> None:
     if len(value) != 4:
         raise ValueError(f"{owner}.{name} = {value!r} must have 4 entries in the order {WHEELS}")
     for wheel, item in zip(WHEELS, value):
-        _check_range(owner, f"{name}[{wheel}]", float(item), -bound, bound, low_open=False)
+        check_range(owner, f"{name}[{wheel}]", float(item), -bound, bound, low_open=False)
 
 
 @dataclass(frozen=True)
@@ -52,12 +52,25 @@ class Kinematics:
     """Lateral force per radian of camber, one front tyre [N/rad]."""
     camber_stiffness_rear_n_per_rad: float
     """Lateral force per radian of camber, one rear tyre [N/rad]."""
+    caster_angle_rad: float = math.radians(6.0)
+    """Front steering-axis inclination in side view, top rearward [rad] (typical value)."""
+    caster_trail_m: float = 0.02
+    """Front mechanical (caster) trail at the ground [m] (typical value)."""
+    kingpin_inclination_rad: float = math.radians(13.0)
+    """Front steering-axis inclination in front view, top inboard [rad] (typical value)."""
+    scrub_radius_m: float = 0.02
+    """Lateral offset at the ground from the steering axis to the contact-patch centre, positive
+    outboard (Gillespie's d) [m] (typical value)."""
 
     def __post_init__(self) -> None:
-        _check_wheel_tuple("Kinematics", "bump_steer_rad_per_m", self.bump_steer_rad_per_m, 1.0)
-        _check_wheel_tuple("Kinematics", "bump_camber_rad_per_m", self.bump_camber_rad_per_m, 2.0)
+        check_wheel_tuple("Kinematics", "bump_steer_rad_per_m", self.bump_steer_rad_per_m, 1.0)
+        check_wheel_tuple("Kinematics", "bump_camber_rad_per_m", self.bump_camber_rad_per_m, 2.0)
         for name in ("camber_stiffness_front_n_per_rad", "camber_stiffness_rear_n_per_rad"):
-            _check_range("Kinematics", name, getattr(self, name), 0.0, 1e6, low_open=False)
+            check_range("Kinematics", name, getattr(self, name), 0.0, 1e6, low_open=False)
+        check_range("Kinematics", "caster_angle_rad", self.caster_angle_rad, -0.3, 0.5, low_open=False)
+        check_range("Kinematics", "caster_trail_m", self.caster_trail_m, -0.1, 0.2, low_open=False)
+        check_range("Kinematics", "kingpin_inclination_rad", self.kingpin_inclination_rad, 0.0, 0.5, low_open=False)
+        check_range("Kinematics", "scrub_radius_m", self.scrub_radius_m, -0.1, 0.1, low_open=False)
 
     def camber_stiffness_n_per_rad(self) -> tuple[float, float, float, float]:
         """Camber stiffness per wheel [N/rad], (fl, fr, rl, rr)."""
@@ -67,19 +80,29 @@ class Kinematics:
 
 @dataclass(frozen=True)
 class SteeringParams:
-    """Steering system geometry (typical values for a mid-size sedan; the thesis gives none)."""
+    """Steering column, rack and electric power steering (typical values for a mid-size sedan at
+    100 km/h; the thesis gives none). Inertia and damping are referred to the steering wheel."""
 
     ratio: float = 16.0
     """Steering-wheel angle per front road-wheel angle [-] (typical value)."""
     pneumatic_trail_m: float = 0.03
-    """Distance behind the contact-patch centre at which the lateral force acts [m] (typical value)."""
-    caster_trail_m: float = 0.02
-    """Mechanical (caster) trail at the ground [m] (typical value)."""
+    """Distance behind the contact-patch centre at which the front lateral force acts [m] (typical value)."""
+    inertia_kgm2: float = 0.045
+    """Steering wheel, column, rack and road wheels about their axes, referred to the steering wheel
+    [kg m^2] (typical value)."""
+    damping_nms_per_rad: float = 0.5
+    """Viscous damping of column, rack and EPS motor, referred to the steering wheel [N m s/rad]
+    (typical value)."""
+    assist_gain: float = 1.5
+    """EPS assist torque per unit of hand torque [-]: the rack sees (1 + assist_gain) * hand torque
+    (typical value for highway speed)."""
 
     def __post_init__(self) -> None:
-        _check_range("SteeringParams", "ratio", self.ratio, 1.0, 50.0)
-        _check_range("SteeringParams", "pneumatic_trail_m", self.pneumatic_trail_m, 0.0, 0.2, low_open=False)
-        _check_range("SteeringParams", "caster_trail_m", self.caster_trail_m, -0.1, 0.2, low_open=False)
+        check_range("SteeringParams", "ratio", self.ratio, 1.0, 50.0)
+        check_range("SteeringParams", "pneumatic_trail_m", self.pneumatic_trail_m, 0.0, 0.2, low_open=False)
+        check_range("SteeringParams", "inertia_kgm2", self.inertia_kgm2, 0.0, 10.0)
+        check_range("SteeringParams", "damping_nms_per_rad", self.damping_nms_per_rad, 0.0, 100.0)
+        check_range("SteeringParams", "assist_gain", self.assist_gain, 0.0, 50.0, low_open=False)
 
 
 @dataclass(frozen=True)
@@ -94,9 +117,9 @@ class ActuatorParams:
     """First-order lag corner frequency of the torque response [Hz] (typical value)."""
 
     def __post_init__(self) -> None:
-        _check_range("ActuatorParams", "max_roll_torque_nm", self.max_roll_torque_nm, 0.0, 1e5)
-        _check_range("ActuatorParams", "max_roll_torque_rate_nm_per_s", self.max_roll_torque_rate_nm_per_s, 0.0, 1e7)
-        _check_range("ActuatorParams", "bandwidth_hz", self.bandwidth_hz, 0.0, 1e3)
+        check_range("ActuatorParams", "max_roll_torque_nm", self.max_roll_torque_nm, 0.0, 1e5)
+        check_range("ActuatorParams", "max_roll_torque_rate_nm_per_s", self.max_roll_torque_rate_nm_per_s, 0.0, 1e7)
+        check_range("ActuatorParams", "bandwidth_hz", self.bandwidth_hz, 0.0, 1e3)
 
 
 @dataclass(frozen=True)
@@ -168,13 +191,13 @@ class VehicleParams:
             "cog_to_front_axle_m": 5.0, "cog_to_rear_axle_m": 5.0,
         }
         for name, high in positive.items():
-            _check_range("VehicleParams", name, float(getattr(self, name)), 0.0, high)
+            check_range("VehicleParams", name, float(getattr(self, name)), 0.0, high)
         for name in ("passive_arb_front_nm_per_rad", "passive_arb_rear_nm_per_rad"):
-            _check_range("VehicleParams", name, float(getattr(self, name)), 0.0, 1e7, low_open=False)
-        _check_range("VehicleParams", "track_m", self.track_m, 0.5, 3.0)
-        _check_range("VehicleParams", "wheelbase_m", self.wheelbase_m, 1.0, 6.0)
-        _check_range("VehicleParams", "arb_front_share", self.arb_front_share, 0.0, 1.0, low_open=False)
-        _check_range("VehicleParams", "roll_axis_height_m", self.roll_axis_height_m, -0.5, self.cog_height_m,
+            check_range("VehicleParams", name, float(getattr(self, name)), 0.0, 1e7, low_open=False)
+        check_range("VehicleParams", "track_m", self.track_m, 0.5, 3.0)
+        check_range("VehicleParams", "wheelbase_m", self.wheelbase_m, 1.0, 6.0)
+        check_range("VehicleParams", "arb_front_share", self.arb_front_share, 0.0, 1.0, low_open=False)
+        check_range("VehicleParams", "roll_axis_height_m", self.roll_axis_height_m, -0.5, self.cog_height_m,
                      low_open=False)
         for name, kind in (("kinematics", Kinematics), ("steering", SteeringParams), ("actuator", ActuatorParams)):
             if not isinstance(getattr(self, name), kind):
