@@ -249,3 +249,20 @@ def thesis_reference_model() -> control.StateSpace:
     return control.ss(_A_PUBLISHED, B, np.eye(8), np.zeros((8, len(THESIS_INPUTS))),
                       states=list(REDUCED_STATES), inputs=list(THESIS_INPUTS), outputs=list(REDUCED_STATES),
                       name="thesis_reduced_roll_yaw")
+
+
+# --- steady-state one-track model -----------------------------------------------------------------------
+
+def understeer_gradient(params: VehicleParams) -> float:
+    """Understeer gradient K_us = (m/L) (b/C_F - a/C_R) [rad/(m/s^2)], axle cornering stiffnesses C_F, C_R
+    (two tyres each) (Gillespie 1992, eq. 6-15; steady state of eqs. 2.31-2.32)."""
+    axle_front = 2 * params.cornering_stiffness_front_n_per_rad
+    axle_rear = 2 * params.cornering_stiffness_rear_n_per_rad
+    a, b = params.cog_to_front_axle_m, params.cog_to_rear_axle_m
+    return params.mass_kg / params.wheelbase_m * (b / axle_front - a / axle_rear)
+
+
+def steady_state_yaw_rate_gain(params: VehicleParams, speed_mps: float | None = None) -> float:
+    """Steady-state yaw rate per road-wheel angle [1/s]: V / (L + K_us V^2) (Gillespie 1992, eq. 6-16)."""
+    speed = _check_speed(params, speed_mps)
+    return speed / (params.wheelbase_m + understeer_gradient(params) * speed**2)

@@ -1,0 +1,376 @@
+"""The stepping core: N cars on their scenarios, stepped together with the roll-torque command.
+
+Fidelities (one code path for one car or many):
+- ``design``: the reduced 8-state roll-yaw model (thesis eq. 2.44) - what the controllers are designed on.
+- ``full``: the 16-state model with unsprung masses (eq. 2.41) plus the roll moment of the lateral
+  tyre forces about the roll axis (CoG height above the roll axis).
+- ``nonlinear``: ``full`` with magic-formula tyres fed by the wheel loads (eqs. 2.2, 2.4) and the
+  actuator's first-order lag, rate limit and saturation.
+All include the steering system, the driver and the lane kinematics (``aarb_env.assembly``).
+
+Linear fidelities step exactly: zero-order hold of the commands over the control period (matrix
+exponential), and the exogenous road, gravity and wind inputs folded at reset into one forcing array
+(exact for inputs held over each physics substep). A step is then one small matrix-vector product per car.
+The nonlinear fidelity integrates with fixed-step RK4 at the physics substep.
+
+The driver's path layer runs at the control rate, ``reaction_delay_s`` late (a delay line of its
+steering-wheel target); its arm acts without delay inside the continuous model.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+import scipy.linalg
+
+from aarb_env import assembly
+from aarb_env.driver import Driver, make_driver
+from aarb_env.plant import TYRE_FORCE_INPUTS, UNITS
+from aarb_env.scenarios import Scenario, exogenous_signals
+from aarb_env.tyres import LateralTyres, static_wheel_loads
+from aarb_env.vehicle import WHEELS, VehicleParams
+
+FIDELITIES = ("design", "full", "nonlinear")
+
+EXTRA_SIGNALS = ("roll_torque", "roll_torque_command", "yaw_rate_ref", "time") + tuple(f"wheel_load_{w}" for w in WHEELS)
+"""Signals beside the assembled model's outputs: applied and commanded bar torque [N m], yaw-rate
+reference [rad/s], time [s], and the wheel loads (static + change) [N]."""
+
+
+class SimulationError(ValueError):
+    """Bad input to the simulator (names the value and what is allowed)."""
+
+
+@dataclass
+class _Model:
+    """One car's discretised model."""
+
+    system: object  # the continuous control.StateSpace
+    Phi: np.ndarray  # (n, n) state transition over the control period
+    Gamma: np.ndarray  # (n, 2) ZOH input matrix of CONTROL_INPUTS over the control period
+    substep_terms: np.ndarray  # (substeps, n, n_exo): Phi_h^(s-1-j) Gamma_h,exo
+    driver_gain: np.ndarray  # (n,) the path layer's target angle from the state
+    driver_curvature_gain: float  # target angle per preview curvature [rad m]
+    passive_yaw_rate_per_hand_torque: float  # hands-off steady state [rad/s per N m]
+
+
+def _zoh(A: np.ndarray, B: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """Exact zero-order-hold discretisation (Van Loan's block matrix exponential)."""
+    n, m = B.shape
+    block = np.zeros((n + m, n + m))
+    block[:n, :n], block[:n, n:] = A, B
+    expm = scipy.linalg.expm(block * dt)
+    return expm[:n, :n], expm[:n, n:]
+
+
+class Simulator:
+    """``num_cars`` cars with the same vehicle, fidelity, driver and timing; each drives its own scenario.
+
+    Signals are read by name with ``signal(name)`` (shape ``(num_cars,)``, SI units, see ``units``)."""
+
+    def __init__(self, params: VehicleParams, fidelity: str = "design", driver: "str | Driver" = "in_loop",
+                 control_period_s: float = 0.01, substeps: int = 10, num_cars: int = 1):
+        if fidelity not in FIDELITIES:
+            raise SimulationError(f"unknown fidelity {fidelity!r}; allowed: {list(FIDELITIES)}")
+        if not (np.isfinite(control_period_s) and 1e-4 <= control_period_s <= 0.1):
+            raise SimulationError(f"control_period_s = {control_period_s!r} is out of range; allowed [0.0001, 0.1] s")
+        if not (isinstance(substeps, (int, np.integer)) and 1 <= substeps <= 1000):
+            raise SimulationError(f"substeps = {substeps!r}; allowed an integer in [1, 1000]")
+        if not (isinstance(num_cars, (int, np.integer)) and num_cars >= 1):
+            raise SimulationError(f"num_cars = {num_cars!r}; allowed an integer >= 1")
+        if not isinstance(params, VehicleParams):
+            raise SimulationError(f"params must be a VehicleParams, got {type(params).__name__}")
+        self.params, self.fidelity, self.driver = params, fidelity, make_driver(driver)
+        self.dt, self.substeps, self.num_cars = float(control_period_s), int(substeps), int(num_cars)
+        self.h = self.dt / self.substeps
+        self.speed_mps = params.speed_mps
+        self.delay_steps = int(round(self.driver.reaction_delay_s / self.dt)) if self.driver.in_loop else 0
+        self.model = self._discretise(params)
+        sys = self.model.system
+        self.state_names = tuple(sys.state_labels)
+        self.output_names = tuple(sys.output_labels)
+        self.exo_names = assembly.exogenous_inputs(fidelity != "design")
+        self._exo_slice = slice(len(assembly.CONTROL_INPUTS), len(assembly.CONTROL_INPUTS) + len(self.exo_names))
+        self._C, self._D = sys.C, sys.D
+        self._output_index = {name: i for i, name in enumerate(self.output_names)}
+        self._plans: dict = {}
+        self.units = {**{n: UNITS.get(n, "") for n in self.output_names}, "steering_wheel_angle": "rad",
+                      "steering_wheel_rate": "rad/s", "lateral_deviation": "m", "heading": "rad",
+                      "steering_wheel_torque": "N m", "road_wheel_angle": "rad", "kingpin_moment": "N m",
+                      "roll_torque": "N m", "roll_torque_command": "N m", "yaw_rate_ref": "rad/s", "time": "s",
+                      **{f"wheel_load_{w}": "N" for w in WHEELS}}
+        self.signal_names = self.output_names + EXTRA_SIGNALS
+        if fidelity == "nonlinear":
+            self.tyres = LateralTyres(params)
+            self._tyre_slice = slice(sys.ninputs - len(TYRE_FORCE_INPUTS), sys.ninputs)
+            rows = lambda prefix: [self._output_index[f"{prefix}_{w}"] for w in WHEELS]  # noqa: E731
+            self._slip_rows, self._camber_rows = rows("slip_angle"), rows("camber")
+            self._load_rows = rows("wheel_load_change")
+        self._static_loads = static_wheel_loads(params)
+        self._allocate(1)
+
+    # --- model -------------------------------------------------------------------------------------------
+
+    def _discretise(self, params: VehicleParams) -> _Model:
+        full, nonlinear = self.fidelity != "design", self.fidelity == "nonlinear"
+        sys = assembly.vehicle_system(params, params.speed_mps, full, self.driver,
+                                      roll_moment_of_lateral_force=full, linear_tyres=not nonlinear)
+        A, B = sys.A, sys.B
+        n_ctrl, n_exo = len(assembly.CONTROL_INPUTS), len(assembly.exogenous_inputs(full))
+        Phi, Gamma = _zoh(A, B[:, :n_ctrl], self.dt)
+        Phi_h, Gamma_h = _zoh(A, B[:, n_ctrl:n_ctrl + n_exo], self.h)
+        terms = [Gamma_h]
+        for _ in range(self.substeps - 1):
+            terms.append(Phi_h @ terms[-1])
+        substep_terms = np.stack(terms[::-1])  # term j multiplies the input held over substep j
+        # The path layer: target = driver_gain @ state + curvature_gain * curvature ahead.
+        names = list(sys.state_labels)
+        gain, curvature_gain = np.zeros(len(names)), 0.0
+        if self.driver.in_loop:
+            from aarb_env.linear import Signals
+            sig = Signals(tuple(names) + ("curvature_ahead",), ())
+            target = self.driver.target_angle(params, params.speed_mps, sig("lateral_deviation"), sig("heading"),
+                                              sig("curvature_ahead"))
+            gain, curvature_gain = target.X[0, :-1], float(target.X[0, -1])
+        # Hands-off steady state of the car (without the lane integrators) under the prescribed torque,
+        # on linear tyres (the nonlinear fidelity's small-input limit).
+        if nonlinear:
+            sys_linear = assembly.vehicle_system(params, params.speed_mps, full, self.driver,
+                                                 roll_moment_of_lateral_force=full)
+            A, B, C, D = sys_linear.A, sys_linear.B, sys_linear.C, sys_linear.D
+        else:
+            C, D = sys.C, sys.D
+        n_car = len(names) - len(assembly.LANE_STATES)
+        hand = sys.input_labels.index("prescribed_hand_torque")
+        yaw = sys.output_labels.index("yaw_rate")
+        dc = -C[yaw, :n_car] @ np.linalg.solve(A[:n_car, :n_car], B[:n_car, hand]) + D[yaw, hand]
+        return _Model(sys, Phi, Gamma, substep_terms, gain, curvature_gain, float(dc))
+
+    # --- episodes ----------------------------------------------------------------------------------------
+
+    def _allocate(self, steps: int) -> None:
+        n, N = len(self.state_names), self.num_cars
+        self.state = np.zeros((N, n))
+        self.step_index = np.zeros(N, dtype=np.int64)
+        self.num_steps = np.zeros(N, dtype=np.int64)
+        self.diverged = np.zeros(N, dtype=bool)
+        self.roll_torque = np.zeros(N)
+        self.roll_torque_command = np.zeros(N)
+        self._forcing = np.zeros((N, steps + 1, n))
+        self._exo = np.zeros((N, steps + 1, len(self.exo_names)))
+        self._yaw_rate_ref = np.zeros((N, steps + 1))
+        self._curvature_ahead = np.zeros((N, steps + 1))
+        self._delay_line = np.zeros((N, max(self.delay_steps, 1)))
+        if self.fidelity == "nonlinear":
+            self._exo_fine = np.zeros((N, steps + 1, self.substeps, len(self.exo_names)))
+        self.scenarios: list[Scenario | None] = [None] * N
+
+    def reset(self, scenarios: "Scenario | Sequence[Scenario]", cars: Sequence[int] | None = None) -> None:
+        """Start new episodes: one scenario for all cars, or one per car in ``cars`` (default: all)."""
+        cars = list(range(self.num_cars)) if cars is None else [int(c) for c in cars]
+        if isinstance(scenarios, Scenario):
+            scenarios = [scenarios] * len(cars)
+        if len(scenarios) != len(cars):
+            raise SimulationError(f"{len(scenarios)} scenarios for {len(cars)} cars")
+        steps = [int(round(s.duration_s / self.dt)) for s in scenarios]
+        if max(steps) + 1 > self._forcing.shape[1]:
+            if len(cars) != self.num_cars and any(s is not None for s in self.scenarios):
+                self._grow(max(steps))
+            else:
+                self._allocate(max(steps))
+        for car, scenario, n_steps in zip(cars, scenarios, steps):
+            self._load_episode(car, scenario, n_steps)
+
+    def _grow(self, steps: int) -> None:
+        extra = steps + 1 - self._forcing.shape[1]
+        pad = lambda a: np.concatenate([a, np.zeros(a.shape[:1] + (extra,) + a.shape[2:])], axis=1)  # noqa: E731
+        self._forcing, self._exo = pad(self._forcing), pad(self._exo)
+        self._yaw_rate_ref, self._curvature_ahead = pad(self._yaw_rate_ref), pad(self._curvature_ahead)
+        if self.fidelity == "nonlinear":
+            self._exo_fine = pad(self._exo_fine)
+
+    def _load_episode(self, car: int, scenario: Scenario, n_steps: int) -> None:
+        if not isinstance(scenario, Scenario):
+            raise SimulationError(f"expected a Scenario, got {type(scenario).__name__}")
+        p, model, speed = self.params, self.model, self.speed_mps
+        t_fine = np.arange((n_steps + 1) * self.substeps) * self.h
+        signals = exogenous_signals(scenario, p, speed, t_fine)
+        x_cog = speed * t_fine - p.cog_to_front_axle_m
+        if self.driver.in_loop:
+            signals["prescribed_hand_torque"] = np.zeros_like(t_fine)
+            curvature = scenario.lane_curvature(x_cog)
+            ahead = scenario.lane_curvature(x_cog + self.driver.preview_distance_m(speed))
+            yaw_rate_ref = scenario.yaw_rate_scale * speed * curvature
+        else:  # the lane is the passive car's path under the prescribed torque, scaled (thesis fig. 5.33)
+            curvature = (scenario.yaw_rate_scale * model.passive_yaw_rate_per_hand_torque / speed
+                         * signals["prescribed_hand_torque"])
+            ahead = np.zeros_like(t_fine)
+            yaw_rate_ref = speed * curvature
+        signals["lane_curvature"] = curvature
+        exo_fine = np.stack([signals[name] for name in self.exo_names], axis=-1).reshape(
+            n_steps + 1, self.substeps, len(self.exo_names))
+        end = n_steps + 1
+        self._forcing[car] = 0.0
+        self._forcing[car, :end] = np.einsum("jnw,kjw->kn", model.substep_terms, exo_fine)
+        self._exo[car] = 0.0
+        self._exo[car, :end] = exo_fine[:, 0]
+        self._yaw_rate_ref[car, :end] = yaw_rate_ref[::self.substeps]
+        self._curvature_ahead[car, :end] = ahead[::self.substeps]
+        if self.fidelity == "nonlinear":
+            self._exo_fine[car] = 0.0
+            self._exo_fine[car, :end] = exo_fine
+        self.state[car] = 0.0
+        self.step_index[car], self.num_steps[car] = 0, n_steps
+        self.diverged[car] = False
+        self.roll_torque[car] = self.roll_torque_command[car] = 0.0
+        self._delay_line[car] = 0.0
+        self.scenarios[car] = scenario
+
+    # --- stepping ----------------------------------------------------------------------------------------
+
+    @property
+    def time_s(self) -> np.ndarray:
+        return self.step_index * self.dt
+
+    @property
+    def time_up(self) -> np.ndarray:
+        """True for cars whose scenario has run its full duration."""
+        return self.step_index >= self.num_steps
+
+    def step(self, roll_torque_nm) -> None:
+        """Advance every car by one control period with the commanded bar torque T_arb [N m], shape (N,)."""
+        command = np.asarray(roll_torque_nm, dtype=float).reshape(-1)
+        if command.shape != (self.num_cars,):
+            raise SimulationError(f"roll_torque_nm must have shape ({self.num_cars},), got {np.shape(roll_torque_nm)}")
+        if not np.all(np.isfinite(command)):
+            raise SimulationError(f"roll_torque_nm must be finite, got {command.tolist()}")
+        k = np.minimum(self.step_index, self._forcing.shape[1] - 1)
+        cars = np.arange(self.num_cars)
+        target = self._driver_target(k)
+        self.roll_torque_command = command
+        with np.errstate(invalid="ignore", over="ignore"):  # divergence is reported below, not warned
+            if self.fidelity == "nonlinear":
+                self._step_nonlinear(command, target, k)
+            else:
+                self.roll_torque = command
+                controls = np.stack([command, target], axis=1)
+                self.state = self.state @ self.model.Phi.T + controls @ self.model.Gamma.T + self._forcing[cars, k]
+        self.step_index = self.step_index + 1
+        bad = ~np.all(np.isfinite(self.state), axis=1)
+        self.diverged |= bad
+
+    def _driver_target(self, k: np.ndarray) -> np.ndarray:
+        """The path layer's steering-wheel target, ``delay_steps`` control periods late."""
+        if not self.driver.in_loop:
+            return np.zeros(self.num_cars)
+        cars = np.arange(self.num_cars)
+        now = self.state @ self.model.driver_gain + self.model.driver_curvature_gain * self._curvature_ahead[cars, k]
+        if self.delay_steps == 0:
+            return now
+        slot = k % self.delay_steps
+        late = self._delay_line[cars, slot].copy()
+        self._delay_line[cars, slot] = now
+        return late
+
+    def _step_nonlinear(self, command: np.ndarray, target: np.ndarray, k: np.ndarray) -> None:
+        sys, a = self.model.system, self.params.actuator
+        cars = np.arange(self.num_cars)
+        A, B = sys.A, sys.B
+        B_ctrl, B_exo, B_tyre = B[:, :2], B[:, self._exo_slice], B[:, self._tyre_slice]
+        limited = np.clip(command, -a.max_roll_torque_nm, a.max_roll_torque_nm)
+        rate_per_s = 2 * np.pi * a.bandwidth_hz
+
+        def derivative(z: np.ndarray, torque: np.ndarray, exo: np.ndarray):
+            controls = np.stack([torque, target], axis=1)
+            forces = self._tyre_forces(z, controls, exo)
+            z_dot = z @ A.T + controls @ B_ctrl.T + exo @ B_exo.T + forces @ B_tyre.T
+            torque_dot = np.clip(rate_per_s * (limited - torque), -a.max_roll_torque_rate_nm_per_s,
+                                 a.max_roll_torque_rate_nm_per_s)
+            return z_dot, torque_dot
+
+        z, torque, h = self.state, self.roll_torque, self.h
+        for j in range(self.substeps):
+            exo = self._exo_fine[cars, k, j]
+            k1 = derivative(z, torque, exo)
+            k2 = derivative(z + 0.5 * h * k1[0], torque + 0.5 * h * k1[1], exo)
+            k3 = derivative(z + 0.5 * h * k2[0], torque + 0.5 * h * k2[1], exo)
+            k4 = derivative(z + h * k3[0], torque + h * k3[1], exo)
+            z = z + h / 6 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0])
+            torque = torque + h / 6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
+        self.state, self.roll_torque = z, torque
+        self._last_target = target
+
+    def _tyre_forces(self, z: np.ndarray, controls: np.ndarray, exo: np.ndarray) -> np.ndarray:
+        """Magic-formula lateral forces [N], (N, 4), from the slip, camber and load outputs (which do not
+        depend on the tyre forces themselves)."""
+        C, D = self._C, self._D
+        lin = lambda rows: z @ C[rows].T + controls @ D[rows, :2].T + exo @ D[rows, self._exo_slice].T  # noqa: E731
+        loads = self._static_loads + lin(self._load_rows)
+        return self.tyres.force(lin(self._slip_rows), lin(self._camber_rows), loads)
+
+    # --- signals -----------------------------------------------------------------------------------------
+
+    def _inputs_now(self) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+        cars = np.arange(self.num_cars)
+        k = np.minimum(self.step_index, self._exo.shape[1] - 1)
+        target = getattr(self, "_last_target", np.zeros(self.num_cars)) if self.fidelity == "nonlinear" else None
+        controls = np.stack([self.roll_torque, self._current_target(k) if target is None else target], axis=1)
+        exo = self._exo[cars, k]
+        forces = self._tyre_forces(self.state, controls, exo) if self.fidelity == "nonlinear" else None
+        return controls, exo, forces
+
+    def _current_target(self, k: np.ndarray) -> np.ndarray:
+        """The target the arm pulls towards during the current period (without advancing the delay line)."""
+        if not self.driver.in_loop:
+            return np.zeros(self.num_cars)
+        cars = np.arange(self.num_cars)
+        if self.delay_steps == 0:
+            return self.state @ self.model.driver_gain + self.model.driver_curvature_gain * self._curvature_ahead[cars, k]
+        return self._delay_line[cars, k % self.delay_steps]
+
+    def signals(self, names: Sequence[str]) -> np.ndarray:
+        """The named signals now, shape (num_cars, len(names)), SI units (``units[name]``)."""
+        key = tuple(names)
+        plan = self._plans.get(key)
+        if plan is None:
+            plan = self._plans[key] = self._plan(key)
+        rows, columns, extras = plan
+        out = np.empty((self.num_cars, len(key)))
+        if rows.size:
+            controls, exo, forces = self._inputs_now()
+            value = self.state @ self._C[rows].T + controls @ self._D[rows, :2].T \
+                + exo @ self._D[rows][:, self._exo_slice].T
+            if forces is not None:
+                value += forces @ self._D[rows][:, self._tyre_slice].T
+            out[:, columns] = value
+        for column, name in extras:
+            out[:, column] = self._extra_signal(name)
+        return out
+
+    def signal(self, name: str) -> np.ndarray:
+        """One named signal now, shape (num_cars,), SI units (``units[name]``)."""
+        return self.signals((name,))[:, 0]
+
+    def _plan(self, names: tuple[str, ...]):
+        unknown = [n for n in names if n not in self._output_index and n not in EXTRA_SIGNALS]
+        if unknown:
+            raise SimulationError(f"unknown signal(s) {unknown}; known: {list(self.signal_names)}")
+        columns = [i for i, n in enumerate(names) if n in self._output_index]
+        rows = np.array([self._output_index[names[i]] for i in columns], dtype=np.int64)
+        extras = [(i, n) for i, n in enumerate(names) if n not in self._output_index]
+        return rows, np.array(columns, dtype=np.int64), extras
+
+    def _extra_signal(self, name: str) -> np.ndarray:
+        if name == "roll_torque":
+            return self.roll_torque
+        if name == "roll_torque_command":
+            return np.asarray(self.roll_torque_command, dtype=float)
+        if name == "yaw_rate_ref":
+            k = np.minimum(self.step_index, self._yaw_rate_ref.shape[1] - 1)
+            return self._yaw_rate_ref[np.arange(self.num_cars), k]
+        if name == "time":
+            return self.time_s.astype(float)
+        wheel = name[len("wheel_load_"):]
+        return self._static_loads[WHEELS.index(wheel)] + self.signal(f"wheel_load_change_{wheel}")

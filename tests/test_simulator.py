@@ -1,0 +1,198 @@
+"""The closed-loop simulator: physics pinned by the thesis's scenarios (ch. 4.3, 5) and by invariants."""
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from aarb_env import roads
+from aarb_env.driver import Driver
+from aarb_env.scenarios import SCENARIOS, Curve, Scenario, make_scenario
+from aarb_env.simulator import FIDELITIES, Simulator, SimulationError
+from aarb_env.vehicle import preset
+
+
+def run(sim: Simulator, scenario: Scenario, torque_nm=0.0, names=("lateral_deviation",)):
+    """Drive one episode with a constant bar torque; the named signals over time, shape (steps, cars, k)."""
+    sim.reset(scenario)
+    log = []
+    while not sim.time_up.all():
+        sim.step(np.full(sim.num_cars, float(torque_nm)))
+        log.append(sim.signals(names))
+    return np.array(log)
+
+
+def test_passive_hands_off_car_drifts_down_a_bank_and_the_driver_holds_it():
+    bank = make_scenario("bank")  # 4 %, left side high, after 50 m
+    drift = run(Simulator(preset(), driver="hands_off"), bank)[:, 0, 0]
+    assert drift[-1] < -3.0  # metres to the right (downhill) within 10 s
+    held = run(Simulator(preset(), driver="in_loop"), bank, names=("lateral_deviation", "steering_wheel_torque"))
+    assert np.abs(held[:, 0, 0]).max() < 0.3
+    tail_torque = held[-100:, 0, 1]
+    assert tail_torque.mean() > 0.1 and tail_torque.std() < 0.01  # steady, non-zero: steering uphill (left)
+
+
+def test_hands_off_roll_torque_turns_the_wheel_opposite_ways_in_the_two_setups():
+    """Thesis 4.3: setup 2 reverses the roll steer, so the free steering wheel moves the other way.
+
+    Sign (our model): a positive T_arb leans the body left side down; setup 1's front roll steer then
+    points the wheels left, and the free rack cancels it (the kingpin moment vanishes where the front
+    lateral force does), so the steering wheel settles to the right; setup 2 the other way round."""
+    straight = Scenario("straight", duration_s=4.0)
+    final = {}
+    for setup in ("setup1", "setup2"):
+        for torque in (2000.0, -2000.0):
+            log = run(Simulator(preset(setup=setup), driver="hands_off"), straight, torque,
+                      names=("steering_wheel_angle", "yaw_rate"))
+            final[setup, torque] = log[-1, 0, 0]
+            assert abs(log[-1, 0, 0]) > 0.05  # rad at the steering wheel: a clear move
+    assert final["setup1", 2000.0] < 0 < final["setup2", 2000.0]
+    assert final["setup1", -2000.0] > 0 > final["setup2", -2000.0]
+
+
+def test_positive_torque_yaws_the_setup1_car_left_at_first():
+    log = run(Simulator(preset(setup="setup1"), driver="hands_off"), Scenario("straight", duration_s=0.5), 2000.0,
+              names=("yaw_rate",))
+    assert log[:, 0, 0].max() > 0.01  # rad/s, in the torque's direction (thesis 4.3)
+
+
+def test_bump_disturbs_yaw_and_the_driver_corrects_it():
+    bump = make_scenario("bump")
+    names = ("yaw_rate", "heading", "lateral_deviation")
+    passive = run(Simulator(preset(), driver="hands_off"), bump, names=names)[:, 0]
+    driven = run(Simulator(preset(), driver="in_loop"), bump, names=names)[:, 0]
+    assert np.abs(passive[:, 0]).max() > 1e-3  # rad/s yaw-rate disturbance
+    assert abs(driven[-1, 1]) < 0.2 * abs(passive[-1, 1])  # heading error corrected
+    assert abs(driven[-1, 2]) < abs(passive[-1, 2])
+
+
+def test_steering_wheel_torque_grows_with_lateral_acceleration():
+    """Thesis ref. [18]: steering-wheel torque grows with lateral acceleration."""
+    torques, accelerations = [], []
+    for radius in (2000.0, 1000.0, 500.0):
+        scenario = Scenario("corner", curve=Curve(radius_m=radius), duration_s=8.0)
+        log = run(Simulator(preset(), driver="in_loop"), scenario, names=("steering_wheel_torque", "lateral_acceleration"))
+        torques.append(log[-1, 0, 0])
+        accelerations.append(log[-1, 0, 1])
+    assert np.all(np.diff(accelerations) > 0) and np.all(np.diff(torques) > 0)
+    assert torques[-1] == pytest.approx(torques[0] * accelerations[-1] / accelerations[0], rel=0.1)
+
+
+def _full_and_nonlinear(scenario, driver, names):
+    return [run(Simulator(preset(), fidelity=f, driver=driver), scenario, names=names)[:, 0]
+            for f in ("full", "nonlinear")]
+
+
+def test_nonlinear_agrees_with_full_for_small_inputs():
+    """Peak roll, yaw rate and lateral acceleration on a 1 cm bump. Pointwise the yaw response differs
+    more (about 3 %): a 1 cm bump already changes the wheel loads by a quarter, and the tyres follow."""
+    scenario = Scenario("bump", road=roads.Bump(height_m=0.01, length_m=3.0), duration_s=3.0)
+    full, nonlinear = _full_and_nonlinear(scenario, "hands_off", ("roll", "yaw_rate", "lateral_acceleration"))
+    error = np.abs(np.abs(nonlinear).max(axis=0) / np.abs(full).max(axis=0) - 1.0)
+    assert np.all(error < 0.02), error
+
+
+def test_nonlinear_deviates_from_full_for_large_inputs():
+    """A tight corner at 100 km/h (0.6 g): the tyres saturate, the driver steers more and strays further."""
+    scenario = Scenario("corner", curve=Curve(radius_m=130.0), duration_s=6.0)
+    names = ("steering_wheel_angle", "lateral_acceleration", "lateral_deviation")
+    full, nonlinear = _full_and_nonlinear(scenario, "in_loop", names)
+    assert full[-1, 1] > 5.0  # m/s^2
+    assert nonlinear[-1, 0] > 1.05 * full[-1, 0]
+    assert np.abs(nonlinear[:, 2]).max() > 1.2 * np.abs(full[:, 2]).max()
+
+
+def test_nonlinear_actuator_limits_the_torque():
+    sim = Simulator(preset(), fidelity="nonlinear", driver="hands_off")
+    sim.reset(Scenario("straight", duration_s=1.0))
+    sim.step(np.array([1e5]))
+    rate_limit = preset().actuator.max_roll_torque_rate_nm_per_s
+    assert 0 < sim.signal("roll_torque")[0] <= rate_limit * sim.dt + 1e-9
+    for _ in range(99):
+        sim.step(np.array([1e5]))
+    assert sim.signal("roll_torque")[0] == pytest.approx(preset().actuator.max_roll_torque_nm, rel=1e-3)
+
+
+def test_seeded_scenarios_are_reproducible_bit_for_bit():
+    def episode(seed):
+        return run(Simulator(preset(), driver="in_loop"), make_scenario("mixed", np.random.default_rng(seed)),
+                   100.0, names=("roll", "yaw_rate", "steering_wheel_torque"))
+    a, b = episode(7), episode(7)
+    assert np.array_equal(a, b)
+    rough = [make_scenario("rough_road", np.random.default_rng(s)) for s in (1, 1, 2)]
+    assert rough[0] == rough[1] != rough[2]
+
+
+@pytest.mark.parametrize("fidelity", FIDELITIES)
+def test_batched_simulator_matches_scalar_runs(fidelity):
+    rng = np.random.default_rng(3)
+    scenarios = [make_scenario(name, rng) for name in ("bump", "bank", "corner")]
+    torques = rng.uniform(-1500, 1500, size=(120, 3))
+    names = ("roll", "yaw_rate", "lateral_deviation", "steering_wheel_torque", "wheel_load_fl")
+    batched = Simulator(preset(), fidelity=fidelity, driver="in_loop", num_cars=3)
+    batched.reset(scenarios)
+    singles = [Simulator(preset(), fidelity=fidelity, driver="in_loop") for _ in scenarios]
+    for sim, scenario in zip(singles, scenarios):
+        sim.reset(scenario)
+    for torque in torques:
+        batched.step(torque)
+        for i, sim in enumerate(singles):
+            sim.step(torque[i:i + 1])
+        expected = np.concatenate([sim.signals(names) for sim in singles])
+        np.testing.assert_allclose(batched.signals(names), expected, rtol=0, atol=1e-10)
+
+
+def test_partial_reset_restarts_only_the_named_cars():
+    sim = Simulator(preset(), driver="in_loop", num_cars=2)
+    sim.reset(make_scenario("bank"))
+    for _ in range(600):
+        sim.step(np.zeros(2))
+    sim.reset([make_scenario("bump")], cars=[1])
+    assert sim.step_index.tolist() == [600, 0]
+    assert np.all(sim.state[1] == 0) and np.any(sim.state[0] != 0)
+
+
+def test_every_named_scenario_runs_on_every_fidelity():
+    for fidelity in FIDELITIES:
+        sim = Simulator(preset(), fidelity=fidelity, driver="in_loop", num_cars=len(SCENARIOS))
+        sim.reset([replace(make_scenario(n, np.random.default_rng(0)), duration_s=0.5) for n in SCENARIOS])
+        while not sim.time_up.all():
+            sim.step(np.zeros(sim.num_cars))
+        assert not sim.diverged.any()
+        assert np.all(np.isfinite(sim.signals(sim.signal_names)))
+
+
+def test_divergence_is_reported():
+    sim = Simulator(preset(), driver="hands_off")
+    sim.reset(Scenario("straight", duration_s=1.0))
+    sim.state[0, 0] = np.inf
+    sim.step(np.zeros(1))
+    assert sim.diverged[0]
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    ({"fidelity": "cartoon"}, r"unknown fidelity 'cartoon'; allowed: \['design', 'full', 'nonlinear'\]"),
+    ({"driver": "robot"}, r"unknown driver mode 'robot'; allowed: \['hands_off', 'in_loop'\]"),
+    ({"control_period_s": -0.01}, r"control_period_s = -0.01 is out of range"),
+    ({"substeps": 0}, r"substeps = 0; allowed an integer in \[1, 1000\]"),
+])
+def test_bad_construction_arguments(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        Simulator(preset(), **kwargs)
+
+
+def test_bad_step_and_signal_inputs():
+    sim = Simulator(preset())
+    sim.reset(make_scenario("bump"))
+    with pytest.raises(SimulationError, match="must be finite"):
+        sim.step(np.array([np.nan]))
+    with pytest.raises(SimulationError, match=r"must have shape \(1,\)"):
+        sim.step(np.zeros(3))
+    with pytest.raises(SimulationError, match="unknown signal"):
+        sim.signal("warp_drive")
+    with pytest.raises(ValueError, match="unknown scenario 'moon'"):
+        make_scenario("moon")
+    with pytest.raises(ValueError, match="Driver.reaction_delay_s = -1"):
+        Driver(reaction_delay_s=-1.0)
+    with pytest.raises(ValueError, match="negative|speed"):
+        preset().with_changes(speed_mps=-3.0)
