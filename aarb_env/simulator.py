@@ -101,7 +101,10 @@ class Simulator:
                       "steering_wheel_torque": "N m", "road_wheel_angle": "rad", "kingpin_moment": "N m",
                       "roll_torque": "N m", "roll_torque_command": "N m", "yaw_rate_ref": "rad/s", "time": "s",
                       **{f"wheel_load_{w}": "N" for w in WHEELS}}
-        self.signal_names = self.output_names + EXTRA_SIGNALS
+        self.signal_names = self.output_names + EXTRA_SIGNALS + self.exo_names
+        self._exo_index = {name: i for i, name in enumerate(self.exo_names)}
+        self.units.update({name: UNITS.get(name, "") for name in self.exo_names})
+        self.units.update(prescribed_hand_torque="N m", lane_curvature="1/m")
         if fidelity == "nonlinear":
             self.tyres = LateralTyres(params)
             self._tyre_slice = slice(sys.ninputs - len(TYRE_FORCE_INPUTS), sys.ninputs)
@@ -231,6 +234,11 @@ class Simulator:
     # --- stepping ----------------------------------------------------------------------------------------
 
     @property
+    def capacity(self) -> int:
+        """Number of control steps (plus one) the episode arrays hold."""
+        return self._forcing.shape[1]
+
+    @property
     def time_s(self) -> np.ndarray:
         return self.step_index * self.dt
 
@@ -354,7 +362,8 @@ class Simulator:
         return self.signals((name,))[:, 0]
 
     def _plan(self, names: tuple[str, ...]):
-        unknown = [n for n in names if n not in self._output_index and n not in EXTRA_SIGNALS]
+        unknown = [n for n in names if n not in self._output_index and n not in EXTRA_SIGNALS
+                   and n not in self._exo_index]
         if unknown:
             raise SimulationError(f"unknown signal(s) {unknown}; known: {list(self.signal_names)}")
         columns = [i for i, n in enumerate(names) if n in self._output_index]
@@ -363,6 +372,9 @@ class Simulator:
         return rows, np.array(columns, dtype=np.int64), extras
 
     def _extra_signal(self, name: str) -> np.ndarray:
+        if name in self._exo_index:
+            k = np.minimum(self.step_index, self._exo.shape[1] - 1)
+            return self._exo[np.arange(self.num_cars), k, self._exo_index[name]]
         if name == "roll_torque":
             return self.roll_torque
         if name == "roll_torque_command":

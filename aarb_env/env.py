@@ -1,0 +1,124 @@
+"""AARBEnv: steer a car with its active anti-roll bars (a Gymnasium environment).
+
+A car drives a thesis scenario at constant speed (default 100 km/h), with a driver in the loop (a
+lane-keeping driver who reacts 0.2 s late) or hands off. Each control period (default 10 ms) the agent
+commands the combined bar torque; the physics is the roll-yaw model of the thesis (chapter 2) with a
+steering system, at one of three fidelities (``design``, ``full``, ``nonlinear``).
+
+Action
+    Box(-1, 1, (1,), float32): the bar torque T_arb as a fraction of ``max_roll_torque`` [N m]. Values
+    outside [-1, 1] are clipped; NaN or inf raise ValueError. Positive T_arb leans the body into a left
+    turn (left side down); with kinematic setup 1 it yaws the car to the left.
+
+Observation
+    Box(float32) of named signals, each divided by a nominal scale (``observation_names`` and
+    ``observation_scales``; multiply back to read SI values). Default: the design model's states
+    (z, z_dot, pitch, pitch_rate, roll, roll_rate, v_y, yaw_rate), yaw_rate_ref and the integral of the
+    yaw-rate error (what LQR and LQI need), lateral_deviation, heading, steering_wheel_angle,
+    steering_wheel_torque, previous_action; with ``preview_s`` > 0, road heights ahead per side.
+
+Reward
+    minus a quadratic cost per step, dt * sum_i w_i (s_i / n_i)^2 (``aarb_env.rewards``); presets
+    ``in_loop`` (steering effort) and ``hands_off`` (straight-line stability), default by driver mode.
+    ``info["rewards"]`` holds each term, ``info["signals"]`` every signal in SI units, ``info["cost"]``
+    the raw cost. ``mixed`` divides rewards by the passive car's cost of the same episode.
+
+Episode end
+    terminated: |roll| > 10 deg (rollover risk), |lateral_deviation| > 1.5 m (lane departure) or a
+    non-finite state; the step is priced r_min / (1 - gamma) so that ending early never pays.
+    truncated: the scenario's time is up.
+"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from aarb_env.config import OBSERVATION_BOUND, make_config
+from aarb_env.fleet import Fleet
+
+HISTORY_SIGNALS = {
+    "time_s": "time", "roll_rad": "roll", "yaw_rate_radps": "yaw_rate", "yaw_rate_ref_radps": "yaw_rate_ref",
+    "roll_torque_nm": "roll_torque", "lateral_deviation_m": "lateral_deviation", "heading_rad": "heading",
+    "steering_wheel_angle_rad": "steering_wheel_angle",
+}
+"""What the renderer plots (its key: the signal's name)."""
+
+
+def _scalar_info(info: dict, car: int = 0) -> dict:
+    return {key: ({k: float(v[car]) for k, v in value.items()} if isinstance(value, dict) else float(value[car]))
+            for key, value in info.items()}
+
+
+class AARBEnv(gym.Env):
+    """One car; see the module docstring. Build it with ``gymnasium.make("AARB/<Scenario>-v0", **kwargs)``."""
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 25}
+
+    def __init__(self, render_mode: str | None = None, **kwargs):
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode={render_mode!r}; allowed: {self.metadata['render_modes']} or None")
+        self.config = make_config(**kwargs)
+        self.fleet = Fleet(self.config, 1)
+        self.render_mode = render_mode
+        size = len(self.fleet.observation_names)
+        self.observation_space = spaces.Box(-OBSERVATION_BOUND, OBSERVATION_BOUND, (size,), np.float32)
+        self.action_space = spaces.Box(-1.0, 1.0, (1,), np.float32)
+        self._history: dict[str, list] | None = None
+        self._renderer = None
+
+    @property
+    def observation_names(self) -> tuple[str, ...]:
+        return self.fleet.observation_names
+
+    @property
+    def observation_scales(self) -> np.ndarray:
+        """Nominal scale of each observation entry in its SI unit: physical value = obs * scale."""
+        return self.fleet.observation_scales.copy()
+
+    @property
+    def dt(self) -> float:
+        return self.fleet.dt
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        self.fleet.reset_cars([0], [self.np_random])
+        obs = self.fleet.add_noise(self.fleet.observe(), [self.np_random])
+        self._history = {key: [] for key in HISTORY_SIGNALS} if self.render_mode else None
+        self._record()
+        info = {"scenario": self.fleet.scenarios[0].name, "reference_cost": float(self.fleet.reference_cost[0])}
+        return obs[0].astype(np.float32), info
+
+    def step(self, action):
+        if self.fleet.scenarios[0] is None:
+            raise RuntimeError("call reset() before step()")
+        obs, reward, terminated, truncated, info = self.fleet.step(np.asarray(action, dtype=np.float64).reshape(1, -1))
+        obs = self.fleet.add_noise(obs, [self.np_random])
+        self._record()
+        return obs[0].astype(np.float32), float(reward[0]), bool(terminated[0]), bool(truncated[0]), _scalar_info(info)
+
+    def _record(self) -> None:
+        if self._history is None:
+            return
+        values = self.fleet.sim.signals(tuple(HISTORY_SIGNALS.values()))[0]
+        for key, value in zip(HISTORY_SIGNALS, values):
+            self._history[key].append(value)
+
+    def render(self):
+        if self.render_mode is None:
+            gym.logger.warn("render() without a render_mode; make the env with render_mode='rgb_array'")
+            return None
+        from aarb_env.render import FrameRenderer
+
+        if self._renderer is None:
+            self._renderer = FrameRenderer(self.fleet.params.track_m,
+                                           max_roll_torque_nm=float(self.fleet.max_torque[0]))
+        frame = {key: np.asarray(values) for key, values in self._history.items()}
+        road = self.fleet.sim.signals(("road_fl", "road_fr"))[0]
+        frame.update(road_left_m=float(road[0]), road_right_m=float(road[1]), scenario=self.fleet.scenarios[0].name,
+                     driver=self.config.driver, fidelity=self.config.fidelity, speed_mps=self.fleet.params.speed_mps)
+        return self._renderer.draw(frame)
+
+    def close(self):
+        self._renderer = None

@@ -1,0 +1,231 @@
+"""The episode logic of the AARB environments, batched over N cars: action scaling, observation, reward,
+termination and per-car episodes. The scalar env is a fleet of one, the vector env a fleet of N: the same
+code path gives the same numbers.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from aarb_env import roads
+from aarb_env.config import OBSERVATION_BOUND, OBSERVATION_SCALES, PREVIEW_POINTS, PREVIEW_SCALE_M, EnvConfig
+from aarb_env.driver import Driver
+from aarb_env.rewards import TERMS
+from aarb_env.scenarios import make_scenario
+from aarb_env.simulator import Simulator
+from aarb_env.vehicle import KMH, VehicleParams, preset
+
+ROLL_LIMIT_RAD = np.deg2rad(10.0)
+"""Body roll beyond which an episode ends (rollover risk) [rad]."""
+LANE_LIMIT_M = 1.5
+"""Lateral deviation from the lane centre beyond which an episode ends (lane departure) [m]."""
+TERM_BOUNDS = {
+    "steering_wheel_torque": 10.0, "roll": ROLL_LIMIT_RAD, "yaw_rate_error": np.deg2rad(10.0),
+    "lateral_deviation": LANE_LIMIT_M, "heading": np.deg2rad(5.0), "roll_torque": 1.0, "roll_torque_rate": 2.0,
+}
+"""Magnitudes that bound r_min, the worst step reward: SI units, except roll_torque as a fraction of the
+maximum torque and roll_torque_rate as full swings (2 x max torque) per control period."""
+
+_DERIVED = ("yaw_rate_error", "yaw_rate_error_integral", "previous_action", "roll_torque_rate")
+
+
+def vehicle_for(config: EnvConfig, rng: np.random.Generator | None = None) -> VehicleParams:
+    """The episode's vehicle: the preset at the configured speed and torque, randomised if asked."""
+    params = preset(config.vehicle, config.setup)
+    speed_kmh, max_torque = config.speed_kmh, config.max_roll_torque or params.actuator.max_roll_torque_nm
+    changes = {}
+    r = config.randomize
+    if rng is not None and r:
+        draw = {key: float(rng.uniform(*bounds)) for key, bounds in sorted(r.items())}
+        if "mass_scale" in draw:
+            changes["mass_kg"] = params.mass_kg * draw["mass_scale"]
+        speed_kmh = draw.get("speed_kmh", speed_kmh)
+        max_torque = draw.get("max_roll_torque_nm", max_torque)
+        if "bump_steer_scale" in draw:
+            kc = params.kinematics
+            changes["kinematics"] = replace(
+                kc, bump_steer_rad_per_m=tuple(draw["bump_steer_scale"] * s for s in kc.bump_steer_rad_per_m))
+    changes["speed_mps"] = speed_kmh * KMH
+    changes["actuator"] = replace(params.actuator, max_roll_torque_nm=max_torque)
+    return params.with_changes(**changes)
+
+
+class Fleet:
+    """N cars driving AARB episodes; every array has the car as its first axis."""
+
+    def __init__(self, config: EnvConfig, num_cars: int = 1, params: VehicleParams | None = None):
+        self.config, self.num_cars = config, int(num_cars)
+        self.dt = 1.0 / config.control_hz
+        self.substeps = max(1, int(round(self.dt / 0.001)))  # physics substeps of about 1 ms
+        self.driver = Driver(config.driver, reaction_delay_s=config.driver_delay_s)
+        self.weights = config.weights
+        self._term_names = tuple(self.weights)
+        self._term_weights = np.array([self.weights[n] for n in self._term_names])
+        self._term_scales = np.array([TERMS[n].scale for n in self._term_names])
+        self.params = vehicle_for(config) if params is None else params
+        self.sim = self._simulator(self.params, self.num_cars)
+        self.observation_names = tuple(config.observation) + self._preview_names()
+        self.observation_scales = np.array([OBSERVATION_SCALES[n] for n in config.observation]
+                                           + [PREVIEW_SCALE_M] * (len(self.observation_names) - len(config.observation)))
+        sim_signals = [n for n in config.observation if n not in _DERIVED]
+        reward_signals = [TERMS[n].signal for n in self._term_names if n not in ("yaw_rate_error", "roll_torque_rate")]
+        needed = ["roll", "lateral_deviation", "yaw_rate", "yaw_rate_ref", "roll_torque"] + sim_signals + reward_signals
+        self.signal_names = self.sim.signal_names
+        self._read = tuple(dict.fromkeys(needed))
+        self._col = {name: i for i, name in enumerate(self._read)}
+        self._obs_cols = [self._col.get(n, -1) for n in config.observation]
+        self._r_min = -self.dt * float(np.sum(self._term_weights * (self._bounds() / self._term_scales) ** 2))
+        self.termination_penalty = self._r_min / (1.0 - config.gamma)
+        n = self.num_cars
+        self.max_torque = np.full(n, self.params.actuator.max_roll_torque_nm)
+        self.previous_action = np.zeros(n)
+        self.previous_torque = np.zeros(n)
+        self.yaw_rate_error_integral = np.zeros(n)
+        self.reference_cost = np.ones(n)
+        self.episode_cost = np.zeros(n)
+        self._preview = np.zeros((n, 1, 2 * PREVIEW_POINTS))
+        self.scenarios = [None] * n
+
+    # --- construction helpers ---------------------------------------------------------------------------
+
+    def _simulator(self, params: VehicleParams, num_cars: int) -> Simulator:
+        return Simulator(params, fidelity=self.config.fidelity, driver=self.driver, control_period_s=self.dt,
+                         substeps=self.substeps, num_cars=num_cars)
+
+    def _preview_names(self) -> tuple[str, ...]:
+        if self.config.preview_s <= 0:
+            return ()
+        return tuple(f"preview_{side}_{j}" for side in roads.SIDES for j in range(PREVIEW_POINTS))
+
+    def _bounds(self) -> np.ndarray:
+        bounds = dict(TERM_BOUNDS)
+        bounds["roll_torque"] *= self.params.actuator.max_roll_torque_nm
+        bounds["roll_torque_rate"] *= self.params.actuator.max_roll_torque_nm / self.dt
+        return np.array([bounds[n] for n in self._term_names])
+
+    @property
+    def randomized(self) -> bool:
+        return bool(self.config.randomize)
+
+    # --- episodes ---------------------------------------------------------------------------------------
+
+    def reset_cars(self, cars: list[int], rngs: list[np.random.Generator]) -> None:
+        """New episodes for ``cars``, drawn from their generators (vehicle first, then scenario)."""
+        if self.randomized:
+            if self.num_cars != 1:
+                raise ValueError("randomize needs a fleet of one car per vehicle (the scalar env)")
+            self.params = vehicle_for(self.config, rngs[0])
+            self.sim = self._simulator(self.params, 1)
+            self.max_torque[:] = self.params.actuator.max_roll_torque_nm
+        scenarios = [make_scenario(self.config.scenario, rng) for rng in rngs]
+        self.sim.reset(scenarios, cars)
+        for car, scenario in zip(cars, scenarios):
+            self.scenarios[car] = scenario
+        idx = np.asarray(cars)
+        self.previous_action[idx] = self.previous_torque[idx] = 0.0
+        self.yaw_rate_error_integral[idx] = 0.0
+        self.episode_cost[idx] = 0.0
+        if self.config.preview_s > 0:
+            self._load_preview(cars, scenarios)
+        if self.config.normalized:
+            self.reference_cost[idx] = self._passive_costs(scenarios)
+
+    def _load_preview(self, cars, scenarios) -> None:
+        steps = self.sim.capacity
+        if self._preview.shape[1] < steps:
+            grown = np.zeros((self.num_cars, steps, 2 * PREVIEW_POINTS))
+            grown[:, :self._preview.shape[1]] = self._preview
+            self._preview = grown
+        speed = self.params.speed_mps
+        distances = speed * self.config.preview_s * np.arange(1, PREVIEW_POINTS + 1) / PREVIEW_POINTS
+        x_front = speed * self.dt * np.arange(steps)
+        for car, scenario in zip(cars, scenarios):
+            heights = roads.preview(scenario.road, x_front, distances, self.params.track_m)  # (steps, 2, P)
+            self._preview[car] = heights.reshape(steps, 2 * PREVIEW_POINTS)
+
+    def _passive_costs(self, scenarios) -> np.ndarray:
+        """The passive car's (zero torque) raw cost of each episode: the normaliser of its rewards. On the
+        nonlinear fidelity the passive car runs on ``full`` (its small-signal twin), 50 times faster."""
+        fidelity = "full" if self.config.fidelity == "nonlinear" else self.config.fidelity
+        reference = Fleet(replace(self.config, normalize=False, randomize={}, fidelity=fidelity), len(scenarios),
+                          self.params)
+        reference.sim.reset(scenarios)
+        total = np.zeros(len(scenarios))
+        alive = np.ones(len(scenarios), dtype=bool)
+        zero = np.zeros((len(scenarios), 1))
+        while alive.any():
+            _, reward, terminated, truncated, _ = reference.step(zero, info=False)
+            total += np.where(alive, -reward, 0.0)
+            alive &= ~(terminated | truncated)
+        return np.maximum(total, 1e-9)
+
+    # --- stepping ---------------------------------------------------------------------------------------
+
+    def check_actions(self, actions) -> np.ndarray:
+        a = np.asarray(actions, dtype=np.float64).reshape(self.num_cars, -1)
+        if a.shape[1] != 1:
+            raise ValueError(f"action must have shape ({self.num_cars}, 1) (or (1,) per env), got {np.shape(actions)}")
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"action must be finite (NaN/inf given): {a[:, 0].tolist()}; allowed: [-1, 1], "
+                             "out-of-range values are clipped")
+        return np.clip(a[:, 0], -1.0, 1.0)
+
+    def step(self, actions, info: bool = True):
+        """One control period for every car: (obs, reward, terminated, truncated, info arrays)."""
+        action = self.check_actions(actions)
+        torque = action * self.max_torque
+        torque_rate = (torque - self.previous_torque) / self.dt
+        self.sim.step(torque)
+        y = self.sim.signals(self._read)
+        col = self._col
+        yaw_rate_error = y[:, col["yaw_rate"]] - y[:, col["yaw_rate_ref"]]
+        self.yaw_rate_error_integral += yaw_rate_error * self.dt
+        self.previous_action, self.previous_torque = action, torque
+        values = {"yaw_rate_error": yaw_rate_error, "roll_torque_rate": torque_rate}
+        terms = np.stack([values[n] if n in values else y[:, col[TERMS[n].signal]] for n in self._term_names], axis=1)
+        term_cost = self.dt * self._term_weights * (terms / self._term_scales) ** 2
+        cost = term_cost.sum(axis=1)
+        diverged = self.sim.diverged | ~np.isfinite(cost)
+        terminated = (diverged | (np.abs(y[:, col["roll"]]) > ROLL_LIMIT_RAD)
+                      | (np.abs(y[:, col["lateral_deviation"]]) > LANE_LIMIT_M))
+        truncated = self.sim.time_up & ~terminated
+        cost = np.where(diverged, -self._r_min, cost)
+        self.episode_cost += cost
+        reward = -cost + np.where(terminated, self.termination_penalty, 0.0)
+        reward = reward / self.reference_cost
+        observation = self.observe(y, values)
+        if not info:
+            return observation, reward, terminated, truncated, None
+        term_rewards = -term_cost / self.reference_cost[:, None]
+        extras = {
+            "rewards": {n: term_rewards[:, i] for i, n in enumerate(self._term_names)},
+            "signals": dict(zip(self.signal_names, self.sim.signals(self.signal_names).T)),
+            "cost": cost, "reference_cost": self.reference_cost.copy(),
+            "termination_penalty": np.where(terminated, self.termination_penalty / self.reference_cost, 0.0),
+        }
+        extras["signals"]["yaw_rate_error"] = yaw_rate_error
+        extras["signals"]["yaw_rate_error_integral"] = self.yaw_rate_error_integral.copy()
+        return observation, reward, terminated, truncated, extras
+
+    def observe(self, y: np.ndarray | None = None, values: dict | None = None) -> np.ndarray:
+        """The observation of every car, shape (N, len(observation_names)), float32."""
+        if y is None:
+            y = self.sim.signals(self._read)
+            values = {"yaw_rate_error": y[:, self._col["yaw_rate"]] - y[:, self._col["yaw_rate_ref"]]}
+        derived = {**values, "yaw_rate_error_integral": self.yaw_rate_error_integral,
+                   "previous_action": self.previous_action}
+        columns = [derived[n] if c < 0 else y[:, c] for n, c in zip(self.config.observation, self._obs_cols)]
+        obs = np.stack(columns, axis=1)
+        if self.config.preview_s > 0:
+            k = np.minimum(self.sim.step_index, self._preview.shape[1] - 1)
+            obs = np.concatenate([obs, self._preview[np.arange(self.num_cars), k]], axis=1)
+        obs = np.clip(obs / self.observation_scales, -OBSERVATION_BOUND, OBSERVATION_BOUND)
+        return np.nan_to_num(obs, nan=0.0, copy=False)
+
+    def add_noise(self, obs: np.ndarray, rngs: list[np.random.Generator]) -> np.ndarray:
+        if self.config.sensor_noise <= 0:
+            return obs
+        noise = np.stack([rng.standard_normal(obs.shape[1]) for rng in rngs])
+        return obs + self.config.sensor_noise * noise

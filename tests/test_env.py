@@ -1,0 +1,185 @@
+"""The Gymnasium environments: the ecosystem's own checkers, determinism, errors and the reward's books."""
+
+import subprocess
+import sys
+import warnings
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env as gym_check_env
+from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+import aarb_env
+from aarb_env.env import AARBEnv
+
+IDS = sorted(aarb_env.ENV_IDS)
+
+
+@pytest.mark.parametrize("fidelity", ["design", "full", "nonlinear"])
+@pytest.mark.parametrize("driver", ["hands_off", "in_loop"])
+@pytest.mark.parametrize("env_id", IDS)
+def test_checkers_pass_on_every_id_driver_and_fidelity(env_id, driver, fidelity):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no warning left unexplained
+        env = gym.make(env_id, driver=driver, fidelity=fidelity)
+        gym_check_env(env.unwrapped, skip_render_check=True)
+        sb3_check_env(env.unwrapped, warn=True)
+
+
+def _episode(env, seed, actions):
+    obs, _ = env.reset(seed=seed)
+    out = [obs]
+    for a in actions:
+        obs, reward, terminated, truncated, info = env.step(a)
+        out.append(np.append(obs, reward))
+        if terminated or truncated:
+            break
+    return out
+
+
+def test_same_seed_same_episode_bit_for_bit():
+    actions = np.random.default_rng(0).uniform(-1, 1, size=(300, 1)).astype(np.float32)
+    for env_id in ("AARB/Mixed-v0", "AARB/RoughRoad-v0"):
+        env = gym.make(env_id, sensor_noise=0.05)
+        a, b = _episode(env, 11, actions), _episode(env, 11, actions)
+        assert all(np.array_equal(x, y) for x, y in zip(a, b))
+        c = _episode(env, 12, actions)
+        assert not all(np.array_equal(x, y) for x, y in zip(a, c))
+
+
+def test_zero_torque_reward_is_the_sum_of_its_named_terms():
+    env = gym.make("AARB/Bank-v0", driver="in_loop")
+    env.reset(seed=0)
+    total, terms = 0.0, 0.0
+    while True:
+        _, reward, terminated, truncated, info = env.step(np.zeros(1, dtype=np.float32))
+        total += reward
+        terms += sum(info["rewards"].values()) + info["termination_penalty"]
+        assert reward == pytest.approx(sum(info["rewards"].values()) + info["termination_penalty"], rel=1e-12)
+        if terminated or truncated:
+            break
+    assert truncated and total == pytest.approx(terms) and total < 0
+    assert set(info["rewards"]) == {"steering_wheel_torque", "roll", "roll_torque", "roll_torque_rate"}
+    assert info["rewards"]["roll_torque"] == 0.0
+    assert info["signals"]["steering_wheel_torque"] > 0.1  # N m, SI
+
+
+def test_terminated_is_physical_and_truncated_is_time_up():
+    env = gym.make("AARB/Bank-v0", driver="hands_off")  # the passive car leaves its lane
+    env.reset(seed=0)
+    steps = 0
+    while True:
+        _, reward, terminated, truncated, info = env.step(np.zeros(1, dtype=np.float32))
+        steps += 1
+        if terminated or truncated:
+            break
+    assert terminated and not truncated and abs(info["signals"]["lateral_deviation"]) > 1.5
+    assert reward < env.unwrapped.fleet.termination_penalty / 2  # priced as r_min / (1 - gamma)
+    assert steps * env.unwrapped.dt < 10.0
+
+
+def test_observation_names_and_scales_give_physical_values():
+    env = gym.make("AARB/Bank-v0")
+    env.reset(seed=0)
+    for _ in range(400):
+        obs, *_, info = env.step(np.zeros(1, dtype=np.float32))
+    names, scales = env.unwrapped.observation_names, env.unwrapped.observation_scales
+    physical = obs * scales
+    for name in ("roll", "yaw_rate", "lateral_deviation", "steering_wheel_torque"):
+        assert physical[names.index(name)] == pytest.approx(info["signals"][name], rel=1e-5, abs=1e-9)
+
+
+def test_actions_are_clipped_and_nan_is_rejected():
+    env = gym.make("AARB/Bump-v0")
+    env.reset(seed=0)
+    _, _, _, _, info = env.step(np.array([5.0], dtype=np.float32))
+    assert info["signals"]["roll_torque"] == pytest.approx(2000.0)
+    with pytest.raises(ValueError, match="action must be finite"):
+        env.step(np.array([np.nan], dtype=np.float32))
+
+
+def test_preview_adds_road_heights_ahead():
+    env = gym.make("AARB/Bump-v0", preview_s=1.0)
+    obs, _ = env.reset(seed=0)
+    names = env.unwrapped.observation_names
+    assert len(names) == 15 + 20 and names[-1] == "preview_right_9"
+    right = obs[names.index("preview_right_0"):]
+    assert right.max() == 0.0  # the bump at 30 m is beyond the 27.8 m preview at t = 0
+    for _ in range(20):
+        obs, *_ = env.step(np.zeros(1, dtype=np.float32))
+    right = obs[names.index("preview_right_0"):] * 0.05
+    left = obs[names.index("preview_left_0"):names.index("preview_right_0")]
+    assert right.max() > 0.01 and np.all(left == 0.0)  # m: the right-side bump is seen, not on the left
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    ({"setup": "setup9"}, r"setup='setup9' is not allowed; allowed: \['setup1', 'setup2'\]"),
+    ({"driver": "robot"}, r"driver='robot' is not allowed"),
+    ({"fidelity": "cartoon"}, r"fidelity='cartoon' is not allowed"),
+    ({"speed_kmh": -5}, r"speed_kmh=-5 is out of range; allowed \[20.0, 200.0\]"),
+    ({"control_hz": 0}, r"control_hz=0 is out of range"),
+    ({"reward": "fun"}, r"unknown reward preset 'fun'"),
+    ({"reward": {"roll": -1.0}}, r"reward weight 'roll' = -1.0"),
+    ({"observation": ["roll", "warp"]}, r"unknown or repeated names \['warp'\]"),
+    ({"randomize": {"mass_scale": [0.1, 3.0]}}, r"randomize\['mass_scale'\]=\[0.1, 3.0\]"),
+    ({"randomize": {"colour": [0, 1]}}, r"randomize key 'colour' is not allowed"),
+    ({"preview_s": 9.0}, r"preview_s=9.0 is out of range"),
+    ({"warp": 1}, r"unknown keyword argument\(s\) \['warp'\]; allowed:"),
+])
+def test_bad_kwargs_name_the_key_and_the_allowed_values(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        gym.make("AARB/Bump-v0", **kwargs)
+
+
+def test_domain_randomisation_draws_from_the_env_generator():
+    env = gym.make("AARB/Bump-v0", randomize={"mass_scale": [0.8, 1.2], "speed_kmh": [80, 120]})
+    speeds = set()
+    for seed in (1, 2, 3):
+        env.reset(seed=seed)
+        speeds.add(round(env.unwrapped.fleet.params.speed_mps, 6))
+    env.reset(seed=1)
+    again = round(env.unwrapped.fleet.params.speed_mps, 6)
+    assert len(speeds) == 3 and again in speeds
+    assert all(80 / 3.6 <= s <= 120 / 3.6 for s in speeds)
+
+
+def test_mixed_rewards_are_normalised_by_the_passive_episode():
+    env = gym.make("AARB/Mixed-v0")
+    _, info = env.reset(seed=5)
+    total = 0.0
+    while True:
+        _, reward, terminated, truncated, step_info = env.step(np.zeros(1, dtype=np.float32))
+        total += reward
+        if terminated or truncated:
+            break
+    assert total == pytest.approx(-1.0, rel=1e-9)  # the passive car scores -1 by construction
+    assert info["reference_cost"] > 0
+
+
+def test_render_returns_an_rgb_frame():
+    env = gym.make("AARB/Bump-v0", render_mode="rgb_array")
+    env.reset(seed=0)
+    for _ in range(50):
+        env.step(np.array([0.3], dtype=np.float32))
+    frame = env.render()
+    assert frame.dtype == np.uint8 and frame.ndim == 3 and frame.shape[2] == 3
+
+
+def test_registration_works_in_a_spawned_subprocess(tmp_path):
+    """SubprocVecEnv with spawn starts fresh interpreters: the 'module:ID' form must register on its own."""
+    script = tmp_path / "spawned.py"
+    script.write_text(
+        "import multiprocessing as mp\n"
+        "def make(_):\n"
+        "    import gymnasium as gym\n"
+        "    env = gym.make('aarb_env:AARB/Bump-v0')\n"
+        "    return env.reset(seed=0)[0].shape\n"
+        "if __name__ == '__main__':\n"
+        "    with mp.get_context('spawn').Pool(1) as pool:\n"
+        "        print(pool.map(make, [0])[0])\n")
+    out = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "(15,)"
+    aarb_env.register_envs()  # idempotent
+    assert isinstance(gym.make("AARB/Bump-v0").unwrapped, AARBEnv)
