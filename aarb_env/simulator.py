@@ -308,7 +308,6 @@ class Simulator:
             z = z + h / 6 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0])
             torque = torque + h / 6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
         self.state, self.roll_torque = z, torque
-        self._last_target = target
 
     def _tyre_forces(self, z: np.ndarray, controls: np.ndarray, exo: np.ndarray) -> np.ndarray:
         """Magic-formula lateral forces [N], (N, 4), from the slip, camber and load outputs (which do not
@@ -323,14 +322,13 @@ class Simulator:
     def _inputs_now(self) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
         cars = np.arange(self.num_cars)
         k = np.minimum(self.step_index, self._exo.shape[1] - 1)
-        target = getattr(self, "_last_target", np.zeros(self.num_cars)) if self.fidelity == "nonlinear" else None
-        controls = np.stack([self.roll_torque, self._current_target(k) if target is None else target], axis=1)
+        controls = np.stack([self.roll_torque, self._current_target(k)], axis=1)
         exo = self._exo[cars, k]
         forces = self._tyre_forces(self.state, controls, exo) if self.fidelity == "nonlinear" else None
         return controls, exo, forces
 
     def _current_target(self, k: np.ndarray) -> np.ndarray:
-        """The target the arm pulls towards during the current period (without advancing the delay line)."""
+        """The target the arm pulls towards over the coming period (signals are read at its start)."""
         if not self.driver.in_loop:
             return np.zeros(self.num_cars)
         cars = np.arange(self.num_cars)
