@@ -77,6 +77,8 @@ class EnvConfig:
     """Discount factor that prices an early termination as r_min / (1 - gamma)."""
     driver_delay_s: float = 0.2
     """Reaction delay of the in-loop driver [s] (the thesis also uses 0.5 s)."""
+    info_signals: bool = True
+    """Put every signal and reward term into ``info`` (False: an empty info, for training throughput)."""
 
     def __post_init__(self) -> None:
         def choice(key, value, allowed):
@@ -100,6 +102,8 @@ class EnvConfig:
         number("driver_delay_s", self.driver_delay_s, 0.0, 2.0)
         if self.max_roll_torque is not None:
             number("max_roll_torque", self.max_roll_torque, 1.0, 10000.0)
+        if not isinstance(self.info_signals, bool):
+            raise ValueError(f"info_signals={self.info_signals!r}; allowed: True or False")
         if self.normalize is not None and not isinstance(self.normalize, bool):
             raise ValueError(f"normalize={self.normalize!r}; allowed: True, False or None")
         try:

@@ -75,7 +75,10 @@ class Fleet:
         self.signal_names = self.sim.signal_names
         self._read = tuple(dict.fromkeys(needed))
         self._col = {name: i for i, name in enumerate(self._read)}
-        self._obs_cols = [self._col.get(n, -1) for n in config.observation]
+        self._obs_from_signals = [i for i, n in enumerate(config.observation) if n in self._col]
+        self._obs_signal_cols = [self._col[config.observation[i]] for i in self._obs_from_signals]
+        self._obs_derived = [(i, n) for i, n in enumerate(config.observation) if n not in self._col]
+        self._inverse_scales = 1.0 / self.observation_scales
         self._r_min = -self.dt * float(np.sum(self._term_weights * (self._bounds() / self._term_scales) ** 2))
         self.termination_penalty = self._r_min / (1.0 - config.gamma)
         n = self.num_cars
@@ -201,7 +204,7 @@ class Fleet:
         term_rewards = -term_cost / self.reference_cost[:, None]
         extras = {
             "rewards": {n: term_rewards[:, i] for i, n in enumerate(self._term_names)},
-            "signals": dict(zip(self.signal_names, self.sim.signals(self.signal_names).T)),
+            "signals": dict(zip(self.signal_names, self.sim.snapshot().T)),
             "cost": cost, "reference_cost": self.reference_cost.copy(),
             "termination_penalty": np.where(terminated, self.termination_penalty / self.reference_cost, 0.0),
         }
@@ -210,22 +213,27 @@ class Fleet:
         return observation, reward, terminated, truncated, extras
 
     def observe(self, y: np.ndarray | None = None, values: dict | None = None) -> np.ndarray:
-        """The observation of every car, shape (N, len(observation_names)), float32."""
+        """The observation of every car, shape (N, len(observation_names)), float64 in nominal scales."""
         if y is None:
             y = self.sim.signals(self._read)
             values = {"yaw_rate_error": y[:, self._col["yaw_rate"]] - y[:, self._col["yaw_rate_ref"]]}
+        obs = np.empty((self.num_cars, len(self.observation_names)))
+        obs[:, self._obs_from_signals] = y[:, self._obs_signal_cols]
         derived = {**values, "yaw_rate_error_integral": self.yaw_rate_error_integral,
                    "previous_action": self.previous_action}
-        columns = [derived[n] if c < 0 else y[:, c] for n, c in zip(self.config.observation, self._obs_cols)]
-        obs = np.stack(columns, axis=1)
+        for position, name in self._obs_derived:
+            obs[:, position] = derived[name]
         if self.config.preview_s > 0:
             k = np.minimum(self.sim.step_index, self._preview.shape[1] - 1)
-            obs = np.concatenate([obs, self._preview[np.arange(self.num_cars), k]], axis=1)
-        obs = np.clip(obs / self.observation_scales, -OBSERVATION_BOUND, OBSERVATION_BOUND)
-        return np.nan_to_num(obs, nan=0.0, copy=False)
+            obs[:, len(self.config.observation):] = self._preview[np.arange(self.num_cars), k]
+        obs *= self._inverse_scales
+        np.clip(obs, -OBSERVATION_BOUND, OBSERVATION_BOUND, out=obs)
+        if not np.isfinite(obs.sum()):
+            np.nan_to_num(obs, nan=0.0, copy=False)
+        return obs
 
     def add_noise(self, obs: np.ndarray, rngs: list[np.random.Generator]) -> np.ndarray:
-        if self.config.sensor_noise <= 0:
+        if self.config.sensor_noise <= 0 or len(rngs) == 0:
             return obs
         noise = np.stack([rng.standard_normal(obs.shape[1]) for rng in rngs])
         return obs + self.config.sensor_noise * noise

@@ -102,7 +102,12 @@ class Simulator:
                       "roll_torque": "N m", "roll_torque_command": "N m", "yaw_rate_ref": "rad/s", "time": "s",
                       **{f"wheel_load_{w}": "N" for w in WHEELS}}
         self.signal_names = self.output_names + EXTRA_SIGNALS + self.exo_names
-        self._exo_index = {name: i for i, name in enumerate(self.exo_names)}
+        self._signal_index = {name: i for i, name in enumerate(self.signal_names)}
+        self._D_ctrl, self._D_exo = self._D[:, :2], self._D[:, self._exo_slice]
+        self._load_change_rows = [self._output_index[f"wheel_load_change_{w}"] for w in WHEELS]
+        self._cars = np.arange(num_cars)
+        self._all_columns = np.arange(len(self.signal_names))
+        self._snapshot = None
         self.units.update({name: UNITS.get(name, "") for name in self.exo_names})
         self.units.update(prescribed_hand_torque="N m", lane_curvature="1/m")
         if fidelity == "nonlinear":
@@ -111,6 +116,7 @@ class Simulator:
             rows = lambda prefix: [self._output_index[f"{prefix}_{w}"] for w in WHEELS]  # noqa: E731
             self._slip_rows, self._camber_rows = rows("slip_angle"), rows("camber")
             self._load_rows = rows("wheel_load_change")
+            self._D_tyre = self._D[:, self._tyre_slice]
         self._static_loads = static_wheel_loads(params)
         self._allocate(1)
 
@@ -230,6 +236,7 @@ class Simulator:
         self.roll_torque[car] = self.roll_torque_command[car] = 0.0
         self._delay_line[car] = 0.0
         self.scenarios[car] = scenario
+        self._snapshot = None
 
     # --- stepping ----------------------------------------------------------------------------------------
 
@@ -266,7 +273,9 @@ class Simulator:
                 controls = np.stack([command, target], axis=1)
                 self.state = self.state @ self.model.Phi.T + controls @ self.model.Gamma.T + self._forcing[cars, k]
         self.step_index = self.step_index + 1
-        bad = ~np.all(np.isfinite(self.state), axis=1)
+        self._snapshot = None
+        with np.errstate(invalid="ignore", over="ignore"):
+            bad = ~np.isfinite(self.state.sum(axis=1))
         self.diverged |= bad
 
     def _driver_target(self, k: np.ndarray) -> np.ndarray:
@@ -319,14 +328,6 @@ class Simulator:
 
     # --- signals -----------------------------------------------------------------------------------------
 
-    def _inputs_now(self) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
-        cars = np.arange(self.num_cars)
-        k = np.minimum(self.step_index, self._exo.shape[1] - 1)
-        controls = np.stack([self.roll_torque, self._current_target(k)], axis=1)
-        exo = self._exo[cars, k]
-        forces = self._tyre_forces(self.state, controls, exo) if self.fidelity == "nonlinear" else None
-        return controls, exo, forces
-
     def _current_target(self, k: np.ndarray) -> np.ndarray:
         """The target the arm pulls towards over the coming period (signals are read at its start)."""
         if not self.driver.in_loop:
@@ -336,51 +337,59 @@ class Simulator:
             return self.state @ self.model.driver_gain + self.model.driver_curvature_gain * self._curvature_ahead[cars, k]
         return self._delay_line[cars, k % self.delay_steps]
 
+    def snapshot(self) -> np.ndarray:
+        """Every signal now, shape (num_cars, len(signal_names)), SI units; computed once per step."""
+        if self._snapshot is None:
+            self._snapshot = self._compute(self._all_columns)
+        return self._snapshot
+
     def signals(self, names: Sequence[str]) -> np.ndarray:
         """The named signals now, shape (num_cars, len(names)), SI units (``units[name]``)."""
         key = tuple(names)
-        plan = self._plans.get(key)
-        if plan is None:
-            plan = self._plans[key] = self._plan(key)
-        rows, columns, extras = plan
-        out = np.empty((self.num_cars, len(key)))
-        if rows.size:
-            controls, exo, forces = self._inputs_now()
-            value = self.state @ self._C[rows].T + controls @ self._D[rows, :2].T \
-                + exo @ self._D[rows][:, self._exo_slice].T
-            if forces is not None:
-                value += forces @ self._D[rows][:, self._tyre_slice].T
-            out[:, columns] = value
-        for column, name in extras:
-            out[:, column] = self._extra_signal(name)
+        columns = self._plans.get(key)
+        if columns is None:
+            unknown = [n for n in key if n not in self._signal_index]
+            if unknown:
+                raise SimulationError(f"unknown signal(s) {unknown}; known: {list(self.signal_names)}")
+            columns = self._plans[key] = np.array([self._signal_index[n] for n in key], dtype=np.int64)
+        if self._snapshot is not None:
+            return self._snapshot[:, columns]
+        return self._compute(columns)
+
+    def _compute(self, columns: np.ndarray) -> np.ndarray:
+        """The signals at ``columns`` of ``signal_names``: model outputs, then the extras and exogenous ones."""
+        k = np.minimum(self.step_index, self.capacity - 1)
+        controls = np.stack([self.roll_torque, self._current_target(k)], axis=1)
+        exo = self._exo[self._cars, k]
+        n_out = len(self.output_names)
+        is_output = columns < n_out
+        out = np.empty((self.num_cars, columns.size))
+        rows = columns[is_output]
+        if self.fidelity == "nonlinear" or np.any(columns >= n_out + 4):  # wheel loads need load changes
+            rows_needed = np.union1d(rows, self._load_change_rows)
+        else:
+            rows_needed = rows
+        y = self.state @ self._C[rows_needed].T + controls @ self._D_ctrl[rows_needed].T + exo @ self._D_exo[rows_needed].T
+        if self.fidelity == "nonlinear":
+            y += self._tyre_forces(self.state, controls, exo) @ self._D_tyre[rows_needed].T
+        position = {row: i for i, row in enumerate(rows_needed.tolist())}
+        out[:, is_output] = y[:, [position[r] for r in rows.tolist()]]
+        for j in np.flatnonzero(~is_output):
+            c = columns[j] - n_out
+            if c == 0:
+                out[:, j] = self.roll_torque
+            elif c == 1:
+                out[:, j] = self.roll_torque_command
+            elif c == 2:
+                out[:, j] = self._yaw_rate_ref[self._cars, k]
+            elif c == 3:
+                out[:, j] = self.step_index * self.dt
+            elif c < 8:
+                out[:, j] = self._static_loads[c - 4] + y[:, position[self._load_change_rows[c - 4]]]
+            else:
+                out[:, j] = exo[:, c - 8]
         return out
 
     def signal(self, name: str) -> np.ndarray:
         """One named signal now, shape (num_cars,), SI units (``units[name]``)."""
         return self.signals((name,))[:, 0]
-
-    def _plan(self, names: tuple[str, ...]):
-        unknown = [n for n in names if n not in self._output_index and n not in EXTRA_SIGNALS
-                   and n not in self._exo_index]
-        if unknown:
-            raise SimulationError(f"unknown signal(s) {unknown}; known: {list(self.signal_names)}")
-        columns = [i for i, n in enumerate(names) if n in self._output_index]
-        rows = np.array([self._output_index[names[i]] for i in columns], dtype=np.int64)
-        extras = [(i, n) for i, n in enumerate(names) if n not in self._output_index]
-        return rows, np.array(columns, dtype=np.int64), extras
-
-    def _extra_signal(self, name: str) -> np.ndarray:
-        if name in self._exo_index:
-            k = np.minimum(self.step_index, self._exo.shape[1] - 1)
-            return self._exo[np.arange(self.num_cars), k, self._exo_index[name]]
-        if name == "roll_torque":
-            return self.roll_torque
-        if name == "roll_torque_command":
-            return np.asarray(self.roll_torque_command, dtype=float)
-        if name == "yaw_rate_ref":
-            k = np.minimum(self.step_index, self._yaw_rate_ref.shape[1] - 1)
-            return self._yaw_rate_ref[np.arange(self.num_cars), k]
-        if name == "time":
-            return self.time_s.astype(float)
-        wheel = name[len("wheel_load_"):]
-        return self._static_loads[WHEELS.index(wheel)] + self.signal(f"wheel_load_change_{wheel}")

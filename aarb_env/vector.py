@@ -71,11 +71,11 @@ class AARBVectorEnv(VectorEnv):
     def step(self, actions):
         if self._rngs is None:
             raise RuntimeError("call reset() before step()")
-        obs, reward, terminated, truncated, info = self.fleet.step(actions)
-        running = [i for i in range(self.num_envs) if not self._autoreset[i]]
+        obs, reward, terminated, truncated, info = self.fleet.step(actions, info=self.config.info_signals)
         restart = np.flatnonzero(self._autoreset).tolist()
-        noisy = obs.copy()
-        if running:
+        noisy = obs
+        if self.config.sensor_noise > 0:
+            running = np.flatnonzero(~self._autoreset)
             noisy[running] = self.fleet.add_noise(obs[running], [self._rngs[i] for i in running])
         if restart:
             self.fleet.reset_cars(restart, [self._rngs[i] for i in restart])
@@ -84,4 +84,4 @@ class AARBVectorEnv(VectorEnv):
             reward[restart] = 0.0
             terminated[restart] = truncated[restart] = False
         self._autoreset = terminated | truncated
-        return noisy.astype(np.float32), reward, terminated, truncated, info
+        return noisy.astype(np.float32), reward, terminated, truncated, info or {}
