@@ -103,7 +103,8 @@ class Simulator:
                       **{f"wheel_load_{w}": "N" for w in WHEELS}}
         self.signal_names = self.output_names + EXTRA_SIGNALS + self.exo_names
         self._signal_index = {name: i for i, name in enumerate(self.signal_names)}
-        self._D_ctrl, self._D_exo = self._D[:, :2], self._D[:, self._exo_slice]
+        # outputs = [state, roll_torque, driver_target, exogenous (, tyre forces)] @ _output_map.T
+        self._output_map = np.hstack([self._C, self._D])
         self._load_change_rows = [self._output_index[f"wheel_load_change_{w}"] for w in WHEELS]
         self._cars = np.arange(num_cars)
         self._all_columns = np.arange(len(self.signal_names))
@@ -116,7 +117,15 @@ class Simulator:
             rows = lambda prefix: [self._output_index[f"{prefix}_{w}"] for w in WHEELS]  # noqa: E731
             self._slip_rows, self._camber_rows = rows("slip_angle"), rows("camber")
             self._load_rows = rows("wheel_load_change")
-            self._D_tyre = self._D[:, self._tyre_slice]
+            tyre_rows = self._slip_rows + self._camber_rows + self._load_rows
+            self._tyre_map_state = np.ascontiguousarray(self._C[tyre_rows].T)
+            self._tyre_map_torque = self._D[tyre_rows, 0]
+            self._tyre_map_target = self._D[tyre_rows, 1]
+            self._tyre_map_exo = np.ascontiguousarray(self._D[tyre_rows][:, self._exo_slice].T)
+            B = sys.B
+            self._rk4_matrices = (np.ascontiguousarray(sys.A.T), B[:, 0], B[:, 1],
+                                  np.ascontiguousarray(B[:, self._exo_slice].T),
+                                  np.ascontiguousarray(B[:, self._tyre_slice].T))
         self._static_loads = static_wheel_loads(params)
         self._allocate(1)
 
@@ -292,39 +301,38 @@ class Simulator:
         return late
 
     def _step_nonlinear(self, command: np.ndarray, target: np.ndarray, k: np.ndarray) -> None:
-        sys, a = self.model.system, self.params.actuator
-        cars = np.arange(self.num_cars)
-        A, B = sys.A, sys.B
-        B_ctrl, B_exo, B_tyre = B[:, :2], B[:, self._exo_slice], B[:, self._tyre_slice]
+        a = self.params.actuator
+        A_T, B_torque, B_target, B_exo_T, B_tyre_T = self._rk4_matrices
         limited = np.clip(command, -a.max_roll_torque_nm, a.max_roll_torque_nm)
-        rate_per_s = 2 * np.pi * a.bandwidth_hz
+        rate_per_s, max_rate = 2 * np.pi * a.bandwidth_hz, a.max_roll_torque_rate_nm_per_s
 
-        def derivative(z: np.ndarray, torque: np.ndarray, exo: np.ndarray):
-            controls = np.stack([torque, target], axis=1)
-            forces = self._tyre_forces(z, controls, exo)
-            z_dot = z @ A.T + controls @ B_ctrl.T + exo @ B_exo.T + forces @ B_tyre.T
-            torque_dot = np.clip(rate_per_s * (limited - torque), -a.max_roll_torque_rate_nm_per_s,
-                                 a.max_roll_torque_rate_nm_per_s)
-            return z_dot, torque_dot
+        def derivative(z, torque, held, tyre_held):
+            forces = self._tyre_forces_from(z, torque, tyre_held)
+            z_dot = z @ A_T + torque[:, None] * B_torque + held + forces @ B_tyre_T
+            return z_dot, np.clip(rate_per_s * (limited - torque), -max_rate, max_rate)
 
         z, torque, h = self.state, self.roll_torque, self.h
         for j in range(self.substeps):
-            exo = self._exo_fine[cars, k, j]
-            k1 = derivative(z, torque, exo)
-            k2 = derivative(z + 0.5 * h * k1[0], torque + 0.5 * h * k1[1], exo)
-            k3 = derivative(z + 0.5 * h * k2[0], torque + 0.5 * h * k2[1], exo)
-            k4 = derivative(z + h * k3[0], torque + h * k3[1], exo)
+            exo = self._exo_fine[self._cars, k, j]
+            held = exo @ B_exo_T + target[:, None] * B_target  # inputs held over the substep
+            tyre_held = target[:, None] * self._tyre_map_target + exo @ self._tyre_map_exo
+            k1 = derivative(z, torque, held, tyre_held)
+            k2 = derivative(z + 0.5 * h * k1[0], torque + 0.5 * h * k1[1], held, tyre_held)
+            k3 = derivative(z + 0.5 * h * k2[0], torque + 0.5 * h * k2[1], held, tyre_held)
+            k4 = derivative(z + h * k3[0], torque + h * k3[1], held, tyre_held)
             z = z + h / 6 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0])
             torque = torque + h / 6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
         self.state, self.roll_torque = z, torque
 
+    def _tyre_forces_from(self, z: np.ndarray, torque: np.ndarray, held: np.ndarray) -> np.ndarray:
+        """Magic-formula lateral forces [N], (N, 4), from the slip, camber and load-change outputs (which do
+        not depend on the tyre forces themselves); ``held`` is the part from the driver target and road."""
+        v = z @ self._tyre_map_state + torque[:, None] * self._tyre_map_torque + held  # (N, 12)
+        return self.tyres.force(v[:, 0:4], v[:, 4:8], self._static_loads + v[:, 8:12])
+
     def _tyre_forces(self, z: np.ndarray, controls: np.ndarray, exo: np.ndarray) -> np.ndarray:
-        """Magic-formula lateral forces [N], (N, 4), from the slip, camber and load outputs (which do not
-        depend on the tyre forces themselves)."""
-        C, D = self._C, self._D
-        lin = lambda rows: z @ C[rows].T + controls @ D[rows, :2].T + exo @ D[rows, self._exo_slice].T  # noqa: E731
-        loads = self._static_loads + lin(self._load_rows)
-        return self.tyres.force(lin(self._slip_rows), lin(self._camber_rows), loads)
+        held = controls[:, 1:2] * self._tyre_map_target + exo @ self._tyre_map_exo
+        return self._tyre_forces_from(z, controls[:, 0], held)
 
     # --- signals -----------------------------------------------------------------------------------------
 
@@ -340,54 +348,56 @@ class Simulator:
     def snapshot(self) -> np.ndarray:
         """Every signal now, shape (num_cars, len(signal_names)), SI units; computed once per step."""
         if self._snapshot is None:
-            self._snapshot = self._compute(self._all_columns)
+            self._snapshot = self._compute(self._plan(self.signal_names))
         return self._snapshot
 
     def signals(self, names: Sequence[str]) -> np.ndarray:
         """The named signals now, shape (num_cars, len(names)), SI units (``units[name]``)."""
+        plan = self._plan(names)
+        if self._snapshot is not None:
+            return self._snapshot[:, plan["columns"]]
+        return self._compute(plan)
+
+    def _plan(self, names: Sequence[str]) -> dict:
+        """How to compute the named signals: the rows of the output map they need, and where they go."""
         key = tuple(names)
-        columns = self._plans.get(key)
-        if columns is None:
+        plan = self._plans.get(key)
+        if plan is None:
             unknown = [n for n in key if n not in self._signal_index]
             if unknown:
                 raise SimulationError(f"unknown signal(s) {unknown}; known: {list(self.signal_names)}")
-            columns = self._plans[key] = np.array([self._signal_index[n] for n in key], dtype=np.int64)
-        if self._snapshot is not None:
-            return self._snapshot[:, columns]
-        return self._compute(columns)
+            columns = np.array([self._signal_index[n] for n in key], dtype=np.int64)
+            n_out = len(self.output_names)
+            is_output = columns < n_out
+            only_outputs = bool(is_output.all())
+            rows = columns if only_outputs else np.union1d(columns[is_output], self._load_change_rows)
+            plan = self._plans[key] = {
+                "columns": columns, "only_outputs": only_outputs, "is_output": is_output,
+                "map": np.ascontiguousarray(self._output_map[rows].T),
+                "output_positions": np.searchsorted(rows, columns[is_output]) if not only_outputs else None,
+                "load_positions": np.searchsorted(rows, self._load_change_rows) if not only_outputs else None,
+                "extra_positions": columns[~is_output] - n_out,
+            }
+        return plan
 
-    def _compute(self, columns: np.ndarray) -> np.ndarray:
-        """The signals at ``columns`` of ``signal_names``: model outputs, then the extras and exogenous ones."""
+    def _compute(self, plan: dict) -> np.ndarray:
+        """Model outputs as one product [state, controls, exogenous (, tyre forces)] @ map; then the extras."""
         k = np.minimum(self.step_index, self.capacity - 1)
-        controls = np.stack([self.roll_torque, self._current_target(k)], axis=1)
+        target = self._current_target(k)
         exo = self._exo[self._cars, k]
-        n_out = len(self.output_names)
-        is_output = columns < n_out
-        out = np.empty((self.num_cars, columns.size))
-        rows = columns[is_output]
-        if self.fidelity == "nonlinear" or np.any(columns >= n_out + 4):  # wheel loads need load changes
-            rows_needed = np.union1d(rows, self._load_change_rows)
-        else:
-            rows_needed = rows
-        y = self.state @ self._C[rows_needed].T + controls @ self._D_ctrl[rows_needed].T + exo @ self._D_exo[rows_needed].T
+        parts = [self.state, self.roll_torque[:, None], target[:, None], exo]
         if self.fidelity == "nonlinear":
-            y += self._tyre_forces(self.state, controls, exo) @ self._D_tyre[rows_needed].T
-        position = {row: i for i, row in enumerate(rows_needed.tolist())}
-        out[:, is_output] = y[:, [position[r] for r in rows.tolist()]]
-        for j in np.flatnonzero(~is_output):
-            c = columns[j] - n_out
-            if c == 0:
-                out[:, j] = self.roll_torque
-            elif c == 1:
-                out[:, j] = self.roll_torque_command
-            elif c == 2:
-                out[:, j] = self._yaw_rate_ref[self._cars, k]
-            elif c == 3:
-                out[:, j] = self.step_index * self.dt
-            elif c < 8:
-                out[:, j] = self._static_loads[c - 4] + y[:, position[self._load_change_rows[c - 4]]]
-            else:
-                out[:, j] = exo[:, c - 8]
+            parts.append(self._tyre_forces(self.state, np.stack([self.roll_torque, target], axis=1), exo))
+        y = np.concatenate(parts, axis=1) @ plan["map"]
+        if plan["only_outputs"]:
+            return y
+        loads = self._static_loads + y[:, plan["load_positions"]]
+        extras = np.concatenate([self.roll_torque[:, None], self.roll_torque_command[:, None],
+                                 self._yaw_rate_ref[self._cars, k][:, None], (self.step_index * self.dt)[:, None],
+                                 loads, exo], axis=1)
+        out = np.empty((self.num_cars, plan["columns"].size))
+        out[:, plan["is_output"]] = y[:, plan["output_positions"]]
+        out[:, ~plan["is_output"]] = extras[:, plan["extra_positions"]]
         return out
 
     def signal(self, name: str) -> np.ndarray:
