@@ -249,6 +249,28 @@ class Simulator:
 
     # --- stepping ----------------------------------------------------------------------------------------
 
+    def episode(self, car: int) -> dict:
+        """One car's episode as a linear discrete system (linear fidelities; for the clairvoyant optimum):
+        z[k+1] = Phi z[k] + Gamma [torque[k], target[k]] + forcing[k], outputs at step k
+        y = output_map @ [z, torque, target, exogenous[k]], the driver's target as in ``driver_buffer``."""
+        n_steps = int(self.num_steps[car])
+        return {
+            "Phi": self.model.Phi, "Gamma": self.model.Gamma, "forcing": self._forcing[car, :n_steps + 1],
+            "exogenous": self._exo[car, :n_steps + 1], "yaw_rate_ref": self._yaw_rate_ref[car, :n_steps + 1],
+            "curvature_ahead": self._curvature_ahead[car, :n_steps + 1], "driver_gain": self.model.driver_gain,
+            "driver_curvature_gain": self.model.driver_curvature_gain, "delay_steps": self.delay_steps,
+            "output_map": self._output_map, "num_steps": n_steps, "driver_in_loop": self.driver.in_loop,
+        }
+
+    def driver_buffer(self, car: int) -> np.ndarray:
+        """The driver's pending targets, oldest first: entry 0 is applied at this step, the newest
+        (computed from the state now) joins at the end (``delay_steps`` entries)."""
+        d = self.delay_steps
+        if d == 0:
+            return np.zeros(0)
+        k = int(self.step_index[car])
+        return self._delay_line[car, (k + np.arange(d)) % d].copy()
+
     @property
     def capacity(self) -> int:
         """Number of control steps (plus one) the episode arrays hold."""

@@ -1,0 +1,123 @@
+"""The clairvoyant floor: finite-horizon LQ control with the whole episode's disturbance known in advance.
+
+On the linear fidelities one car's episode is a linear discrete system (``Simulator.episode``): the
+plant, steering system, driver arm and lane, with the driver's delayed target as a shift register and
+the previous torque as a state (for the torque-rate term):
+
+    xi = [z, driver_buffer, previous_torque],   xi[k+1] = A xi[k] + B u[k] + f[k]
+
+and the env's cost of step k is a quadratic in (xi[k], u[k]) with known affine terms (road, wind,
+reference). Dynamic programming backwards over the episode (a Riccati recursion with feed-forward)
+gives u[k] = -K[k] xi[k] - kff[k], the minimum of the env's own cost over all torque sequences: no
+policy, causal or not, does better on that episode (unless the torque limit binds, see ``saturated``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from aarb_env.rewards import TERMS
+
+
+class EpisodeLQ:
+    """The optimal torque law for one car's current episode of ``fleet`` (solved at construction)."""
+
+    def __init__(self, fleet, car: int = 0, planner=None):
+        sim = planner if planner is not None else fleet.sim
+        e = sim.episode(car)
+        self.num_steps = e["num_steps"]
+        n = e["Phi"].shape[0]
+        d = e["delay_steps"] if e["driver_in_loop"] else 0
+        g, c = e["driver_gain"], e["driver_curvature_gain"]
+        m = n + d + 1
+        self.n, self.d, self.m = n, d, m
+        Phi, Gamma = e["Phi"], e["Gamma"]
+
+        # --- transition xi[k+1] = A xi[k] + B u[k] + f[k] ---
+        A = np.zeros((m, m))
+        B = np.zeros((m, 1))
+        A[:n, :n] = Phi
+        B[:n, 0] = Gamma[:, 0]
+        if d > 0:
+            A[:n, n] = Gamma[:, 1]  # the oldest pending target is applied now
+            A[n:n + d - 1, n + 1:n + d] = np.eye(d - 1)  # the buffer shifts
+            A[n + d - 1, :n] = g  # the newest target joins
+        elif e["driver_in_loop"]:
+            A[:n, :n] += np.outer(Gamma[:, 1], g)  # no delay: the target acts at once
+        B[m - 1, 0] = 1.0  # previous torque
+        K_steps = self.num_steps
+        kappa = e["curvature_ahead"]
+        f = np.zeros((K_steps + 1, m))
+        f[:, :n] = e["forcing"]
+        if d > 0:
+            f[:, n + d - 1] = c * kappa
+        elif e["driver_in_loop"]:
+            f[:, :n] += np.outer(kappa, Gamma[:, 1] * c)
+
+        # --- step cost: s[k] = H xi[k] + G u[k] + h[k] per term, cost = dt * sum w/n^2 s^2 ---
+        M = e["output_map"]  # outputs = M @ [z, torque, target, exogenous]
+        m_z, m_u, m_a, m_w = M[:, :n], M[:, n], M[:, n + 1], M[:, n + 2:]
+        L = np.zeros((M.shape[0], m))  # outputs after the step, from xi[k+1]
+        L[:, :n] = m_z + (np.outer(m_a, g) if (d == 0 and e["driver_in_loop"]) else 0.0)
+        if d > 0:
+            L[:, n] = m_a
+        out_const = e["exogenous"] @ m_w.T  # (K+1, outputs), at the time of the outputs
+        if d == 0 and e["driver_in_loop"]:
+            out_const += np.outer(kappa, m_a * c)
+        index = {name: i for i, name in enumerate(sim.output_names)}
+        rows_H, rows_G, rows_h, weights = [], [], [], []
+        for name, weight, scale in zip(fleet._term_names, fleet._term_weights, fleet._term_scales):
+            weights.append(fleet.dt * weight / scale ** 2)
+            if name == "roll_torque":
+                H_i, G_i, h_i = np.zeros(m), 1.0, np.zeros(K_steps)
+            elif name == "roll_torque_rate":
+                H_i, G_i, h_i = -np.eye(m)[m - 1] / fleet.dt, 1.0 / fleet.dt, np.zeros(K_steps)
+            else:
+                row = index["yaw_rate" if name == "yaw_rate_error" else TERMS[name].signal]
+                H_i = L[row] @ A
+                G_i = float(L[row] @ B[:, 0] + m_u[row])
+                h_i = f[:K_steps] @ L[row] + out_const[1:K_steps + 1, row]
+                if name == "yaw_rate_error":
+                    h_i = h_i - e["yaw_rate_ref"][1:K_steps + 1]
+            rows_H.append(H_i)
+            rows_G.append(G_i)
+            rows_h.append(h_i)
+        H, G, W = np.array(rows_H), np.array(rows_G)[:, None], np.diag(weights)
+        h = np.array(rows_h).T  # (K, terms)
+        self._solve(A, B, f, H, G, h, W)
+
+    def _solve(self, A, B, f, H, G, h, W) -> None:
+        m, K_steps = self.m, self.num_steps
+        P, q, c = np.zeros((m, m)), np.zeros(m), 0.0
+        self.K = np.zeros((K_steps, 1, m))
+        self.kff = np.zeros(K_steps)
+        HW, GW = H.T @ W, G.T @ W
+        Qxx0, Qxu0, Quu0 = HW @ H, HW @ G, GW @ G
+        for k in range(K_steps - 1, -1, -1):
+            Pf_q = P @ f[k] + q
+            Qxx = Qxx0 + A.T @ P @ A
+            Qxu = Qxu0 + A.T @ P @ B
+            Quu = Quu0 + B.T @ P @ B
+            qx = HW @ h[k] + A.T @ Pf_q
+            qu = GW @ h[k] + B.T @ Pf_q
+            gain = np.linalg.solve(Quu, Qxu.T)
+            feed = np.linalg.solve(Quu, qu)
+            c = float(h[k] @ W @ h[k] + f[k] @ P @ f[k] + 2 * q @ f[k] + c - qu @ feed)
+            P = Qxx - Qxu @ gain
+            P = 0.5 * (P + P.T)
+            q = qx - Qxu @ feed
+            self.K[k], self.kff[k] = gain, feed[0]
+        self.cost_from_rest = c
+        """The optimal episode cost from the rest state (the env's raw cost, before any normalisation)."""
+
+    def torque(self, k: int, xi: np.ndarray) -> float:
+        """The optimal bar torque [N m] at step k from the augmented state xi."""
+        k = min(k, self.num_steps - 1)
+        return float(-(self.K[k] @ xi)[0] - self.kff[k])
+
+
+def augmented_state(fleet, car: int = 0, sim=None) -> np.ndarray:
+    """xi = [z, driver_buffer, previous_torque] of one car, as EpisodeLQ expects it."""
+    sim = fleet.sim if sim is None else sim
+    buffer = sim.driver_buffer(car) if sim.driver.in_loop else np.zeros(0)
+    return np.concatenate([sim.state[car], buffer, [fleet.previous_torque[car]]])

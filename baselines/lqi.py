@@ -1,0 +1,56 @@
+"""LQI: LQR on the design model augmented with the integral of the yaw-rate error (thesis 3.1,
+eqs. 3.5-3.9: integral action to track the yaw angle), u = -K [x; integral(yaw_rate - yaw_rate_ref)].
+
+Default weights from the env's reward: roll, yaw-rate error and torque as in ``lqr``; the integral of the
+yaw-rate error is the heading change, so it takes the reward's heading weight. A reward without yaw terms
+(the ``in_loop`` preset) gets the thesis's yaw-rate-weighted ratios Q/R (table 3.3.2: 2e6/0.001 on the
+yaw rate, 2e4/0.001 on its integral) on top of its own R.
+"""
+
+from __future__ import annotations
+
+import control
+import numpy as np
+
+from aarb_env.plant import REDUCED_STATES
+from aarb_env.rewards import quadratic_weights
+from baselines.base import Policy, design_model
+from baselines.lqr import THESIS_R, TUNINGS, thesis_weights
+
+
+class LQI(Policy):
+    name = "lqi"
+
+    def __init__(self, env, tuning: str = "reward", weighting: str = "yaw_rate"):
+        super().__init__(env)
+        if tuning not in TUNINGS:
+            raise ValueError(f"tuning={tuning!r}; allowed: {list(TUNINGS)}")
+        A, B = design_model(self)
+        n = A.shape[0]
+        yaw = REDUCED_STATES.index("yaw_rate")
+        A_aug = np.zeros((n + 1, n + 1))
+        A_aug[:n, :n] = A
+        A_aug[n, yaw] = 1.0  # d/dt integral = yaw-rate error (eq. 3.7)
+        B_aug = np.vstack([B, [[0.0]]])
+        if tuning == "thesis":
+            Q, R = np.diag(thesis_weights(self.config.driver, self.config.setup, weighting, "lqi")), THESIS_R
+        else:
+            w = quadratic_weights(self.config.weights)
+            if w.get("roll_torque", 0.0) <= 0:
+                raise ValueError("lqi: the reward has no roll_torque weight, so R = 0; give it one or use tuning='thesis'")
+            R = w["roll_torque"]
+            q = np.zeros(n + 1)
+            q[REDUCED_STATES.index("roll")] = w.get("roll", 0.0)
+            q[yaw], q[n] = w.get("yaw_rate_error", 0.0), w.get("heading", 0.0)
+            if q[yaw] == 0.0 and q[n] == 0.0:
+                q[yaw], q[n] = 2e6 / THESIS_R * R, 2e4 / THESIS_R * R
+            Q = np.diag(q)
+        self.Q, self.R = Q, np.atleast_2d(R)
+        self.gain, _, self.closed_loop_poles = control.lqr(A_aug, B_aug, Q, self.R)
+        self.state_names = REDUCED_STATES + ("yaw_rate_error_integral",)
+        self.require(self.state_names + ("yaw_rate_ref",))
+
+    def torque(self, v):
+        x = np.stack([v[n] for n in self.state_names], axis=1)
+        x[:, REDUCED_STATES.index("yaw_rate")] -= v["yaw_rate_ref"]
+        return -(x @ self.gain.T)[:, 0]

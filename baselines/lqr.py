@@ -1,0 +1,79 @@
+"""LQR: state feedback on the design model (thesis 3.1, eqs. 3.1-3.4), u = -K x, K from ``control.lqr``.
+
+Weights: by default the env's own reward weights mapped onto the design model's states (one source of
+truth: ``aarb_env.rewards.quadratic_weights``): roll -> Q_roll, yaw-rate error -> Q_yaw_rate, torque ->
+R; with lateral-deviation or heading terms the lane states are appended. Terms the design model cannot
+see (steering-wheel torque, torque rate) are left out. ``tuning="thesis"`` takes the thesis's tables
+3.3.1-3.3.6 (R = 0.001) for the env's driver mode and setup; ``weighting`` picks the roll- or the
+yaw-rate-weighted row where the thesis has both (driver in the loop). The yaw-rate state is fed back as
+its error to the yaw-rate reference.
+"""
+
+from __future__ import annotations
+
+import control
+import numpy as np
+
+from aarb_env.plant import REDUCED_STATES
+from aarb_env.rewards import quadratic_weights
+from baselines.base import Policy, design_model, with_lane
+
+# Thesis 3.3: Q diagonals over (z, z_dot, pitch, pitch_rate, roll, roll_rate, v_y, yaw_rate[, integral]).
+_ONES = [1.0] * 8
+THESIS_TUNING = {
+    ("in_loop", "setup1", "roll"): {"lqr": _ONES[:4] + [5e7] + _ONES[:3], "lqi": _ONES[:4] + [5e7] + _ONES[:3] + [1.0]},
+    ("in_loop", "setup1", "yaw_rate"): {"lqr": _ONES[:7] + [5e6], "lqi": _ONES[:7] + [2e6, 2e4]},
+    ("in_loop", "setup2", "roll"): {"lqr": _ONES[:4] + [5e7] + _ONES[:3], "lqi": _ONES[:4] + [5e7] + _ONES[:3] + [1.0]},
+    ("in_loop", "setup2", "yaw_rate"): {"lqr": _ONES[:7] + [5e6], "lqi": _ONES[:7] + [2e6, 2e4]},
+    ("hands_off", "setup1", "yaw_rate"): {"lqr": _ONES[:7] + [5e6], "lqi": _ONES[:7] + [5e4, 5e6]},
+    ("hands_off", "setup2", "yaw_rate"): {"lqr": _ONES[:7] + [2e6], "lqi": _ONES[:7] + [5e4, 5e4]},
+}
+THESIS_R = 0.001
+TUNINGS, WEIGHTINGS = ("reward", "thesis"), ("roll", "yaw_rate")
+
+
+def thesis_weights(driver: str, setup: str, weighting: str, kind: str) -> np.ndarray:
+    """The thesis's Q diagonal for a driver mode, setup and weighting (hands off: yaw-rate weighting only)."""
+    if weighting not in WEIGHTINGS:
+        raise ValueError(f"weighting={weighting!r}; allowed: {list(WEIGHTINGS)}")
+    key = (driver, setup, "yaw_rate" if driver == "hands_off" else weighting)
+    if key not in THESIS_TUNING:
+        raise ValueError(f"the thesis has no tuning for {key}; known: {sorted(THESIS_TUNING)}")
+    return np.array(THESIS_TUNING[key][kind])
+
+
+class LQR(Policy):
+    name = "lqr"
+
+    def __init__(self, env, tuning: str = "reward", weighting: str = "roll"):
+        super().__init__(env)
+        if tuning not in TUNINGS:
+            raise ValueError(f"tuning={tuning!r}; allowed: {list(TUNINGS)}")
+        A, B = design_model(self)
+        states = list(REDUCED_STATES)
+        if tuning == "thesis":
+            Q, R = np.diag(thesis_weights(self.config.driver, self.config.setup, weighting, "lqr")), THESIS_R
+        else:
+            w = quadratic_weights(self.config.weights)
+            if w.get("roll_torque", 0.0) <= 0:
+                raise ValueError("lqr: the reward has no roll_torque weight, so R = 0; give it one or use tuning='thesis'")
+            q = np.zeros(len(states))
+            q[states.index("roll")] = w.get("roll", 0.0)
+            q[states.index("yaw_rate")] = w.get("yaw_rate_error", 0.0)
+            if "lateral_deviation" in w or "heading" in w:
+                A, B = with_lane(A, B, self.params.speed_mps)
+                states += ["lateral_deviation", "heading"]
+                q = np.append(q, [w.get("lateral_deviation", 0.0), w.get("heading", 0.0)])
+            Q, R = np.diag(q), w["roll_torque"]
+        self.Q, self.R = Q, np.atleast_2d(R)
+        self.gain, _, self.closed_loop_poles = control.lqr(A, B, Q, self.R)
+        self.state_names = tuple(states)
+        self.require(tuple(n for n in states) + ("yaw_rate_ref",))
+
+    def feedback_state(self, v: dict) -> np.ndarray:
+        x = np.stack([v[n] for n in self.state_names], axis=1)
+        x[:, self.state_names.index("yaw_rate")] -= v["yaw_rate_ref"]
+        return x
+
+    def torque(self, v):
+        return -(self.feedback_state(v) @ self.gain.T)[:, 0]
