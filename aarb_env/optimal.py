@@ -9,12 +9,18 @@ the previous torque as a state (for the torque-rate term):
 and the env's cost of step k is a quadratic in (xi[k], u[k]) with known affine terms (road, wind,
 reference). Dynamic programming backwards over the episode (a Riccati recursion with feed-forward)
 gives u[k] = -K[k] xi[k] - kff[k], the minimum of the env's own cost over all torque sequences: no
-policy, causal or not, does better on that episode (unless the torque limit binds, see ``saturated``).
+policy, causal or not, does better on that episode.
+
+Where that law would exceed the torque limit, the episode is solved again as the box-constrained
+quadratic programme it then is (L-BFGS-B on the torque sequence, gradients by the adjoint recursion),
+and the optimal torque sequence is played open loop (the episode is deterministic). The floor then
+holds with the limit too. Episode ends (lane departure, rollover) are not part of the programme.
 """
 
 from __future__ import annotations
 
 import numpy as np
+import scipy.optimize
 
 from aarb_env.rewards import TERMS
 
@@ -85,6 +91,12 @@ class EpisodeLQ:
         H, G, W = np.array(rows_H), np.array(rows_G)[:, None], np.diag(weights)
         h = np.array(rows_h).T  # (K, terms)
         self._solve(A, B, f, H, G, h, W)
+        self.max_torque_nm = float(fleet.max_torque[car])
+        self.open_loop = None
+        """The constrained optimal torque sequence [N m], or None while the feedback law stays in the limit."""
+        u, _ = self._rollout(A, B, f, H, G, h, W)
+        if np.max(np.abs(u)) > self.max_torque_nm:
+            self._solve_constrained(A, B, f, H, G, h, W, np.clip(u, -self.max_torque_nm, self.max_torque_nm))
 
     def _solve(self, A, B, f, H, G, h, W) -> None:
         m, K_steps = self.m, self.num_steps
@@ -110,9 +122,46 @@ class EpisodeLQ:
         self.cost_from_rest = c
         """The optimal episode cost from the rest state (the env's raw cost, before any normalisation)."""
 
+    def _rollout(self, A, B, f, H, G, h, W):
+        """The feedback law's torques and cost from rest."""
+        xi, u, cost = np.zeros(self.m), np.zeros(self.num_steps), 0.0
+        for k in range(self.num_steps):
+            u[k] = -(self.K[k] @ xi)[0] - self.kff[k]
+            e = H @ xi + G[:, 0] * u[k] + h[k]
+            cost += e @ W @ e
+            xi = A @ xi + B[:, 0] * u[k] + f[k]
+        return u, cost
+
+    def _solve_constrained(self, A, B, f, H, G, h, W, start: np.ndarray) -> None:
+        K_steps, w = self.num_steps, np.diag(W)
+        scale = self.max_torque_nm  # optimise in units of the limit: better conditioned
+
+        def cost_and_gradient(v):
+            u = v * scale
+            xi = np.zeros((K_steps + 1, self.m))
+            errors = np.empty((K_steps, H.shape[0]))
+            for k in range(K_steps):
+                errors[k] = H @ xi[k] + G[:, 0] * u[k] + h[k]
+                xi[k + 1] = A @ xi[k] + B[:, 0] * u[k] + f[k]
+            weighted = 2.0 * errors * w
+            grad = np.empty(K_steps)
+            adjoint = np.zeros(self.m)
+            for k in range(K_steps - 1, -1, -1):
+                grad[k] = G[:, 0] @ weighted[k] + B[:, 0] @ adjoint
+                adjoint = H.T @ weighted[k] + A.T @ adjoint
+            return float(np.sum(errors ** 2 * w)), grad * scale
+
+        result = scipy.optimize.minimize(cost_and_gradient, start / scale, jac=True, method="L-BFGS-B",
+                                         bounds=[(-1.0, 1.0)] * K_steps,
+                                         options={"maxiter": 500, "ftol": 1e-12, "gtol": 1e-9})
+        self.open_loop = result.x * scale
+        self.cost_from_rest = float(result.fun)
+
     def torque(self, k: int, xi: np.ndarray) -> float:
         """The optimal bar torque [N m] at step k from the augmented state xi."""
         k = min(k, self.num_steps - 1)
+        if self.open_loop is not None:
+            return float(self.open_loop[k])
         return float(-(self.K[k] @ xi)[0] - self.kff[k])
 
 

@@ -1,0 +1,131 @@
+"""Classical baselines: designs against their textbook solutions, stability, and the clairvoyant floor."""
+
+from dataclasses import replace
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import scipy.linalg
+
+import aarb_env  # noqa: F401  (registers the IDs)
+import baselines
+from aarb_env import roads
+from aarb_env.metrics import run_episode
+from aarb_env.scenarios import Scenario
+
+
+def test_lqr_gain_is_the_riccati_solution():
+    env = gym.make("AARB/Bump-v0", driver="hands_off")
+    policy = baselines.make("lqr", env)
+    from baselines.base import design_model, with_lane
+    A, B = with_lane(*design_model(policy), policy.params.speed_mps)
+    P = scipy.linalg.solve_continuous_are(A, B, policy.Q, policy.R)
+    np.testing.assert_allclose(policy.gain, np.linalg.solve(policy.R, B.T @ P), rtol=1e-6, atol=1e-9)
+
+
+@pytest.mark.parametrize("speed_kmh", [60, 100, 140])
+@pytest.mark.parametrize("setup", ["setup1", "setup2"])
+def test_every_baseline_closes_a_stable_loop(setup, speed_kmh):
+    """After a bump the car settles (design fidelity, both drivers): no growing oscillation."""
+    for driver in ("hands_off", "in_loop"):
+        env = gym.make("AARB/Bump-v0", driver=driver, setup=setup, speed_kmh=speed_kmh)
+        for name, options in (("lqr", {}), ("lqi", {}), ("lqr", {"tuning": "thesis"}), ("lqi", {"tuning": "thesis"}),
+                              ("clairvoyant", {})):
+            policy = baselines.make(name, env, **options)
+            assert np.all(np.real(getattr(policy, "closed_loop_poles", [-1.0])) < 0)
+            obs, _ = env.reset(seed=0)
+            policy.reset()
+            rates = []
+            while True:
+                action, _ = policy.predict(obs)
+                obs, _, terminated, truncated, info = env.step(action)
+                rates.append([info["signals"]["roll_rate"], info["signals"]["yaw_rate"]])
+                if terminated or truncated:
+                    break
+            assert not terminated, (name, options, driver)
+            rates = np.abs(np.array(rates))
+            assert np.all(rates[-50:].max(axis=0) < 0.2 * rates.max(axis=0) + 1e-6), (name, options, driver)
+
+
+def test_lqi_removes_the_steady_yaw_rate_error_on_a_bank_hands_off():
+    """Integral action drives the yaw-rate error to zero on a bank, hands off. A gentle bank (0.2 %): in
+    this model the free steering wheel cancels the front roll steer, which leaves the bar a tenth of the
+    design model's yaw authority hands off; a 4 % bank is beyond the torque limit for every policy, and
+    the error decays slowly (time constant about 25 s)."""
+    env = gym.make("AARB/Bank-v0", driver="hands_off")
+    gentle = Scenario("bank", road=roads.Bank(slope=0.002), duration_s=60.0)
+    yaw = {}
+    for name in ("passive", "lqi"):
+        policy = baselines.make(name, env)
+        env.reset(seed=0)
+        fleet = env.unwrapped.fleet
+        fleet.sim.reset(gentle)
+        fleet.scenarios[0] = gentle
+        obs = fleet.observe()[0]
+        log = []
+        for _ in range(6000):  # past the lane-departure limit (1.5 m): here only the yaw rate counts
+            action, _ = policy.predict(obs)
+            obs, _, terminated, truncated, info = env.step(action)
+            log.append(info["signals"]["yaw_rate"] - info["signals"]["yaw_rate_ref"])
+            assert abs(info["signals"]["roll_torque"]) < 2000.0
+        yaw[name] = np.abs(np.array(log))
+    assert yaw["passive"][-1] > 5e-4  # rad/s: the passive car keeps turning downhill
+    assert yaw["lqi"][-1] < 0.1 * yaw["passive"][-1]
+    assert np.all(np.diff(yaw["lqi"][-3000:]) < 0)  # and its error is still shrinking towards zero
+
+
+NON_TERMINATING = [("AARB/Bump-v0", "hands_off"), ("AARB/Bump-v0", "in_loop"), ("AARB/DoubleBump-v0", "in_loop"),
+                   ("AARB/DoubleBump-v0", "hands_off"), ("AARB/Bank-v0", "in_loop"), ("AARB/Crown-v0", "in_loop"),
+                   ("AARB/Corner-v0", "in_loop"), ("AARB/Corner-v0", "hands_off"), ("AARB/Gust-v0", "in_loop"),
+                   ("AARB/RoughRoad-v0", "in_loop"), ("AARB/RoughRoad-v0", "hands_off")]
+
+
+@pytest.mark.parametrize("env_id, driver", NON_TERMINATING)
+def test_clairvoyant_cost_is_the_floor(env_id, driver):
+    env = gym.make(env_id, driver=driver)
+    results = {name: run_episode(env, baselines.make(name, env), seed=1) for name in ("passive", "lqr", "lqi")}
+    clairvoyant = baselines.make("clairvoyant", env)
+    floor = run_episode(env, clairvoyant, seed=1)
+    assert not floor["terminated"]
+    assert floor["cost"] == pytest.approx(clairvoyant.predicted_cost(), rel=1e-6)
+    for name, result in results.items():
+        if not result["terminated"]:
+            assert floor["cost"] <= result["cost"] * (1 + 1e-9), name
+
+
+def test_another_observation_set_works_or_fails_clearly():
+    shuffled = list(reversed(aarb_env.config.DEFAULT_OBSERVATION))
+    a = gym.make("AARB/Bank-v0")
+    b = gym.make("AARB/Bank-v0", observation=shuffled)
+    pa, pb = baselines.make("lqi", a), baselines.make("lqi", b)
+    obs_a, _ = a.reset(seed=0)
+    obs_b, _ = b.reset(seed=0)
+    for _ in range(300):
+        act_a, _ = pa.predict(obs_a)
+        act_b, _ = pb.predict(obs_b)
+        np.testing.assert_allclose(act_a, act_b, rtol=1e-6, atol=1e-7)
+        obs_a, *_ = a.step(act_a)
+        obs_b, *_ = b.step(act_b)
+    narrow = gym.make("AARB/Bank-v0", observation=["roll", "yaw_rate"])
+    with pytest.raises(ValueError, match=r"lqr needs the observation entries \['z', 'z_dot'"):
+        baselines.make("lqr", narrow)
+
+
+def test_make_rejects_unknown_names_and_options():
+    env = gym.make("AARB/Bump-v0")
+    with pytest.raises(ValueError, match=r"unknown baseline 'pid'; known: \['passive', 'lqr'"):
+        baselines.make("pid", env)
+    with pytest.raises(ValueError, match=r"unknown option\(s\) \['gain'\] for 'lqr'; allowed: \['tuning', 'weighting'\]"):
+        baselines.make("lqr", env, gain=3)
+    with pytest.raises(ValueError, match=r"tuning='magic'; allowed: \['reward', 'thesis'\]"):
+        baselines.make("lqr", env, tuning="magic")
+
+
+def test_batched_predict_matches_single():
+    env = gym.make("AARB/Bank-v0")
+    policy = baselines.make("lqr", env)
+    obs = np.random.default_rng(0).normal(size=(5, env.observation_space.shape[0])).astype(np.float32)
+    batch, _ = policy.predict(obs)
+    assert batch.shape == (5, 1)
+    for i in range(5):
+        np.testing.assert_allclose(policy.predict(obs[i])[0], batch[i], rtol=1e-6)
