@@ -105,14 +105,14 @@ class PoleSummary:
 
 def _motion_label(vector: np.ndarray, pole: complex, states: tuple[str, ...], params: VehicleParams) -> str:
     """The largest eigenvector component, each as a displacement at a corner [m]: heave, pitch x a/b,
-    roll x w/2, wheel travel, lateral drift v_y/|s| and yaw x a/|s|."""
+    roll x w/2, wheel travel (per axle, wheels in phase or not), lateral drift v_y/|s| and yaw x L/2/|s|."""
     index = {name: i for i, name in enumerate(states)}
     mag = np.abs(vector)
-    speed = max(abs(pole), 1e-9)
+    rate = max(abs(pole), 1e-9)  # |s| [1/s]: velocity amplitude -> displacement amplitude
     half_base = params.wheelbase_m / 2
     size = {"heave": mag[index["z"]], "pitch": mag[index["pitch"]] * half_base,
             "roll": mag[index["roll"]] * params.track_m / 2,
-            "lateral/yaw": max(mag[index["v_y"]], mag[index["yaw_rate"]] * half_base) / speed}
+            "lateral/yaw": max(mag[index["v_y"]], mag[index["yaw_rate"]] * half_base) / rate}
     if "zu_fl" in index:
         for axle, (left, right) in (("front", ("zu_fl", "zu_fr")), ("rear", ("zu_rl", "zu_rr"))):
             v_left, v_right = vector[index[left]], vector[index[right]]
@@ -192,15 +192,19 @@ def krylov_rank(A: np.ndarray, b: np.ndarray, rel_tol: float = 1e-9) -> int:
 
 def controllability(sys: control.StateSpace, model: str, input_name: str = "roll_torque",
                     rel_tol: float = 1e-9) -> Controllability:
-    """PBH rank test (Hautus): pole s is uncontrollable from b iff rank [A - sI, b] < n. The poles of
-    the roll-yaw models are simple, so the controllable subspace has dimension n - #uncontrollable."""
+    """PBH rank test (Hautus): pole s is uncontrollable from b iff rank [A - sI, b] < n. With simple
+    poles (the roll-yaw models') the controllable subspace has dimension n - #uncontrollable; with
+    repeated poles the rank is taken from the Krylov cross-check instead."""
     A = sys.A
     b = sys.B[:, [list(sys.input_labels).index(input_name)]]
     poles, sigmas = _pbh_sigmas(A, b)
     lost = sigmas < rel_tol
     uncontrollable = tuple(complex(s) for s in poles[lost])
     n = A.shape[0]
-    rank = n - int(lost.sum())
+    gaps = np.abs(poles[:, None] - poles[None, :])
+    np.fill_diagonal(gaps, np.inf)
+    simple = bool(gaps.min() > 1e-6 * max(np.abs(poles).max(), 1.0))
+    rank = n - int(lost.sum()) if simple else krylov_rank(A, b, rel_tol)
     return Controllability(
         model, input_name, n, rank, rank == n, all(s.real < 0 for s in uncontrollable), uncontrollable,
         float(sigmas[lost].max()) if lost.any() else 0.0,

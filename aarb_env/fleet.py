@@ -5,6 +5,7 @@ code path gives the same numbers.
 
 from __future__ import annotations
 
+from collections import deque
 from dataclasses import replace
 
 import numpy as np
@@ -27,6 +28,9 @@ TERM_BOUNDS = {
 }
 """Magnitudes that bound r_min, the worst step reward: SI units, except roll_torque as a fraction of the
 maximum torque and roll_torque_rate as full swings (2 x max torque) per control period."""
+
+REFERENCE_BLOCK = 8
+"""Episodes drawn ahead per car when rewards are normalised by the passive car's cost."""
 
 _DERIVED = ("yaw_rate_error", "yaw_rate_error_integral", "previous_action", "roll_torque_rate")
 
@@ -90,6 +94,8 @@ class Fleet:
         self.episode_cost = np.zeros(n)
         self._preview = np.zeros((n, 1, 2 * PREVIEW_POINTS))
         self.scenarios = [None] * n
+        self._rngs: list[np.random.Generator | None] = [None] * n
+        self._queues = [deque() for _ in range(n)]
 
     # --- construction helpers ---------------------------------------------------------------------------
 
@@ -115,14 +121,21 @@ class Fleet:
     # --- episodes ---------------------------------------------------------------------------------------
 
     def reset_cars(self, cars: list[int], rngs: list[np.random.Generator]) -> None:
-        """New episodes for ``cars``, drawn from their generators (vehicle first, then scenario)."""
+        """New episodes for ``cars``. Episode j of a car is drawn from the j-th generator spawned from its
+        generator (vehicle first, then scenario), so draws ahead of time change nothing, and observation
+        noise, drawn from the car's generator itself, does not shift the episodes."""
+        for car, rng in zip(cars, rngs):
+            if self._rngs[car] is not rng:
+                self._rngs[car] = rng
+                self._queues[car].clear()
+        episodes = [self._next_episode(car) for car in cars]
         if self.randomized:
             if self.num_cars != 1:
                 raise ValueError("randomize needs a fleet of one car per vehicle (the scalar env)")
-            self.params = vehicle_for(self.config, rngs[0])
+            self.params = episodes[0][0]
             self.sim = self._simulator(self.params, 1)
             self.max_torque[:] = self.params.actuator.max_roll_torque_nm
-        scenarios = [make_scenario(self.config.scenario, rng) for rng in rngs]
+        scenarios = [scenario for _, scenario, _ in episodes]
         self.sim.reset(scenarios, cars)
         for car, scenario in zip(cars, scenarios):
             self.scenarios[car] = scenario
@@ -130,10 +143,38 @@ class Fleet:
         self.previous_action[idx] = self.previous_torque[idx] = 0.0
         self.yaw_rate_error_integral[idx] = 0.0
         self.episode_cost[idx] = 0.0
+        self.reference_cost[idx] = [cost for _, _, cost in episodes]
         if self.config.preview_s > 0:
             self._load_preview(cars, scenarios)
-        if self.config.normalized:
-            self.reference_cost[idx] = self._passive_costs(scenarios)
+
+    def _draw(self, car: int) -> tuple[VehicleParams, object]:
+        child = self._rngs[car].spawn(1)[0]
+        params = vehicle_for(self.config, child) if self.randomized else self.params
+        return params, make_scenario(self.config.scenario, child)
+
+    def _next_episode(self, car: int) -> tuple[VehicleParams, object, float]:
+        """(vehicle, scenario, reference cost) of the car's next episode."""
+        if not self.config.normalized:
+            return (*self._draw(car), 1.0)
+        if not self._queues[car]:
+            self._refill()
+        return self._queues[car].popleft()
+
+    def _refill(self) -> None:
+        """Draw the next episodes of every car ahead (REFERENCE_BLOCK each) and price them all with one
+        batched passive run: the normaliser costs a fraction of a step per episode, not an episode."""
+        block = 1 if self.randomized else REFERENCE_BLOCK
+        drawn = []
+        for car in range(self.num_cars):
+            if self._rngs[car] is None:
+                continue
+            while len(self._queues[car]) + sum(1 for c, *_ in drawn if c == car) < block:
+                drawn.append((car, *self._draw(car)))
+        for params in {id(p): p for _, p, _ in drawn}.values():
+            group = [(car, scenario) for car, p, scenario in drawn if p is params]
+            costs = self._passive_costs([scenario for _, scenario in group], params)
+            for (car, scenario), cost in zip(group, costs):
+                self._queues[car].append((params, scenario, float(cost)))
 
     def _load_preview(self, cars, scenarios) -> None:
         steps = self.sim.capacity
@@ -148,12 +189,12 @@ class Fleet:
             heights = roads.preview(scenario.road, x_front, distances, self.params.track_m)  # (steps, 2, P)
             self._preview[car] = heights.reshape(steps, 2 * PREVIEW_POINTS)
 
-    def _passive_costs(self, scenarios) -> np.ndarray:
+    def _passive_costs(self, scenarios, params: VehicleParams) -> np.ndarray:
         """The passive car's (zero torque) raw cost of each episode: the normaliser of its rewards. On the
         nonlinear fidelity the passive car runs on ``full`` (its small-signal twin), 50 times faster."""
         fidelity = "full" if self.config.fidelity == "nonlinear" else self.config.fidelity
         reference = Fleet(replace(self.config, normalize=False, randomize={}, fidelity=fidelity), len(scenarios),
-                          self.params)
+                          params)
         reference.sim.reset(scenarios)
         total = np.zeros(len(scenarios))
         alive = np.ones(len(scenarios), dtype=bool)

@@ -51,6 +51,7 @@ class _Model:
     Phi: np.ndarray  # (n, n) state transition over the control period
     Gamma: np.ndarray  # (n, 2) ZOH input matrix of CONTROL_INPUTS over the control period
     substep_terms: np.ndarray  # (substeps, n, n_exo): Phi_h^(s-1-j) Gamma_h,exo
+    forcing_map: np.ndarray  # (substeps * n_exo, n): the same terms, to fold one period's inputs at once
     driver_gain: np.ndarray  # (n,) the path layer's target angle from the state
     driver_curvature_gain: float  # target angle per preview curvature [rad m]
     passive_yaw_rate_per_hand_torque: float  # hands-off steady state [rad/s per N m]
@@ -164,7 +165,8 @@ class Simulator:
         hand = sys.input_labels.index("prescribed_hand_torque")
         yaw = sys.output_labels.index("yaw_rate")
         dc = -C[yaw, :n_car] @ np.linalg.solve(A[:n_car, :n_car], B[:n_car, hand]) + D[yaw, hand]
-        return _Model(sys, Phi, Gamma, substep_terms, gain, curvature_gain, float(dc))
+        forcing_map = np.ascontiguousarray(substep_terms.transpose(0, 2, 1).reshape(-1, substep_terms.shape[1]))
+        return _Model(sys, Phi, Gamma, substep_terms, forcing_map, gain, curvature_gain, float(dc))
 
     # --- episodes ----------------------------------------------------------------------------------------
 
@@ -231,7 +233,7 @@ class Simulator:
             n_steps + 1, self.substeps, len(self.exo_names))
         end = n_steps + 1
         self._forcing[car] = 0.0
-        self._forcing[car, :end] = np.einsum("jnw,kjw->kn", model.substep_terms, exo_fine)
+        self._forcing[car, :end] = exo_fine.reshape(end, -1) @ model.forcing_map
         self._exo[car] = 0.0
         self._exo[car, :end] = exo_fine[:, 0]
         self._yaw_rate_ref[car, :end] = yaw_rate_ref[::self.substeps]

@@ -1,0 +1,248 @@
+"""Experiment configs: one YAML file per experiment, validated on load into typed objects.
+
+An unknown key, a wrong type or a value out of range raises ``ConfigError`` naming the file, the key
+path (e.g. ``algo.learning_rate``) and what is allowed. Command-line overrides ``key.path=value`` are
+parsed with ``yaml.safe_load`` (never ``eval``) and validated the same way.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import yaml
+
+import aarb_env  # noqa: F401  (registers the IDs)
+from aarb_env.config import make_config
+from aarb_env.registration import ENV_IDS
+from aarb_env.scenarios import SCENARIOS
+
+
+class ConfigError(ValueError):
+    """A config that does not validate; the message names the file and the key path."""
+
+
+# Per algorithm: the stable-baselines3 hyperparameters a config may set, with their type and range.
+_NUM = (int, float)
+ALGO_PARAMS = {
+    "ppo": {
+        "learning_rate": (_NUM, 1e-7, 1.0), "n_steps": (int, 8, 100_000), "batch_size": (int, 8, 1_000_000),
+        "n_epochs": (int, 1, 100), "gamma": (_NUM, 0.0, 1.0), "gae_lambda": (_NUM, 0.0, 1.0),
+        "clip_range": (_NUM, 0.0, 10.0), "ent_coef": (_NUM, 0.0, 1.0), "vf_coef": (_NUM, 0.0, 10.0),
+        "max_grad_norm": (_NUM, 0.0, 100.0), "target_kl": (_NUM, 0.0, 10.0),
+    },
+    "sac": {
+        "learning_rate": (_NUM, 1e-7, 1.0), "buffer_size": (int, 100, 100_000_000),
+        "learning_starts": (int, 0, 100_000_000), "batch_size": (int, 8, 1_000_000), "tau": (_NUM, 0.0, 1.0),
+        "gamma": (_NUM, 0.0, 1.0), "train_freq": (int, 1, 100_000), "gradient_steps": (int, -1, 100_000),
+        "ent_coef": ((str,) + _NUM, 0.0, 10.0), "target_entropy": ((str,) + _NUM, -100.0, 100.0),
+    },
+}
+ACTIVATIONS = ("tanh", "relu", "elu")
+BASELINE_NAMES = ("passive", "lqr", "lqi", "hinf", "preview_lqr", "clairvoyant")
+
+
+@dataclass
+class AlgoConfig:
+    name: str = "ppo"
+    params: dict = field(default_factory=dict)
+
+
+@dataclass
+class PolicyConfig:
+    net_arch: list = field(default_factory=lambda: [64, 64])
+    activation: str = "tanh"
+    log_std_init: float = -1.0
+
+
+@dataclass
+class EvalConfig:
+    every_steps: int = 100_000
+    episodes: int = 1
+    scenarios: list = field(default_factory=lambda: ["bump", "double_bump", "bank", "corner"])
+    baselines: list = field(default_factory=lambda: ["passive", "lqr", "lqi"])
+    figure_scenario: str = "bank"
+
+
+@dataclass
+class ExperimentConfig:
+    name: str
+    env_id: str
+    env_kwargs: dict
+    algo: AlgoConfig
+    policy: PolicyConfig
+    num_envs: int = 16
+    normalize_observation: bool = False
+    normalize_reward: bool = False
+    total_timesteps: int = 100_000
+    seed: int = 0
+    output_dir: str = "runs"
+    checkpoint_every_steps: int = 100_000
+    eval: EvalConfig = field(default_factory=EvalConfig)
+    source: str = "<dict>"
+
+    def to_dict(self) -> dict:
+        """The resolved config, as a YAML-ready dict (written to the run directory)."""
+        return {
+            "name": self.name, "env": {"id": self.env_id, "kwargs": copy.deepcopy(self.env_kwargs)},
+            "algo": {"name": self.algo.name, **copy.deepcopy(self.algo.params)},
+            "policy": {"net_arch": list(self.policy.net_arch), "activation": self.policy.activation,
+                       "log_std_init": self.policy.log_std_init},
+            "num_envs": self.num_envs,
+            "normalize": {"observation": self.normalize_observation, "reward": self.normalize_reward},
+            "total_timesteps": self.total_timesteps, "seed": self.seed, "output_dir": self.output_dir,
+            "checkpoint_every_steps": self.checkpoint_every_steps,
+            "eval": {"every_steps": self.eval.every_steps, "episodes": self.eval.episodes,
+                     "scenarios": list(self.eval.scenarios), "baselines": list(self.eval.baselines),
+                     "figure_scenario": self.eval.figure_scenario},
+        }
+
+
+TOP_KEYS = ("name", "env", "algo", "policy", "num_envs", "normalize", "total_timesteps", "seed", "output_dir",
+            "checkpoint_every_steps", "eval")
+
+
+class _Reader:
+    """Reads one mapping of the config, naming the file and key path in every error."""
+
+    def __init__(self, source: str, data, path: str = ""):
+        self.source, self.path = source, path
+        if not isinstance(data, dict):
+            self.fail(path or "<top level>", f"must be a mapping, got {type(data).__name__}")
+        self.data = data
+
+    def fail(self, key: str, message: str):
+        raise ConfigError(f"{self.source}: {key}: {message}")
+
+    def key(self, name: str) -> str:
+        return f"{self.path}.{name}" if self.path else name
+
+    def known(self, allowed) -> None:
+        unknown = sorted(set(self.data) - set(allowed))
+        if unknown:
+            self.fail(self.key(unknown[0]), f"unknown key; allowed: {sorted(allowed)}")
+
+    def get(self, name, kind, default=None, low=None, high=None, choices=None, required=False):
+        if name not in self.data:
+            if required:
+                self.fail(self.key(name), "missing (required)")
+            return default
+        return self.check(self.key(name), self.data[name], kind, low, high, choices)
+
+    def check(self, key, value, kind, low=None, high=None, choices=None):
+        kinds = kind if isinstance(kind, tuple) else (kind,)
+        if isinstance(value, bool) and bool not in kinds:
+            self.fail(key, f"must be {' or '.join(k.__name__ for k in kinds)}, got a boolean")
+        if not isinstance(value, kinds):
+            if float in kinds and isinstance(value, int):
+                value = float(value)
+            else:
+                self.fail(key, f"must be {' or '.join(k.__name__ for k in kinds)}, got {type(value).__name__} {value!r}")
+        if isinstance(value, (int, float)) and not isinstance(value, bool) and low is not None:
+            if not (math.isfinite(value) and low <= value <= high):
+                self.fail(key, f"{value!r} is out of range; allowed [{low}, {high}]")
+        if choices is not None and value not in choices:
+            self.fail(key, f"{value!r} is not allowed; allowed: {list(choices)}")
+        return value
+
+    def sub(self, name) -> "_Reader":
+        return _Reader(self.source, self.data.get(name, {}), self.key(name))
+
+
+def parse(data: dict, source: str = "<dict>", default_name: str = "experiment") -> ExperimentConfig:
+    """Validate a config mapping (already loaded from YAML)."""
+    top = _Reader(source, data)
+    top.known(TOP_KEYS)
+    env = top.sub("env")
+    env.known(("id", "kwargs"))
+    env_id = env.get("id", str, required=True, choices=sorted(ENV_IDS))
+    env_kwargs = env.get("kwargs", dict, default={})
+    try:
+        make_config(**{**ENV_IDS[env_id], **env_kwargs})
+    except ValueError as error:
+        top.fail("env.kwargs", str(error))
+    algo = top.sub("algo")
+    algo_name = algo.get("name", str, required=True, choices=sorted(ALGO_PARAMS))
+    algo.known(("name",) + tuple(ALGO_PARAMS[algo_name]))
+    params = {}
+    for key, (kind, low, high) in ALGO_PARAMS[algo_name].items():
+        if key in algo.data:
+            value = algo.data[key]
+            if isinstance(value, str) and key in ("ent_coef", "target_entropy"):
+                if not (value == "auto" or value.startswith("auto_")):
+                    algo.fail(algo.key(key), f"{value!r}; allowed: a number or 'auto' / 'auto_<init>'")
+                params[key] = value
+            else:
+                params[key] = algo.check(algo.key(key), value, kind if kind != _NUM else (int, float), low, high)
+    policy = top.sub("policy")
+    policy.known(("net_arch", "activation", "log_std_init"))
+    net_arch = policy.get("net_arch", list, default=[64, 64])
+    for i, width in enumerate(net_arch):
+        policy.check(f"policy.net_arch[{i}]", width, int, 1, 4096)
+    normalize = top.sub("normalize")
+    normalize.known(("observation", "reward"))
+    evaluation = top.sub("eval")
+    evaluation.known(("every_steps", "episodes", "scenarios", "baselines", "figure_scenario"))
+    scenarios = evaluation.get("scenarios", list, default=["bump", "double_bump", "bank", "corner"])
+    for i, s in enumerate(scenarios):
+        evaluation.check(f"eval.scenarios[{i}]", s, str, choices=[n for n in SCENARIOS if n != "mixed"])
+    names = evaluation.get("baselines", list, default=["passive", "lqr", "lqi"])
+    for i, b in enumerate(names):
+        evaluation.check(f"eval.baselines[{i}]", b, str, choices=BASELINE_NAMES)
+    return ExperimentConfig(
+        name=top.get("name", str, default=default_name),
+        env_id=env_id, env_kwargs=dict(env_kwargs),
+        algo=AlgoConfig(algo_name, params),
+        policy=PolicyConfig(net_arch=list(net_arch),
+                            activation=policy.get("activation", str, "tanh", choices=ACTIVATIONS),
+                            log_std_init=policy.get("log_std_init", float, -1.0, -10.0, 5.0)),
+        num_envs=top.get("num_envs", int, 16, 1, 4096),
+        normalize_observation=normalize.get("observation", bool, False),
+        normalize_reward=normalize.get("reward", bool, False),
+        total_timesteps=top.get("total_timesteps", int, 100_000, 1, 10**10),
+        seed=top.get("seed", int, 0, 0, 2**31 - 1),
+        output_dir=top.get("output_dir", str, "runs"),
+        checkpoint_every_steps=top.get("checkpoint_every_steps", int, 100_000, 1, 10**10),
+        eval=EvalConfig(every_steps=evaluation.get("every_steps", int, 100_000, 1, 10**10),
+                        episodes=evaluation.get("episodes", int, 1, 1, 1000),
+                        scenarios=list(scenarios), baselines=list(names),
+                        figure_scenario=evaluation.get("figure_scenario", str, "bank",
+                                                       choices=[n for n in SCENARIOS if n != "mixed"])),
+        source=source,
+    )
+
+
+def apply_overrides(data: dict, overrides: list[str], source: str) -> dict:
+    """``key.path=value`` overrides (value parsed by yaml.safe_load) applied to a copy of the mapping."""
+    data = copy.deepcopy(data)
+    for item in overrides:
+        if "=" not in item:
+            raise ConfigError(f"{source}: --set {item!r}: expected key.path=value")
+        path, raw = item.split("=", 1)
+        try:
+            value = yaml.safe_load(raw)
+        except yaml.YAMLError as error:
+            raise ConfigError(f"{source}: --set {path}: value {raw!r} is not valid YAML ({error})") from None
+        keys = path.strip().split(".")
+        node = data
+        for key in keys[:-1]:
+            node = node.setdefault(key, {})
+            if not isinstance(node, dict):
+                raise ConfigError(f"{source}: --set {path}: {key!r} is not a mapping")
+        node[keys[-1]] = value
+    return data
+
+
+def load(path: "str | Path", overrides: list[str] | None = None) -> ExperimentConfig:
+    """Load, override and validate a YAML config file."""
+    path = Path(path)
+    if not path.is_file():
+        raise ConfigError(f"{path}: no such config file")
+    try:
+        data = yaml.safe_load(path.read_text()) or {}
+    except yaml.YAMLError as error:
+        raise ConfigError(f"{path}: not valid YAML ({error})") from None
+    data = apply_overrides(data, overrides or [], str(path))
+    return parse(data, str(path), default_name=path.stem)

@@ -1,0 +1,85 @@
+"""The batched fleet as a stable-baselines3 VecEnv (SB3 does not consume Gymnasium vector envs).
+
+SB3's convention is same-step autoreset: when an episode ends, the returned observation is the first
+of the next episode and ``info["terminal_observation"]`` holds the last one; ``TimeLimit.truncated``
+marks a time-up end so that SB3 bootstraps its value. One numpy call steps every car.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from gymnasium import spaces
+from gymnasium.utils import seeding
+from stable_baselines3.common.vec_env.base_vec_env import VecEnv
+
+from aarb_env.config import OBSERVATION_BOUND, make_config
+from aarb_env.fleet import Fleet
+from aarb_env.registration import ENV_IDS
+
+
+class FleetVecEnv(VecEnv):
+    """``num_envs`` cars of the env ``env_id`` with ``env_kwargs``; car i is seeded with seed + i."""
+
+    def __init__(self, env_id: str, env_kwargs: dict, num_envs: int, seed: int = 0):
+        if env_id not in ENV_IDS:
+            raise ValueError(f"unknown env id {env_id!r}; known: {sorted(ENV_IDS)}")
+        config = make_config(**{**ENV_IDS[env_id], **env_kwargs, "info_signals": False})
+        if config.randomize:
+            raise ValueError("randomize is not supported by the batched training env (one vehicle for all cars)")
+        self.env_id, self.config = env_id, config
+        self.fleet = Fleet(config, num_envs)
+        size = len(self.fleet.observation_names)
+        observation_space = spaces.Box(-OBSERVATION_BOUND, OBSERVATION_BOUND, (size,), np.float32)
+        action_space = spaces.Box(-1.0, 1.0, (1,), np.float32)
+        self.render_mode = None
+        super().__init__(num_envs, observation_space, action_space)
+        self._base_seed = int(seed)
+        self._rngs = [seeding.np_random(self._base_seed + i)[0] for i in range(num_envs)]
+        self._actions = np.zeros((num_envs, 1))
+
+    def seed(self, seed: int | None = None):
+        if seed is not None:
+            self._base_seed = int(seed)
+        self._rngs = [seeding.np_random(self._base_seed + i)[0] for i in range(self.num_envs)]
+        return [self._base_seed + i for i in range(self.num_envs)]
+
+    def reset(self) -> np.ndarray:
+        self.fleet.reset_cars(list(range(self.num_envs)), self._rngs)
+        return self.fleet.add_noise(self.fleet.observe(), self._rngs).astype(np.float32)
+
+    def step_async(self, actions: np.ndarray) -> None:
+        self._actions = np.asarray(actions, dtype=np.float64).reshape(self.num_envs, 1)
+
+    def step_wait(self):
+        obs, reward, terminated, truncated, _ = self.fleet.step(self._actions, info=False)
+        obs = self.fleet.add_noise(obs, self._rngs)
+        done = terminated | truncated
+        infos = [{} for _ in range(self.num_envs)]
+        if done.any():
+            ended = np.flatnonzero(done).tolist()
+            for i in ended:
+                infos[i]["terminal_observation"] = obs[i].astype(np.float32)
+                infos[i]["TimeLimit.truncated"] = bool(truncated[i])
+            self.fleet.reset_cars(ended, [self._rngs[i] for i in ended])
+            obs[ended] = self.fleet.add_noise(self.fleet.observe()[ended], [self._rngs[i] for i in ended])
+        return obs.astype(np.float32), reward.astype(np.float32), done, infos
+
+    def close(self) -> None:
+        pass
+
+    def get_attr(self, attr_name: str, indices=None):
+        return [getattr(self, attr_name)] * len(self._indices(indices))
+
+    def set_attr(self, attr_name: str, value, indices=None) -> None:
+        setattr(self, attr_name, value)
+
+    def env_method(self, method_name: str, *args, indices=None, **kwargs):
+        raise AttributeError(f"FleetVecEnv has no per-env method {method_name!r}")
+
+    def env_is_wrapped(self, wrapper_class, indices=None):
+        return [False] * len(self._indices(indices))
+
+    def _indices(self, indices):
+        if indices is None:
+            return range(self.num_envs)
+        return [indices] if isinstance(indices, int) else list(indices)

@@ -1,0 +1,142 @@
+"""Preview LQR (baselines.preview_lqr): its gains, its road memory, its reduction to LQR on a flat road,
+its errors, and that the preview pays on the bump scenarios."""
+
+from types import SimpleNamespace
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import aarb_env  # noqa: F401  (registers the IDs)
+from baselines.lqr import LQR
+from baselines.passive import Passive
+from baselines.preview_lqr import PreviewLQR
+
+
+def _episode_reward(env, policy, seed=0):
+    obs, _ = env.reset(seed=seed)
+    policy.reset()
+    total = 0.0
+    while True:
+        action, _ = policy.predict(obs)
+        obs, reward, terminated, truncated, info = env.step(action)
+        total += reward
+        if terminated or truncated:
+            return total, terminated
+
+
+@pytest.mark.parametrize("env_id, tail", [("AARB/Bump-v0", 0.15), ("AARB/DoubleBump-v0", 1e-6)])
+def test_preview_gains_decay_with_preview_distance(env_id, tail):
+    policy = PreviewLQR(gym.make(env_id, preview_s=1.0))
+    norms = np.linalg.norm(policy.preview_gains[:, 0, :], axis=1)  # |K_w,j|, j = 0..H-1
+    quarters = [part.max() for part in np.array_split(norms, 4)]
+    assert norms.argmax() < len(norms) // 4 and np.all(np.diff(quarters) < 0)
+    # hands off, the lane states' slow closed-loop poles (|z| = 0.985 per step) make the decay slow
+    assert quarters[-1] < tail * norms.max()
+    assert np.linalg.norm(policy.tail_gain) < tail * norms.max()
+    assert np.max(np.abs(policy.closed_loop_poles)) < 1.0
+    # K_w,j = (R + B'PB)^-1 B' A_c'^j P E, term by term
+    A, B, E, P, K = policy.A, policy.B, policy.E, policy.P, policy.gain
+    Ac = A - B @ K
+    j = 7
+    expected = np.linalg.solve(policy.R + B.T @ P @ B, B.T @ np.linalg.matrix_power(Ac.T, j) @ P @ E)
+    np.testing.assert_allclose(policy.preview_gains[j], expected, rtol=1e-9, atol=1e-9 * np.abs(expected).max())
+
+
+@pytest.mark.parametrize("env_id", ["AARB/Bump-v0", "AARB/DoubleBump-v0"])
+def test_zero_road_ahead_is_lqr(env_id):
+    """With no road ahead the law is its state feedback -K x, K from the DARE at the control period. That
+    is the sampled-data optimum of LQR's continuous cost: at 1 kHz it is LQR's action to ~2 %; at the
+    default 100 Hz the gains differ by up to 17 % (the roll gain), so the comparison is made at 1 kHz."""
+    for control_hz in (100.0, 1000.0):
+        env = gym.make(env_id, preview_s=0.1, control_hz=control_hz)
+        policy, lqr = PreviewLQR(env), LQR(env)
+        obs, _ = env.reset(seed=0)
+        obs = 0.02 * np.random.default_rng(0).standard_normal((3, len(obs)))  # small: nothing saturates
+        preview = [i for i, name in enumerate(policy.observation_names) if name.startswith("preview_")]
+        assert len(preview) == 20
+        obs[:, preview] = 0.0
+        policy.reset()
+        for _ in range(3):  # the road memory holds zeros: the same action at every step
+            action, _ = policy.predict(obs)
+            state = lqr.feedback_state(
+                {n: obs[:, i] * policy.observation_scales[i] for i, n in enumerate(policy.observation_names)})
+            np.testing.assert_allclose(action[:, 0], -(state @ policy.gain.T)[:, 0] / policy.max_torque_nm,
+                                       rtol=1e-5, atol=1e-7)
+        if control_hz == 1000.0:
+            expected, _ = lqr.predict(obs)
+            np.testing.assert_allclose(action, expected, rtol=0.03, atol=0.03 * np.abs(expected).max())
+
+
+def test_memory_rebuilds_the_road_under_the_wheels():
+    """preview_s * control_hz / 10 = 10 steps between the preview points: every front-wheel point on the
+    step grid was a preview sample once, so the road under the front wheels now is exact; the rear wheels
+    lie 10.75 steps behind, between samples: linear interpolation of the 1 m bump, error < h^2 max|z''| / 8
+    = 9.5 mm for the 0.28 m step."""
+    env = gym.make("AARB/Bump-v0", preview_s=1.0)
+    policy = PreviewLQR(env)
+    obs, _ = env.reset(seed=0)
+    policy.reset()
+    road_now = np.zeros(4)
+    front_error, rear_error, highest = [], [], 0.0
+    while True:
+        action, _ = policy.predict(obs)
+        estimate = policy.road_ahead(0)[:, 0]
+        front_error.append(np.abs(estimate[:2] - road_now[:2]).max())
+        rear_error.append(np.abs(estimate[2:] - road_now[2:]).max())
+        obs, _, terminated, truncated, info = env.step(action)
+        road_now = np.array([np.ravel(info["signals"][f"road_{w}"])[0] for w in ("fl", "fr", "rl", "rr")])
+        highest = max(highest, road_now[1], road_now[3])
+        if terminated or truncated:
+            break
+    assert highest > 0.04  # the bump passed under the right wheels
+    assert max(front_error) < 1e-8
+    assert 1e-4 < max(rear_error) < 9.5e-3  # the bump did pass under the rear wheels
+
+
+@pytest.mark.parametrize("env_id", ["AARB/Bump-v0", "AARB/DoubleBump-v0"])
+def test_preview_beats_lqr_and_passive_on_bumps(env_id):
+    env = gym.make(env_id, preview_s=1.0)
+    rewards = {}
+    for policy in (Passive(env), LQR(env), PreviewLQR(env)):
+        rewards[policy.name], terminated = _episode_reward(env, policy)
+        assert not terminated
+    assert rewards["preview_lqr"] > rewards["lqr"] and rewards["preview_lqr"] > rewards["passive"], rewards
+
+
+def test_a_fleet_gives_each_car_its_scalar_actions_and_resets_cars_one_by_one():
+    venv = gym.make_vec("AARB/RoughRoad-v0", num_envs=2, vectorization_mode="vector_entry_point", preview_s=0.5)
+    fleet_policy = PreviewLQR(venv)
+    obs, _ = venv.reset(seed=3)
+    fleet_policy.reset()
+    actions = []
+    for _ in range(120):
+        action, _ = fleet_policy.predict(obs, episode_start=np.zeros(2, dtype=bool))
+        actions.append(action[:, 0])
+        obs, *_ = venv.step(action)
+    for car in range(2):
+        env = gym.make("AARB/RoughRoad-v0", preview_s=0.5)
+        policy = PreviewLQR(env)
+        o, _ = env.reset(seed=3 + car)
+        policy.reset()
+        for k in range(120):
+            a, _ = policy.predict(o)
+            assert a[0] == actions[k][car]
+            o, *_ = env.step(a)
+    fleet_policy.predict(obs, episode_start=np.array([False, True]))
+    assert fleet_policy._age.tolist() == [120, 0]
+
+
+def test_needs_the_preview():
+    with pytest.raises(ValueError, match="preview_s > 0"):
+        PreviewLQR(gym.make("AARB/Bump-v0"))
+    env = gym.make("AARB/Bump-v0", preview_s=1.0).unwrapped
+    fleet = env.fleet
+    names = tuple(n for n in fleet.observation_names if n != "preview_right_9")
+    stub = SimpleNamespace(fleet=SimpleNamespace(
+        config=fleet.config, params=fleet.params, dt=fleet.dt, max_torque=fleet.max_torque,
+        observation_names=names, observation_scales=fleet.observation_scales[:len(names)]))
+    with pytest.raises(ValueError, match=r"preview_right_9.*preview_s > 0"):
+        PreviewLQR(stub)
+    with pytest.raises(ValueError, match="road_hold"):
+        PreviewLQR(env, road_hold="cubic")
