@@ -35,6 +35,33 @@ def _plant(args: argparse.Namespace) -> int:
     return 0
 
 
+def _train(args: argparse.Namespace) -> int:
+    from agents.config import ConfigError
+    from agents.train import resume, train_file
+
+    try:
+        if args.resume:
+            resume(args.resume, progress_bar=None)
+        else:
+            if args.config is None:
+                raise ConfigError("give a CONFIG file (or --resume RUN_DIR)")
+            train_file(args.config, args.set, progress_bar=None)
+    except (ConfigError, FileNotFoundError) as error:
+        print(f"aarb train: error: {error}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        return 130
+    return 0
+
+
+def _analyze(args: argparse.Namespace) -> int:
+    from aarb_env.analysis import analyze, format_report
+
+    report = analyze(args.vehicle, args.setup, args.speed_kmh, out_dir=args.out_dir)
+    print(format_report(report))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="aarb",
@@ -55,6 +82,22 @@ def build_parser() -> argparse.ArgumentParser:
     plant.add_argument("--compare-thesis", action="store_true",
                        help="print the published A.1 next to ours with the relative error")
     plant.set_defaults(handler=_plant)
+
+    analyze = commands.add_parser("analyze", help="poles, controllability, H-infinity norms, DC gains, Bode plots "
+                                                  "and the K&C sensitivity table (thesis 2.9, 2.11, 3.2, 4.4)")
+    analyze.add_argument("--vehicle", default="sedan", choices=VEHICLES)
+    analyze.add_argument("--setup", default="setup1", choices=sorted(KINEMATIC_SETUPS))
+    analyze.add_argument("--speed-kmh", type=float, default=100.0, help="forward speed [km/h] (default 100)")
+    analyze.add_argument("--out-dir", default=None, help="write the Bode and pole plots (PNG) here")
+    analyze.set_defaults(handler=_analyze)
+
+    train = commands.add_parser("train", help="train PPO or SAC from a YAML config (see configs/)",
+                                description="Train an agent; Ctrl-C saves a checkpoint, --resume continues it.")
+    train.add_argument("config", nargs="?", help="the experiment's YAML file, e.g. configs/ppo_mixed_hands_off.yaml")
+    train.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE",
+                       help="override a config value (parsed as YAML), e.g. --set algo.learning_rate=1e-4")
+    train.add_argument("--resume", metavar="RUN_DIR", help="continue the run in RUN_DIR from its newest checkpoint")
+    train.set_defaults(handler=_train)
     return parser
 
 

@@ -9,8 +9,10 @@ from baselines.clairvoyant import Clairvoyant
 from baselines.lqi import LQI
 from baselines.lqr import LQR
 from baselines.passive import Passive
+from baselines.preview_lqr import PreviewLQR
 
-POLICIES: dict[str, type[Policy]] = {"passive": Passive, "lqr": LQR, "lqi": LQI, "clairvoyant": Clairvoyant}
+POLICIES: dict[str, type[Policy]] = {"passive": Passive, "lqr": LQR, "lqi": LQI, "preview_lqr": PreviewLQR,
+                                  "clairvoyant": Clairvoyant}
 
 
 def make(name: str, env, **options) -> Policy:

@@ -1,0 +1,192 @@
+"""TensorBoard dashboards while training: evaluation KPIs next to the classical baselines.
+
+Per evaluation, for every evaluation scenario (the training env's driver, setup and fidelity, its own
+scenario replaced): the episode return, each named reward term (``rewards/<scenario>/<term>``), and the
+KPIs (``eval/<scenario>/<kpi>``: peak roll [deg], RMS yaw-rate error [deg/s], peak lateral deviation
+[m], RMS steering-wheel torque [N m], roll-torque energy, cost); the score ``eval/score`` = mean over
+scenarios of the cost (with any termination penalty) as a ratio to the clairvoyant floor's.
+
+The baselines' values on the same scenarios and seeds are written once as their own TensorBoard runs
+(``tb/reference_<name>``) under the same tags, at the first and the last step, so TensorBoard overlays
+them on the learning curve as flat lines; the clairvoyant run is the floor. A custom-scalars layout
+groups the charts; a figure per evaluation shows the agent's time series next to LQI's; the
+hyperparameters go in as HParams.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.logger import Figure as LoggedFigure
+from stable_baselines3.common.logger import HParam, TensorBoardOutputFormat
+from stable_baselines3.common.vec_env import VecNormalize
+from torch.utils.tensorboard import SummaryWriter
+
+import baselines
+from aarb_env.env import AARBEnv
+from aarb_env.metrics import run_episode
+from aarb_env.registration import ENV_IDS
+from agents.config import ExperimentConfig
+
+KPI_TAGS = ("peak_roll_deg", "rms_yaw_rate_error_degps", "peak_lateral_deviation_m", "rms_steering_wheel_torque_nm",
+            "roll_torque_energy_kn2m2s", "cost", "return")
+EVAL_SEED = 10_000
+
+
+def evaluation_env(config: ExperimentConfig, scenario: str) -> AARBEnv:
+    kwargs = {**ENV_IDS[config.env_id], **config.env_kwargs, "scenario": scenario, "normalize": False}
+    return AARBEnv(**kwargs)
+
+
+def total_cost(result: dict) -> float:
+    """An episode's cost including any termination penalty: minus its (unnormalised) return."""
+    return -result["return"]
+
+
+class EvaluationCallback(BaseCallback):
+    def __init__(self, config: ExperimentConfig, run_dir: Path, log=print):
+        super().__init__()
+        self.config, self.run_dir, self.log_line = config, Path(run_dir), log
+        self.every = config.eval.every_steps
+        self.best_score = float("inf")
+        self._last_eval = None
+        self.envs = {s: evaluation_env(config, s) for s in config.eval.scenarios}
+        self.references: dict[str, dict[str, list[dict]]] = {}
+        self._lqi_series = None
+
+    # --- setup ------------------------------------------------------------------------------------------
+
+    def _writer(self) -> SummaryWriter:
+        for fmt in self.logger.output_formats:
+            if isinstance(fmt, TensorBoardOutputFormat):
+                return fmt.writer
+        raise RuntimeError("the model's logger has no TensorBoard output")
+
+    def _on_training_start(self) -> None:
+        self._last_eval = self.num_timesteps - self.every if self.num_timesteps == 0 else self.num_timesteps
+        names = list(dict.fromkeys(list(self.config.eval.baselines) + ["clairvoyant"]))
+        for name in names:
+            results = {}
+            try:
+                for scenario, env in self.envs.items():
+                    policy = baselines.make(name, env)
+                    results[scenario] = [run_episode(env, policy, EVAL_SEED + i) for i in range(self.config.eval.episodes)]
+            except (ValueError, KeyError) as error:
+                self.log_line(f"reference {name!r} skipped: {error}")
+                continue
+            self.references[name] = results
+            writer = SummaryWriter(str(self.run_dir / "tb" / f"reference_{name}"))
+            for step in (0, self.config.total_timesteps):
+                for scenario, episodes in results.items():
+                    for tag in KPI_TAGS:
+                        writer.add_scalar(f"eval/{scenario}/{tag}", float(np.mean([e[tag] for e in episodes])), step)
+                writer.add_scalar("eval/score", self._score(results), step)
+            writer.close()
+        if "lqi" in self.references or "lqi" in baselines.POLICIES:
+            env = self.envs.get(self.config.eval.figure_scenario) or evaluation_env(self.config, self.config.eval.figure_scenario)
+            try:
+                self._lqi_series = run_episode(env, baselines.make("lqi", env), EVAL_SEED, series=True)[1]
+            except ValueError:
+                self._lqi_series = None
+        writer = self._writer()
+        writer.add_custom_scalars({
+            "KPIs": {tag: ["Multiline", [rf"eval/.*/{tag}"]] for tag in KPI_TAGS},
+            "Score": {"cost / clairvoyant": ["Multiline", [r"eval/score"]]},
+            "Reward terms": {s: ["Multiline", [rf"rewards/{s}/.*"]] for s in self.config.eval.scenarios},
+            "Losses": {"train": ["Multiline", [r"train/.*"]], "rollout": ["Multiline", [r"rollout/.*"]]},
+        })
+        hparams = {"algo": self.config.algo.name, "env": self.config.env_id, "num_envs": self.config.num_envs,
+                   "net_arch": str(self.config.policy.net_arch), "seed": self.config.seed,
+                   **{f"algo.{k}": v for k, v in self.config.algo.params.items()},
+                   **{f"env.{k}": str(v) for k, v in self.config.env_kwargs.items()}}
+        self.logger.record("hparams", HParam(hparams, {"eval/score": 0.0}), exclude=("stdout", "log", "json", "csv"))
+
+    def _score(self, results: dict[str, list[dict]]) -> float:
+        floor = self.references.get("clairvoyant")
+        ratios = []
+        for scenario, episodes in results.items():
+            mine = np.mean([total_cost(e) for e in episodes])
+            best = np.mean([total_cost(e) for e in floor[scenario]]) if floor else 1.0
+            ratios.append(mine / max(best, 1e-12))
+        return float(np.mean(ratios))
+
+    # --- evaluation -------------------------------------------------------------------------------------
+
+    def agent(self):
+        from agents.policy import AgentPolicy
+
+        venv = self.model.get_env()
+        return AgentPolicy(self.model, venv if isinstance(venv, VecNormalize) else None)
+
+    def _on_step(self) -> bool:
+        if self.num_timesteps - self._last_eval >= self.every:
+            self._last_eval = self.num_timesteps
+            self.evaluate()
+        return True
+
+    def _on_training_end(self) -> None:
+        if self._last_eval != self.num_timesteps:
+            self.evaluate()
+
+    def evaluate(self) -> float:
+        start = time.perf_counter()
+        agent = self.agent()
+        results = {}
+        for scenario, env in self.envs.items():
+            episodes = [run_episode(env, agent, EVAL_SEED + i) for i in range(self.config.eval.episodes)]
+            results[scenario] = episodes
+            for tag in KPI_TAGS:
+                self.logger.record(f"eval/{scenario}/{tag}", float(np.mean([e[tag] for e in episodes])))
+            for key in episodes[0]:
+                if key.startswith("reward_"):
+                    self.logger.record(f"rewards/{scenario}/{key[len('reward_'):]}",
+                                       float(np.mean([e[key] for e in episodes])))
+        score = self._score(results)
+        self.logger.record("eval/score", score)
+        self.logger.record("eval/seconds", time.perf_counter() - start)
+        figure = self._figure(agent)
+        if figure is not None:
+            self.logger.record("eval/time_series", LoggedFigure(figure, close=True), exclude=("stdout", "log", "json", "csv"))
+        if score < self.best_score:
+            self.best_score = score
+            self._save_best()
+        self.logger.dump(self.num_timesteps)
+        costs = ", ".join(f"{s} {np.mean([total_cost(e) for e in r]):.4g}" for s, r in results.items())
+        self.log_line(f"step {self.num_timesteps}: score {score:.3f} (cost / clairvoyant; best {self.best_score:.3f}); cost {costs}")
+        return score
+
+    def _save_best(self) -> None:
+        from agents.train import save_atomic, write_atomic
+
+        save_atomic(self.model, self.run_dir / "best" / "model.zip")
+        venv = self.model.get_env()
+        if isinstance(venv, VecNormalize):
+            write_atomic(self.run_dir / "best" / "vecnormalize.pkl", lambda tmp: venv.save(str(tmp)))
+
+    def _figure(self, agent):
+        scenario = self.config.eval.figure_scenario
+        env = self.envs.get(scenario) or evaluation_env(self.config, scenario)
+        _, mine = run_episode(env, agent, EVAL_SEED, series=True)
+        figure = Figure(figsize=(9, 8))
+        FigureCanvasAgg(figure)
+        rows = (("roll", np.degrees, "roll [deg]"), ("yaw_rate", np.degrees, "yaw rate [deg/s]"),
+                ("lateral_deviation", None, "lateral deviation [m]"),
+                ("steering_wheel_torque", None, "steering-wheel torque [N m]"), ("roll_torque", None, "roll torque [N m]"))
+        axes = figure.subplots(len(rows), 1, sharex=True)
+        for ax, (name, convert, label) in zip(axes, rows):
+            f = convert or (lambda v: v)
+            ax.plot(mine["time"], f(mine[name]), label="agent")
+            if self._lqi_series is not None:
+                ax.plot(self._lqi_series["time"], f(self._lqi_series[name]), "--", label="LQI")
+            ax.set_ylabel(label, fontsize=8)
+            ax.grid(alpha=0.3)
+        axes[0].legend(fontsize=8)
+        axes[0].set_title(f"{scenario}: agent at step {self.num_timesteps} vs LQI", fontsize=9)
+        axes[-1].set_xlabel("time [s]")
+        figure.tight_layout()
+        return figure

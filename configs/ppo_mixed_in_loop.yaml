@@ -1,0 +1,28 @@
+# PPO on the mixed distribution, lane-keeping driver in the loop.
+env:
+  id: AARB/Mixed-v0
+  kwargs: {driver: in_loop, setup: setup1, fidelity: design}
+algo:
+  name: ppo
+  learning_rate: 3.0e-4
+  n_steps: 256
+  batch_size: 4096
+  n_epochs: 5
+  gamma: 0.995
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 0.0
+  max_grad_norm: 0.5
+policy: {net_arch: [64, 64], activation: tanh, log_std_init: -1.0}
+num_envs: 64
+normalize: {observation: false, reward: false}
+seed: 0
+output_dir: runs
+checkpoint_every_steps: 200000
+total_timesteps: 2000000
+eval:
+  every_steps: 100000
+  episodes: 1
+  scenarios: [bump, double_bump, bank, corner]
+  baselines: [passive, lqr, lqi]
+  figure_scenario: bank

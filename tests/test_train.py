@@ -1,0 +1,109 @@
+"""Training from configs: TensorBoard tags, checkpoints, interrupt and resume, config errors."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+from agents.config import ConfigError, load
+from agents.policy import AgentPolicy
+from agents.train import resume, train
+
+TINY = ["total_timesteps=2048", "num_envs=8", "eval.every_steps=1024", "eval.scenarios=[bump]",
+        "eval.baselines=[passive, lqr]", "eval.figure_scenario=bump", "checkpoint_every_steps=1024"]
+TINY_PPO = TINY + ["algo.n_steps=64", "algo.batch_size=256", "algo.n_epochs=2"]
+TINY_SAC = TINY + ["algo.learning_starts=256", "algo.batch_size=64", "algo.buffer_size=5000", "num_envs=4"]
+
+
+def _tags(folder: Path) -> set[str]:
+    tags = set()
+    for events in folder.glob("events.out.tfevents.*"):
+        accumulator = EventAccumulator(str(events))
+        accumulator.Reload()
+        tags |= set(accumulator.Tags()["scalars"])
+    return tags
+
+
+@pytest.mark.parametrize("config_file, overrides", [("configs/ppo_mixed_hands_off.yaml", TINY_PPO),
+                                                    ("configs/sac_mixed_in_loop.yaml", TINY_SAC)])
+def test_tiny_run_writes_kpis_and_reference_lines(tmp_path, config_file, overrides):
+    config = load(config_file, overrides + [f"output_dir={tmp_path}"])
+    run_dir = train(config, progress_bar=False, log=lambda line: None)
+    agent_tags = _tags(run_dir / "tb" / "agent")
+    for tag in ("eval/bump/peak_roll_deg", "eval/bump/rms_yaw_rate_error_degps", "eval/bump/peak_lateral_deviation_m",
+                "eval/bump/rms_steering_wheel_torque_nm", "eval/bump/roll_torque_energy_kn2m2s", "eval/bump/return",
+                "eval/score"):
+        assert tag in agent_tags
+    assert any(t.startswith("rewards/bump/") for t in agent_tags)
+    for reference in ("passive", "lqr", "clairvoyant"):
+        assert "eval/bump/peak_roll_deg" in _tags(run_dir / "tb" / f"reference_{reference}")
+    assert (run_dir / "final" / "model.zip").is_file() and (run_dir / "best" / "model.zip").is_file()
+    summary = json.loads((run_dir / "summary.json").read_text())
+    assert summary["steps"] >= 2048 and summary["env_steps_per_s"] > 0
+    AgentPolicy.load(run_dir)  # loadable as a policy
+
+
+def test_resume_continues_from_the_saved_step_count(tmp_path):
+    config = load("configs/sac_mixed_hands_off.yaml", TINY_SAC + [f"output_dir={tmp_path}", "total_timesteps=1024"])
+    run_dir = train(config, progress_bar=False, log=lambda line: None)
+    first = json.loads((run_dir / "checkpoints" / "latest.json").read_text())
+    assert first["steps"] >= 1024 and "replay_buffer" in first
+    # ask for more steps in the resolved config, then resume
+    text = (run_dir / "config.yaml").read_text().replace("total_timesteps: 1024", "total_timesteps: 2048")
+    (run_dir / "config.yaml").write_text(text)
+    resume(run_dir, progress_bar=False, log=lambda line: None)
+    second = json.loads((run_dir / "checkpoints" / "latest.json").read_text())
+    assert second["steps"] >= 2048 > first["steps"]
+
+
+def test_sigint_leaves_a_loadable_checkpoint(tmp_path):
+    args = [sys.executable, "-m", "agents.cli", "train", "configs/ppo_mixed_hands_off.yaml",
+            *[f"--set={o}" for o in TINY_PPO], "--set=total_timesteps=10000000", f"--set=output_dir={tmp_path}"]
+    process = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                               env={**os.environ, "PYTHONUNBUFFERED": "1"})
+    deadline = time.time() + 120
+    while time.time() < deadline and not list(tmp_path.glob("*/checkpoints/latest.json")):
+        time.sleep(0.5)
+    process.send_signal(signal.SIGINT)
+    out, err = process.communicate(timeout=120)
+    assert process.returncode == 130, err
+    assert "interrupted at step" in out and "Traceback" not in err
+    run_dir = next(tmp_path.iterdir())
+    entry = json.loads((run_dir / "checkpoints" / "latest.json").read_text())
+    AgentPolicy.load(run_dir / "checkpoints" / entry["model"])
+
+
+@pytest.mark.parametrize("overrides, message", [
+    (["algo.learnin_rate=0.1"], r"algo\.learnin_rate: unknown key; allowed:"),
+    (["algo.learning_rate=fast"], r"algo\.learning_rate: must be int or float, got str 'fast'"),
+    (["num_envs=0"], r"num_envs: 0 is out of range; allowed \[1, 4096\]"),
+    (["env.kwargs.driver=robot"], r"env\.kwargs: driver='robot' is not allowed"),
+    (["eval.scenarios=[moon]"], r"eval\.scenarios\[0\]: 'moon' is not allowed"),
+])
+def test_bad_configs_name_the_key(overrides, message):
+    with pytest.raises(ConfigError, match=r"configs/ppo_mixed_hands_off\.yaml: " + message):
+        load("configs/ppo_mixed_hands_off.yaml", overrides)
+
+
+def test_cli_reports_bad_configs_without_a_traceback(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("env: {id: AARB/Bump-v0}\nalgo: {name: ppo, n_stepz: 4}\n")
+    for args in ([str(bad)], ["does/not/exist.yaml"]):
+        out = subprocess.run([sys.executable, "-m", "agents.cli", "train", *args], capture_output=True, text=True)
+        assert out.returncode == 2
+        assert "Traceback" not in out.stderr
+        assert ("algo.n_stepz: unknown key" in out.stderr) or ("no such config file" in out.stderr)
+
+
+def test_every_shipped_config_validates():
+    for path in Path("configs").glob("*.yaml"):
+        if path.name.startswith("benchmark"):
+            continue
+        config = load(path)
+        assert config.total_timesteps > 0 and config.eval.scenarios
