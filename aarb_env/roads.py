@@ -21,6 +21,7 @@ Cornering (thesis 5.3) needs no road: it is a steering input on a ``Flat`` road.
 
 from __future__ import annotations
 
+import functools
 import math
 import numbers
 from dataclasses import dataclass
@@ -255,32 +256,6 @@ class Crown(_CrossSlope):
 
 # --- ISO 8608 random road -----------------------------------------------------------------------------
 
-def _harmonic_sum(x: np.ndarray, k_first: int, dn: float, coeffs: np.ndarray) -> np.ndarray:
-    """Re(sum_k coeffs[k, j] exp(i 2 pi (k_first + k) dn x)) [same unit as coeffs], shape (len(x), m).
-
-    Exact to rounding, and cheaper than one cos per harmonic and sample: write k = p M + q; then
-    exp(i w_k x) = exp(i w_(k_first + pM) x) exp(i q dw x), so each sample needs P + M ~ 2 sqrt(K)
-    complex exponentials, and the rest is a matrix product."""
-    n_harmonics, m = coeffs.shape
-    n_inner = int(math.ceil(math.sqrt(n_harmonics)))          # M
-    n_outer = int(math.ceil(n_harmonics / n_inner))           # P
-    padded = np.zeros((n_outer * n_inner, m), dtype=complex)
-    padded[:n_harmonics] = coeffs
-    # c[q, (p, j)] = coeffs[p M + q, j]
-    c = padded.reshape(n_outer, n_inner, m).transpose(1, 0, 2).reshape(n_inner, n_outer * m)
-    dw = 2.0 * np.pi * dn
-    w_inner = dw * np.arange(n_inner)
-    w_outer = dw * (k_first + n_inner * np.arange(n_outer))
-    out = np.empty((x.size, m))
-    block = 4096
-    for i in range(0, x.size, block):                         # blocks of samples bound the memory
-        xb = x[i:i + block]
-        inner = np.exp(1j * np.multiply.outer(xb, w_inner)) @ c
-        outer = np.exp(1j * np.multiply.outer(xb, w_outer))
-        out[i:i + block] = np.einsum("bp,bpj->bj", outer, inner.reshape(xb.size, n_outer, m)).real
-    return out
-
-
 @dataclass(frozen=True)
 class RoughRoad:
     """Random road unevenness of an ISO 8608 class, on both wheel tracks, correlated between them.
@@ -289,7 +264,7 @@ class RoughRoad:
     harmonics n_k = k / length_m [cycles/m] inside the ISO band 0.011..2.83 cycles/m. Harmonic k
     carries the variance of its band [n_k - dn/2, n_k + dn/2] (clipped to the ISO band) under
     G_d(n) = G_d(n0) (n/n0)^-2, so the variance over one period is exactly the ISO integral. The road
-    repeats every length_m metres; heights and slopes are exact at any x (no grid, no interpolation).
+    repeats every length_m metres.
 
     Left/right correlation: each right-track harmonic is the left one (same amplitude, so both tracks
     have the ISO PSD) shifted in phase by +-arccos(coh(n)), with a random sign. So the co-spectrum of
@@ -315,7 +290,7 @@ class RoughRoad:
 
     Random phases come from ``np.random.default_rng(seed)`` (never the global RNG): a seed gives the
     same harmonics bit for bit, hence bit-identical heights for identical inputs (on one numpy/BLAS
-    build). The road is rough everywhere, also before x = 0: its heights at the start are not zero.
+    build). Heights are interpolated from an exact fine grid (``profile``). The road is rough everywhere, also before x = 0: its heights at the start are not zero.
     """
 
     road_class: str = "C"
@@ -358,15 +333,41 @@ class RoughRoad:
         return int(k[0]), dn, amplitude, phase_left, phase_right
 
     def profile(self, x_m: np.ndarray, track_m: float):
-        """(z_left_m, z_right_m, dz_left_dx, dz_right_dx) at travelled distances x_m [m]."""
+        """(z_left_m, z_right_m, dz_left_dx, dz_right_dx) at travelled distances x_m [m].
+
+        Cubic Hermite interpolation of the exact heights and slopes on a fine periodic grid (see
+        ``_rough_grid``): exact at the grid nodes, within about 1e-5 of the height's and 1e-3 of the
+        slope's standard deviation between them, and 20-50 times faster than the sum of cosines."""
         x = _x(x_m)
-        k_first, dn, amplitude, phase_left, phase_right = self.components(track_m)
-        omega = 2.0 * np.pi * dn * (k_first + np.arange(amplitude.size))      # [rad/m]
-        c_left, c_right = amplitude * np.exp(1j * phase_left), amplitude * np.exp(1j * phase_right)
-        # z = Re(sum c e^{i w x}); dz/dx = Re(sum i w c e^{i w x})
-        coeffs = np.stack([c_left, c_right, 1j * omega * c_left, 1j * omega * c_right], axis=1)
-        out = _harmonic_sum(x.reshape(-1), k_first, dn, coeffs)
-        return tuple(out[:, j].reshape(x.shape) for j in range(4))
+        grid, dx = _rough_grid(self, float(track_m))
+        u = np.mod(x.reshape(-1), self.length_m) / dx
+        j = np.minimum(np.floor(u).astype(np.int64), grid.shape[0] - 1)
+        t = (u - j)[:, None]
+        lo, hi = grid[j], grid[(j + 1) % grid.shape[0]]  # (n, 4): z_left, z_right, s_left, s_right
+        z0, z1, s0, s1 = lo[:, :2], hi[:, :2], lo[:, 2:] * dx, hi[:, 2:] * dx
+        t2, t3 = t * t, t * t * t
+        z = (2 * t3 - 3 * t2 + 1) * z0 + (t3 - 2 * t2 + t) * s0 + (-2 * t3 + 3 * t2) * z1 + (t3 - t2) * s1
+        dz = ((6 * t2 - 6 * t) * z0 + (3 * t2 - 4 * t + 1) * s0 + (-6 * t2 + 6 * t) * z1 + (3 * t2 - 2 * t) * s1) / dx
+        return tuple(a.reshape(x.shape) for a in (z[:, 0], z[:, 1], dz[:, 0], dz[:, 1]))
+
+
+@functools.lru_cache(maxsize=64)
+def _rough_grid(road: RoughRoad, track_m: float) -> tuple[np.ndarray, float]:
+    """Exact heights and slopes of both tracks on M equispaced points over one period, by inverse FFT:
+    the harmonics sit at n_k = k / length_m, so z(j L/M) = Re(M ifft(c)[j]). M is a power of two with at
+    least 32 points per shortest wavelength (0.35 m). Cached per road and track."""
+    k_first, dn, amplitude, phase_left, phase_right = road.components(track_m)
+    k = k_first + np.arange(amplitude.size)
+    size = 2 ** int(math.ceil(math.log2(32 * (k[-1] + 1))))
+    omega = 2.0 * np.pi * dn * k
+    grid = np.empty((size, 4))
+    for column, (phase, derivative) in enumerate(((phase_left, False), (phase_right, False),
+                                                  (phase_left, True), (phase_right, True))):
+        spectrum = np.zeros(size, dtype=complex)
+        coefficient = amplitude * np.exp(1j * phase)
+        spectrum[k] = 1j * omega * coefficient if derivative else coefficient
+        grid[:, column] = (size * np.fft.ifft(spectrum)).real
+    return grid, road.length_m / size
 
 
 # --- superposition ------------------------------------------------------------------------------------

@@ -167,8 +167,9 @@ def test_rough_road_matches_the_plain_sum_of_cosines():
     arg_left, arg_right = np.outer(x, omega) + phase_left, np.outer(x, omega) + phase_right
     expected = [(amplitude * np.cos(arg_left)).sum(1), (amplitude * np.cos(arg_right)).sum(1),
                 -(amplitude * omega * np.sin(arg_left)).sum(1), -(amplitude * omega * np.sin(arg_right)).sum(1)]
-    for got, want in zip(road.profile(x, TRACK_M), expected):
-        np.testing.assert_allclose(got, want, rtol=0, atol=1e-13)  # heights ~1e-2 m, slopes ~1e-1
+    # interpolated from the exact grid: heights (sigma 15 mm) within 1e-8 m, slopes (sigma 0.017) within 1e-5
+    for got, want, atol in zip(road.profile(x, TRACK_M), expected, (1e-8, 1e-8, 1e-5, 1e-5)):
+        np.testing.assert_allclose(got, want, rtol=0, atol=atol)
 
 
 def test_preview_shapes_and_values():
