@@ -30,7 +30,8 @@ TERM_BOUNDS = {
 maximum torque and roll_torque_rate as full swings (2 x max torque) per control period."""
 
 REFERENCE_BLOCK = 8
-"""Episodes drawn ahead per car when rewards are normalised by the passive car's cost."""
+"""Episodes drawn ahead per car when rewards are normalised by the passive car's cost (fewer for
+large fleets: about a thousand episodes are priced per batch)."""
 
 _DERIVED = ("yaw_rate_error", "yaw_rate_error_integral", "previous_action", "roll_torque_rate")
 
@@ -163,7 +164,7 @@ class Fleet:
     def _refill(self) -> None:
         """Draw the next episodes of every car ahead (REFERENCE_BLOCK each) and price them all with one
         batched passive run: the normaliser costs a fraction of a step per episode, not an episode."""
-        block = 1 if self.randomized else REFERENCE_BLOCK
+        block = 1 if self.randomized else max(1, min(REFERENCE_BLOCK, 1024 // self.num_cars))
         drawn = []
         for car in range(self.num_cars):
             if self._rngs[car] is None:
