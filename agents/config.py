@@ -133,6 +133,11 @@ class _Reader:
 
     def check(self, key, value, kind, low=None, high=None, choices=None):
         kinds = kind if isinstance(kind, tuple) else (kind,)
+        if isinstance(value, str) and float in kinds and str not in kinds:
+            try:  # YAML 1.1 reads 1e-4 (no dot) as a string
+                value = float(value)
+            except ValueError:
+                pass
         if isinstance(value, bool) and bool not in kinds:
             self.fail(key, f"must be {' or '.join(k.__name__ for k in kinds)}, got a boolean")
         if not isinstance(value, kinds):

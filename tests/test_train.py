@@ -91,6 +91,11 @@ def test_bad_configs_name_the_key(overrides, message):
         load("configs/ppo_mixed_hands_off.yaml", overrides)
 
 
+def test_overrides_parse_numbers_the_way_users_type_them():
+    config = load("configs/ppo_mixed_hands_off.yaml", ["algo.learning_rate=1e-4", "eval.scenarios=[bump, bank]"])
+    assert config.algo.params["learning_rate"] == 1e-4 and config.eval.scenarios == ["bump", "bank"]
+
+
 def test_cli_reports_bad_configs_without_a_traceback(tmp_path):
     bad = tmp_path / "bad.yaml"
     bad.write_text("env: {id: AARB/Bump-v0}\nalgo: {name: ppo, n_stepz: 4}\n")
