@@ -32,12 +32,14 @@ ALGO_PARAMS = {
         "n_epochs": (int, 1, 100), "gamma": (_NUM, 0.0, 1.0), "gae_lambda": (_NUM, 0.0, 1.0),
         "clip_range": (_NUM, 0.0, 10.0), "ent_coef": (_NUM, 0.0, 1.0), "vf_coef": (_NUM, 0.0, 10.0),
         "max_grad_norm": (_NUM, 0.0, 100.0), "target_kl": (_NUM, 0.0, 10.0),
+        "use_sde": (bool, None, None), "sde_sample_freq": (int, -1, 100_000),
     },
     "sac": {
         "learning_rate": (_NUM, 1e-7, 1.0), "buffer_size": (int, 100, 100_000_000),
         "learning_starts": (int, 0, 100_000_000), "batch_size": (int, 8, 1_000_000), "tau": (_NUM, 0.0, 1.0),
         "gamma": (_NUM, 0.0, 1.0), "train_freq": (int, 1, 100_000), "gradient_steps": (int, -1, 100_000),
         "ent_coef": ((str,) + _NUM, 0.0, 10.0), "target_entropy": ((str,) + _NUM, -100.0, 100.0),
+        "use_sde": (bool, None, None), "sde_sample_freq": (int, -1, 100_000),
     },
 }
 ACTIVATIONS = ("tanh", "relu", "elu")

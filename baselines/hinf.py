@@ -33,7 +33,7 @@ KNOBS = dict(
     steer_rad=np.deg2rad(0.3), steer_hz=1.0,
     ref_radps=np.deg2rad(1.0), ref_hz=0.5,
     noise=0.01, w_im=0.3,
-    method="zoh",
+    method="tustin", cutoff=None,
 )
 
 
@@ -75,7 +75,7 @@ def generalised_plant(params, max_torque, weighted_state, k, a, knobs):
     rate = params.actuator.max_roll_torque_rate_nm_per_s / max_torque
     bw = 2 * np.pi * params.actuator.bandwidth_hz
     hf = knobs["wu_hf"] if knobs["wu_hf"] is not None else bw / rate
-    blocks.append(_ss(makeweight(knobs["wu_dc"], rate, hf), "u_p", "z_u", "Wu"))
+    blocks.append(_ss(makeweight(knobs["wu_dc"], knobs.get("wu_wc") or rate, hf), "u_p" if knobs.get("wu_on", "perturbed") == "perturbed" else "u", "z_u", "Wu"))
     wd = 2 * np.pi * knobs["road_hz"]
     for i in range(4):
         blocks.append(_ss(control.tf([knobs["road_m"]], [1 / wd, 1]), f"d{i}", f"h{i}", f"Wd{i}"))
@@ -123,6 +123,18 @@ def bisect(P, nmeas, ncon, rtol=1e-3):
     return hi, best
 
 
+def residualise_fast(K, cutoff):
+    """Singular perturbation of the modes of K faster than ``cutoff`` [rad/s] (DC gain kept)."""
+    import scipy.linalg
+    T, Z, sdim = scipy.linalg.schur(K.A, output="real", sort=lambda re, im: abs(complex(re, im)) <= cutoff)
+    if sdim == K.nstates:
+        return K
+    B, C = Z.T @ K.B, K.C @ Z
+    A11, A12, A22 = T[:sdim, :sdim], T[:sdim, sdim:], T[sdim:, sdim:]
+    X = np.linalg.solve(A22, B[sdim:])
+    return control.ss(A11, B[:sdim] - A12 @ X, C[:, :sdim], K.D - C[:, sdim:] @ X)
+
+
 class HInf(Policy):
     name = "hinf"
 
@@ -141,7 +153,9 @@ class HInf(Policy):
         self.gamma_opt = g_opt
         self.K, self.N, self.rcond = suboptimal(self.P, g_opt * margin, 8, 1)
         self.gamma = control.system_norm(self.N, p="inf", print_warning=False)
-        self.Kd = control.c2d(self.K, self.dt, self.knobs["method"])
+        cut = self.knobs.get("cutoff")
+        self.Kr = residualise_fast(self.K, cut if cut else np.pi / self.dt)
+        self.Kd = control.c2d(self.Kr, self.dt, self.knobs["method"])
         self.require(REDUCED_STATES + ("yaw_rate_ref",))
         self._x = None
 

@@ -13,7 +13,9 @@ algo:
   clip_range: 0.2
   ent_coef: 0.0
   max_grad_norm: 0.5
-policy: {net_arch: [64, 64], activation: tanh, log_std_init: -1.0}
+  use_sde: true          # smooth (state-dependent) exploration: white noise pays the torque-rate price
+  sde_sample_freq: 8
+policy: {net_arch: [64, 64], activation: tanh, log_std_init: -2.0}
 num_envs: 64
 normalize: {observation: false, reward: false}
 seed: 0

@@ -13,7 +13,7 @@ algo:
   train_freq: 1
   gradient_steps: 1
   ent_coef: auto
-policy: {net_arch: [64, 64], activation: relu, log_std_init: -1.0}
+policy: {net_arch: [64, 64], activation: relu, log_std_init: -2.0}
 num_envs: 16
 normalize: {observation: false, reward: false}
 seed: 0
