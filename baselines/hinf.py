@@ -153,8 +153,13 @@ class HInf(Policy):
         self.gamma_opt = g_opt
         self.K, self.N, self.rcond = suboptimal(self.P, g_opt * margin, 8, 1)
         self.gamma = control.system_norm(self.N, p="inf", print_warning=False)
-        cut = self.knobs.get("cutoff")
-        self.Kr = residualise_fast(self.K, cut if cut else np.pi / self.dt)
+        red = self.knobs.get("reduce")
+        if red is None:
+            self.Kr = self.K
+        else:
+            hsv = np.abs(control.hankel_singular_values(self.K))
+            order = int(np.sum(hsv > red * hsv[0]))
+            self.Kr = control.balred(self.K, order, method="matchdc")
         self.Kd = control.c2d(self.Kr, self.dt, self.knobs["method"])
         self.require(REDUCED_STATES + ("yaw_rate_ref",))
         self._x = None
