@@ -69,7 +69,7 @@ class EvaluationCallback(BaseCallback):
 
     def _on_training_start(self) -> None:
         self._last_eval = self.num_timesteps - self.every if self.num_timesteps == 0 else self.num_timesteps
-        names = list(dict.fromkeys(list(self.config.eval.baselines) + ["clairvoyant"]))
+        names = list(dict.fromkeys(["clairvoyant"] + list(self.config.eval.baselines)))  # the floor first: scores divide by it
         for name in names:
             results = {}
             try:

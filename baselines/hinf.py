@@ -1,7 +1,90 @@
 """Robust H-infinity control (thesis 3.2, fig. 3.1, eqs. 3.10-3.14): a dynamic output-feedback controller
-K from ``hinfsyn`` on the generalised plant P built around the design model, stepped in discrete time.
+K that minimises ||F_l(P, K)||_inf on the generalised plant P built around the design model, discretised
+at the env's control period and stepped once per env step.
 
-draft
+Generalised plant (eq. 3.11, fig. 3.1), on the design model G (``design_model``: the reduced 8-state model
+at the env's speed, torque input) and its disturbance model G_d (road heights, steer angle):
+
+    inputs  w = [u_delta, r, d_road (4), d_steer, n (8)],   control u
+    outputs z = [y_delta, z_u, z_p (8)],                    measurements y (8)
+
+    u_p     = u + W_im u_delta                 (input multiplicative uncertainty, thesis fig. 3.2)
+    y_delta = u                                (eq. 3.11, row 1)
+    z_u     = W_u u_p                          (row 2: the weight acts on the perturbed input)
+    e       = x - [0, ..., 0, W_r r]           (the states' errors to their references; only the yaw rate
+                                                has a reference, the others are regulated to zero)
+    z_p     = W_p e                            (row 3)
+    y       = e + W_n n                        (row 4: what the controller sees)
+
+with x = G u_p + G_d [W_d d_road; W_s d_steer]. Each road input drives a wheel's road height h = W_d d
+together with its exact road rate s h (both are inputs of the reduced model, eqs. 2.37-2.38) and the
+lateral gravity of the road's cross slope (``aarb_env.roads.lateral_gravity``, linearised). The steer
+input drives both front wheels (the env's steering system steers the front axle; the rear does not steer).
+The thesis's sign convention (v = r - x) is flipped to y = x - r; the H-infinity problem is the same.
+
+Measurements: the design model's 8 states, with the yaw rate replaced by its error to the reference,
+``yaw_rate - yaw_rate_ref`` (the thesis's v of eq. 3.11 with r non-zero only on the yaw rate; the thesis
+calls the controller state feedback, eq. 3.14, because it sees the states). The env's
+``yaw_rate_error_integral`` is not read: the integral action lives in W_p, and the controller carries its
+own copy of W_p's state (an integral of the yaw-rate error measurement with the weight's leak). Making the
+env's integral a measurement would put a pure integrator (a pole on the imaginary axis) into P, which
+hinfsyn's assumption A3 excludes unless that integrator is weighted too. Observation names read:
+``REDUCED_STATES`` and ``yaw_rate_ref``.
+
+Scaling (hinfsyn's numerics; torque ~1e3 N m against angles ~1e-2 rad): every plant signal is expressed
+in nominal units - the states divided by the env's observation scales (``aarb_env.config.OBSERVATION_SCALES``:
+1 deg roll, 1 deg/s yaw rate, 1 cm heave, ...), the torque by the maximum torque ``max_torque_nm`` (u = 1
+is full torque, so y_delta = u and z_u are fractions of it), the reference by 1 deg/s. The weights below
+are stated in those units.
+
+Weights:
+- W_p (performance): the thesis's tables 3.3.1-3.3.6 per driver mode, setup and weighting, diag(1, ..., 1,
+  k/(s+a)) with k/(s+a) on the yaw rate (or on the roll for the driver-in-the-loop roll weighting), e.g.
+  1e5/(s+0.01) in the loop, 1e5/(s+0.001) hands off with setup 1, 1e4/(s+0.1) hands off with setup 2.
+  The thesis states them per SI unit with the torque in N m; here the torque is per unit of the maximum
+  torque, so the same relative weighting of performance against control divides W_p by T_max
+  (``WP_SCALE = 1 / T_max``): W_p,design = W_p,thesis * diag(observation scales) / T_max. This is the one
+  scaling applied to the thesis's weights; with it the synthesis succeeds for every tuning.
+- W_u (actuator, "a filter for the actuator's rate limitation"): a first-order makeweight with |W_u(0)|
+  = 0.1, |W_u| = 1 at the rate-limit frequency rho = max_roll_torque_rate / max_torque (10 rad/s: the
+  highest frequency at which a full-amplitude torque can still be followed) and |W_u(inf)| = 2. Its high-
+  frequency gain is capped at 2 because in eq. 3.11 W_u acts on the perturbed input: z_u has the direct
+  term W_u(inf) W_im u_delta, so gamma >= W_im |W_u(inf)| for every controller (0.6 here, leaving RP
+  reachable). The low-frequency torque cost comes mostly from y_delta = u (weight 1).
+- W_im = 0.3 (30 % input multiplicative uncertainty, thesis 3.2: the unmodelled actuator dynamics; a
+  10 Hz first-order lag stays within 30 % up to about 20 rad/s).
+- W_d (road): 0.05 m (the bumps' height) through a first-order low-pass at 2 Hz (the body modes' range,
+  thesis fig. 3.3b's low-pass shape); its road-rate channel is s W_d.
+- W_s (steer disturbance): one steering-wheel nominal scale (5 deg) through the steering ratio at the
+  road wheels, low-pass at 1 Hz (a driver's steering bandwidth).
+- W_r (yaw-rate reference): 1 deg/s low-passed at 0.5 Hz (references follow the lane's curvature).
+- W_n (measurement noise): 1e-4 nominal units on every measurement. It is a regularisation: hinfsyn needs
+  D21 of full row rank (every measurement must be corrupted by some input). It is kept small because the
+  thesis's W_p have large DC gains (k/a up to 1e8) and the noise at DC bounds gamma from below by about
+  |W_p(0)| * W_n; at 1e-4 this bound stays under 0.1 for every tuning.
+
+Synthesis: slycot's SB10AD, the routine behind ``control.hinfsyn``. ``control.hinfsyn`` itself starts its
+gamma iteration at 1e100 with bisection-then-scan (job=3); on these plants it took seconds per design and
+once returned gamma = 0.09 for a closed loop whose norm is 270. So gamma_min is found here by bisection on
+SB10AD's suboptimal mode (job=4), and K is the central controller at GAMMA_MARGIN * gamma_min (a slightly
+suboptimal controller is the usual choice: the gamma-optimal one is ill-conditioned). ``gamma`` is the
+H-infinity norm of N = F_l(P, K) computed with ``StateSpace.lft`` and ``control.system_norm``.
+
+Checks (thesis 3.2): N11 = the u_delta -> y_delta block (-T_i W_im), N22 = [r, d, n] -> [z_u, z_p], N:
+  NS: every pole of N in the open left half plane;  NP: NS and ||N22|| < 1;
+  RS: NS and ||N11|| < 1 (small-gain theorem);       RP: RS and ||N|| < 1 (the thesis's test; for the one
+  scalar uncertainty it is sufficient).
+
+Discrete controller: ``control.c2d(K, dt, "tustin")``. Tustin keeps K's direct feedthrough; a ZOH
+discretisation of K (whose D is 0) delays the torque by one control period, which destabilises some of
+these loops. The controller state is kept per car, shape (N, n_K), and zeroed by ``reset()``. The policy
+has no anti-windup: when the torque saturates (predict clips to [-1, 1]) the controller state keeps
+integrating.
+
+Known behaviour in the env: the design model has no driver and no steering system. With the driver in
+the loop and yaw-rate weighting the controller fights the driver's lane keeping for the yaw rate (in
+Corner-v0 the reference is 1.1 x the lane's, as in the thesis's fig. 5.33, and the integral action drives
+the torque to its limit); roll weighting is the better in-loop choice, as in the thesis (5.1.1, 5.2.1).
 """
 
 from __future__ import annotations
@@ -13,167 +96,189 @@ import slycot
 from aarb_env import plant as plant_models
 from aarb_env.config import OBSERVATION_SCALES
 from aarb_env.plant import REDUCED_STATES
-from baselines.base import Policy
+from baselines.base import Policy, design_model
 
-THESIS_WP = {
-    ("in_loop", "setup1", "roll"): ("roll", 1e6, 0.01),
-    ("in_loop", "setup1", "yaw_rate"): ("yaw_rate", 1e5, 0.01),
-    ("in_loop", "setup2", "roll"): ("roll", 1e5, 0.01),
-    ("in_loop", "setup2", "yaw_rate"): ("yaw_rate", 1e5, 0.01),
-    ("hands_off", "setup1", "yaw_rate"): ("yaw_rate", 1e5, 0.001),
-    ("hands_off", "setup2", "yaw_rate"): ("yaw_rate", 1e4, 0.1),
+DEG = np.pi / 180.0
+
+THESIS_WP: dict[tuple[str, str, str], tuple[str, float, float]] = {
+    ("in_loop", "setup1", "roll"): ("roll", 1e6, 0.01),  # table 3.3.1
+    ("in_loop", "setup1", "yaw_rate"): ("yaw_rate", 1e5, 0.01),  # 3.3.2
+    ("in_loop", "setup2", "roll"): ("roll", 1e5, 0.01),  # 3.3.3
+    ("in_loop", "setup2", "yaw_rate"): ("yaw_rate", 1e5, 0.01),  # 3.3.4
+    ("hands_off", "setup1", "yaw_rate"): ("yaw_rate", 1e5, 0.001),  # 3.3.5
+    ("hands_off", "setup2", "yaw_rate"): ("yaw_rate", 1e4, 0.1),  # 3.3.6
 }
+"""The thesis's W_p: (weighted state, gain k, pole a) of k/(s+a); every other state is weighted by 1."""
+
 TUNINGS, WEIGHTINGS = ("thesis",), ("roll", "yaw_rate")
 
-# design knobs (to be fixed)
-KNOBS = dict(
-    wp_scale=1e-5,
-    wu_dc=0.1, wu_hf=None,
-    road_m=0.05, road_hz=2.0,
-    steer_rad=np.deg2rad(0.3), steer_hz=1.0,
-    ref_radps=np.deg2rad(1.0), ref_hz=0.5,
-    noise=0.01, w_im=0.3,
-    method="tustin", cutoff=None,
-)
+W_IM = 0.3
+"""Input multiplicative uncertainty (30 %)."""
+WU_DC, WU_HF = 0.1, 2.0
+"""Actuator weight's low- and high-frequency gains [per unit of max torque]; it crosses 1 at the rate limit."""
+ROAD_M, ROAD_HZ = 0.05, 2.0
+"""Road-height disturbance: nominal height [m] and low-pass corner [Hz]."""
+STEER_HZ = 1.0
+"""Steer disturbance low-pass corner [Hz]; its size is the steering-wheel angle's nominal scale / ratio."""
+REF_RADPS, REF_HZ = 1.0 * DEG, 0.5
+"""Yaw-rate reference: nominal size [rad/s] and low-pass corner [Hz]."""
+NOISE = 1e-4
+"""Measurement-noise weight [nominal units] (the D21 regularisation)."""
+GAMMA_MARGIN = 1.05
+"""K is the central controller at this multiple of the minimal gamma."""
+
+_N_MEAS, _N_CON = len(REDUCED_STATES), 1
 
 
-def makeweight(dc: float, crossover_rad_s: float, hf: float) -> control.TransferFunction:
-    """First-order weight with |W(0)| = dc, |W(j crossover)| = 1, |W(inf)| = hf (MATLAB's makeweight)."""
-    if not (dc < 1.0 < hf or hf < 1.0 < dc):
-        raise ValueError(f"makeweight needs dc < 1 < hf or hf < 1 < dc, got dc={dc}, hf={hf}")
-    pole = crossover_rad_s * np.sqrt((hf**2 - 1.0) / (1.0 - dc**2))
+def makeweight(dc: float, crossover_radps: float, hf: float) -> control.TransferFunction:
+    """First-order weight (MATLAB's ``makeweight``): |W(0)| = dc, |W(j crossover)| = 1, |W(inf)| = hf."""
+    if not (0.0 < dc < 1.0 < hf):
+        raise ValueError(f"makeweight needs 0 < dc < 1 < hf, got dc={dc}, hf={hf}")
+    pole = crossover_radps * np.sqrt((hf**2 - 1.0) / (1.0 - dc**2))
     return control.tf([hf, pole * dc], [1.0, pole])
 
 
-def _ss(tf, inp, out, name):
-    return control.ss(tf, inputs=[inp], outputs=[out], name=name)
+def thesis_performance_weight(driver: str, setup: str, weighting: str) -> tuple[str, float, float]:
+    """(weighted state, k, a) of the thesis's W_p; driver out of the loop: yaw-rate weighting only."""
+    if weighting not in WEIGHTINGS:
+        raise ValueError(f"weighting={weighting!r}; allowed: {list(WEIGHTINGS)}")
+    key = (driver, setup, "yaw_rate" if driver == "hands_off" else weighting)
+    if key not in THESIS_WP:
+        raise ValueError(f"the thesis has no H-infinity tuning for {key}; known: {sorted(THESIS_WP)}")
+    return THESIS_WP[key]
 
 
-def generalised_plant(params, max_torque, weighted_state, k, a, knobs):
-    """P with inputs [u_delta, r, d_road(4), d_steer, n(8), u], outputs [y_delta, z_u, z_p(8), y(8)]."""
+def generalised_plant(policy: Policy, weighted_state: str, k: float, a: float) -> control.StateSpace:
+    """P of eq. 3.11 in nominal units (see the module docstring); inputs [w, u], outputs [z, y]."""
+    params, t_max = policy.params, policy.max_torque_nm
     model = plant_models.reduced_model(params, params.speed_mps)
     labels = list(model.input_labels)
-    col = lambda names: model.B[:, [labels.index(n) for n in names]]  # noqa: E731
-    sx = np.array([OBSERVATION_SCALES[n] for n in REDUCED_STATES])
-    to_n = np.diag(1.0 / sx)
-    lat = -plant_models.GRAVITY_MPS2 / (2.0 * params.track_m) * np.array([[1.0, -1.0, 1.0, -1.0]])
+
+    def columns(names):
+        return model.B[:, [labels.index(n) for n in names]]
+
+    A, B_torque = design_model(policy)
+    scales = np.array([OBSERVATION_SCALES[n] for n in REDUCED_STATES])
+    to_nominal = np.diag(1.0 / scales)
+    cross_slope = -plant_models.GRAVITY_MPS2 / (2.0 * params.track_m) * np.array([[1.0, -1.0, 1.0, -1.0]])
     B = np.hstack([
-        col(["roll_torque"]) * max_torque,
-        col(["steer_fl", "steer_fr"]).sum(axis=1, keepdims=True),
-        col(plant_models.ROAD_INPUTS) + col(["lateral_gravity"]) @ lat,
-        col(plant_models.ROAD_RATE_INPUTS),
+        B_torque * t_max,
+        columns(["steer_fl", "steer_fr"]).sum(axis=1, keepdims=True),
+        columns(plant_models.ROAD_INPUTS) + columns(["lateral_gravity"]) @ cross_slope,
+        columns(plant_models.ROAD_RATE_INPUTS),
     ])
-    G = control.ss(to_n @ model.A @ np.diag(sx), to_n @ B, np.eye(8), 0,
-                   inputs=["u_p", "steer"] + [f"h{i}" for i in range(4)] + [f"hr{i}" for i in range(4)],
-                   outputs=[f"x{i}" for i in range(8)], name="G")
-    c = knobs["wp_scale"]
+    x = [f"x{i}" for i in range(_N_MEAS)]
+    G = control.ss(to_nominal @ A @ np.diag(scales), to_nominal @ B, np.eye(_N_MEAS), 0, name="G", outputs=x,
+                   inputs=["u_p", "steer"] + [f"h{i}" for i in range(4)] + [f"hr{i}" for i in range(4)])
+
+    def block(tf, inp, out):
+        return control.ss(tf, inputs=[inp], outputs=[out], name=f"W_{inp}_{out}")
+
+    c = 1.0 / t_max  # WP_SCALE: the thesis's SI weights with the torque per unit of T_max
     j = REDUCED_STATES.index(weighted_state)
-    blocks = []
-    for i in range(8):
-        w = control.tf([c * k * sx[i]], [1.0, a]) if i == j else control.tf([c * sx[i]], [1.0])
-        blocks.append(_ss(w, f"e{i}", f"zp{i}", f"Wp{i}"))
-    rate = params.actuator.max_roll_torque_rate_nm_per_s / max_torque
-    bw = 2 * np.pi * params.actuator.bandwidth_hz
-    hf = knobs["wu_hf"] if knobs["wu_hf"] is not None else bw / rate
-    blocks.append(_ss(makeweight(knobs["wu_dc"], knobs.get("wu_wc") or rate, hf), "u_p" if knobs.get("wu_on", "perturbed") == "perturbed" else "u", "z_u", "Wu"))
-    wd = 2 * np.pi * knobs["road_hz"]
+    blocks = [block(control.tf([c * k * scales[i]], [1.0, a]) if i == j else control.tf([c * scales[i]], [1.0]),
+                    f"e{i}", f"zp{i}") for i in range(_N_MEAS)]
+    rate = params.actuator.max_roll_torque_rate_nm_per_s / t_max
+    blocks.append(block(makeweight(WU_DC, rate, WU_HF), "u_p", "z_u"))
+    road = 2 * np.pi * ROAD_HZ
     for i in range(4):
-        blocks.append(_ss(control.tf([knobs["road_m"]], [1 / wd, 1]), f"d{i}", f"h{i}", f"Wd{i}"))
-        blocks.append(_ss(control.tf([knobs["road_m"], 0], [1 / wd, 1]), f"d{i}", f"hr{i}", f"Wdr{i}"))
-    ws = 2 * np.pi * knobs["steer_hz"]
-    blocks.append(_ss(control.tf([knobs["steer_rad"]], [1 / ws, 1]), "ds", "steer", "Ws"))
-    wr = 2 * np.pi * knobs["ref_hz"]
-    blocks.append(_ss(control.tf([knobs["ref_radps"] / sx[-1]], [1 / wr, 1]), "r_in", "r", "Wr"))
-    blocks.append(control.summing_junction(["u", "u_dw"], "u_p", name="sum_u"))
-    blocks.append(control.ss([], [], [], [[knobs["w_im"]]], inputs=["u_delta"], outputs=["u_dw"], name="Wim"))
-    blocks.append(control.ss([], [], [], [[1.0]], inputs=["u"], outputs=["y_delta"], name="y_delta"))
-    for i in range(8):
-        blocks.append(control.summing_junction([f"x{i}"] + (["-r"] if i == 7 else []), f"e{i}", name=f"se{i}"))
-        blocks.append(control.summing_junction([f"e{i}", f"nw{i}"], f"y{i}", name=f"sy{i}"))
-    blocks.append(control.ss([], [], [], np.eye(8) * knobs["noise"], inputs=[f"n{i}" for i in range(8)],
-                             outputs=[f"nw{i}" for i in range(8)], name="Wn"))
-    inplist = ["u_delta", "r_in"] + [f"d{i}" for i in range(4)] + ["ds"] + [f"n{i}" for i in range(8)] + ["u"]
-    outlist = ["y_delta", "z_u"] + [f"zp{i}" for i in range(8)] + [f"y{i}" for i in range(8)]
-    P = control.interconnect([G, *blocks], inplist=inplist, outlist=outlist, name="P")
-    return P, sx
+        blocks.append(block(control.tf([ROAD_M], [1 / road, 1]), f"d{i}", f"h{i}"))
+        blocks.append(block(control.tf([ROAD_M, 0], [1 / road, 1]), f"d{i}", f"hr{i}"))
+    steer = OBSERVATION_SCALES["steering_wheel_angle"] / params.steering.ratio
+    blocks.append(block(control.tf([steer], [1 / (2 * np.pi * STEER_HZ), 1]), "d_steer", "steer"))
+    blocks.append(block(control.tf([REF_RADPS / scales[-1]], [1 / (2 * np.pi * REF_HZ), 1]), "r", "r_w"))
+    blocks += [
+        control.summing_junction(["u", "u_dw"], "u_p", name="u_p"),
+        control.ss([], [], [], [[W_IM]], inputs=["u_delta"], outputs=["u_dw"], name="W_im"),
+        control.ss([], [], [], [[1.0]], inputs=["u"], outputs=["y_delta"], name="y_delta"),
+        control.ss([], [], [], NOISE * np.eye(_N_MEAS), inputs=[f"n{i}" for i in range(_N_MEAS)],
+                   outputs=[f"nw{i}" for i in range(_N_MEAS)], name="W_n"),
+    ]
+    for i in range(_N_MEAS):
+        blocks.append(control.summing_junction([x[i]] + (["-r_w"] if i == _N_MEAS - 1 else []), f"e{i}", name=f"e{i}"))
+        blocks.append(control.summing_junction([f"e{i}", f"nw{i}"], f"y{i}", name=f"y{i}"))
+    w = ["u_delta", "r"] + [f"d{i}" for i in range(4)] + ["d_steer"] + [f"n{i}" for i in range(_N_MEAS)]
+    z = ["y_delta", "z_u"] + [f"zp{i}" for i in range(_N_MEAS)]
+    return control.interconnect([G, *blocks], inplist=w + ["u"], outlist=z + [f"y{i}" for i in range(_N_MEAS)],
+                                name="P")
 
 
-def suboptimal(P, gamma, nmeas, ncon):
-    out = slycot.sb10ad(P.nstates, P.ninputs, P.noutputs, ncon, nmeas, gamma, P.A, P.B, P.C, P.D, job=4)
-    return control.ss(*out[1:5]), control.ss(*out[5:9]), out[9]
+def _sb10ad(P: control.StateSpace, gamma: float):
+    """SB10AD's central controller for ||F_l(P, K)|| < gamma (raises if gamma is not achievable)."""
+    out = slycot.sb10ad(P.nstates, P.ninputs, P.noutputs, _N_CON, _N_MEAS, gamma, P.A, P.B, P.C, P.D, job=4)
+    return control.ss(*out[1:5])
 
 
-def bisect(P, nmeas, ncon, rtol=1e-3):
-    lo, hi = 0.0, 1.0
+def synthesise(P: control.StateSpace, rtol: float = 1e-3) -> tuple[control.StateSpace, float]:
+    """(K, gamma_min): gamma_min by bisection on SB10AD (job=4), K at GAMMA_MARGIN * gamma_min."""
+    low, high = 0.0, 1.0
     while True:
         try:
-            best = suboptimal(P, hi, nmeas, ncon)
+            _sb10ad(P, high)
             break
-        except Exception:
-            lo, hi = hi, hi * 10
-            if hi > 1e12:
-                raise
-    while hi - lo > rtol * hi:
-        mid = 0.5 * (lo + hi)
+        except slycot.exceptions.SlycotError:
+            low, high = high, 10.0 * high
+            if high > 1e12:
+                raise ValueError("hinf: no stabilising H-infinity controller found (gamma > 1e12)") from None
+    while high - low > rtol * high:
+        mid = 0.5 * (low + high)
         try:
-            best = suboptimal(P, mid, nmeas, ncon)
-            hi = mid
-        except Exception:
-            lo = mid
-    return hi, best
+            _sb10ad(P, mid)
+            high = mid
+        except slycot.exceptions.SlycotError:
+            low = mid
+    return _sb10ad(P, GAMMA_MARGIN * high), high
 
 
-def residualise_fast(K, cutoff):
-    """Singular perturbation of the modes of K faster than ``cutoff`` [rad/s] (DC gain kept)."""
-    import scipy.linalg
-    T, Z, sdim = scipy.linalg.schur(K.A, output="real", sort=lambda re, im: abs(complex(re, im)) <= cutoff)
-    if sdim == K.nstates:
-        return K
-    B, C = Z.T @ K.B, K.C @ Z
-    A11, A12, A22 = T[:sdim, :sdim], T[:sdim, sdim:], T[sdim:, sdim:]
-    X = np.linalg.solve(A22, B[sdim:])
-    return control.ss(A11, B[:sdim] - A12 @ X, C[:, :sdim], K.D - C[:, sdim:] @ X)
+def robustness_checks(N: control.StateSpace) -> dict:
+    """The thesis's NS / NP / RS / RP on N = F_l(P, K) (input 0 = u_delta, output 0 = y_delta)."""
+    def hinf_norm(A, B, C, D):
+        return float(control.system_norm(control.ss(A, B, C, D), p="inf", print_warning=False))
+
+    ns = bool(np.all(N.poles().real < 0.0))
+    n11 = hinf_norm(N.A, N.B[:, :1], N.C[:1], N.D[:1, :1])
+    n22 = hinf_norm(N.A, N.B[:, 1:], N.C[1:], N.D[1:, 1:])
+    n = hinf_norm(N.A, N.B, N.C, N.D)
+    return {"N11": n11, "N22": n22, "N": n, "NS": ns, "NP": ns and n22 < 1.0, "RS": ns and n11 < 1.0,
+            "RP": ns and n11 < 1.0 and n < 1.0}
 
 
 class HInf(Policy):
+    """Robust H-infinity controller with the thesis's weights; see the module docstring."""
+
     name = "hinf"
 
-    def __init__(self, env, tuning: str = "thesis", weighting: str = "yaw_rate", knobs=None, margin=1.05):
+    def __init__(self, env, tuning: str = "thesis", weighting: str = "yaw_rate"):
         super().__init__(env)
         if tuning not in TUNINGS:
             raise ValueError(f"tuning={tuning!r}; allowed: {list(TUNINGS)}")
-        if weighting not in WEIGHTINGS:
-            raise ValueError(f"weighting={weighting!r}; allowed: {list(WEIGHTINGS)}")
-        self.knobs = dict(KNOBS, **(knobs or {}))
-        driver, setup = self.config.driver, self.config.setup
-        key = (driver, setup, "yaw_rate" if driver == "hands_off" else weighting)
-        state, k, a = THESIS_WP[key]
-        self.P, self.sx = generalised_plant(self.params, self.max_torque_nm, state, k, a, self.knobs)
-        g_opt, _ = bisect(self.P, 8, 1)
-        self.gamma_opt = g_opt
-        self.K, self.N, self.rcond = suboptimal(self.P, g_opt * margin, 8, 1)
-        self.gamma = control.system_norm(self.N, p="inf", print_warning=False)
-        red = self.knobs.get("reduce")
-        if red is None:
-            self.Kr = self.K
-        else:
-            hsv = np.abs(control.hankel_singular_values(self.K))
-            order = int(np.sum(hsv > red * hsv[0]))
-            self.Kr = control.balred(self.K, order, method="matchdc")
-        self.Kd = control.c2d(self.Kr, self.dt, self.knobs["method"])
+        self.weighted_state, k, a = thesis_performance_weight(self.config.driver, self.config.setup, weighting)
+        self.performance_weight = (k, a)
         self.require(REDUCED_STATES + ("yaw_rate_ref",))
-        self._x = None
+        self.scales = np.array([OBSERVATION_SCALES[n] for n in REDUCED_STATES])
+        self.P = generalised_plant(self, self.weighted_state, k, a)
+        self.K, self.gamma_min = synthesise(self.P)
+        self.N = self.P.lft(self.K, nu=_N_CON, ny=_N_MEAS)
+        self.checks = robustness_checks(self.N)
+        self.gamma = self.checks["N"]
+        self.K_discrete = control.c2d(self.K, self.dt, "tustin")
+        self._yaw = REDUCED_STATES.index("yaw_rate")
+        self._state: np.ndarray | None = None
 
-    def reset(self):
-        self._x = None
+    def reset(self) -> None:
+        self._state = None
+
+    def measurement(self, v: dict) -> np.ndarray:
+        """The controller's input (N, 8): the states in nominal units, the yaw rate as its error."""
+        y = np.stack([np.asarray(v[n], dtype=float) for n in REDUCED_STATES], axis=1)
+        y[:, self._yaw] -= v["yaw_rate_ref"]
+        return y / self.scales
 
     def torque(self, v):
-        y = np.stack([v[n] for n in REDUCED_STATES], axis=1)
-        y[:, -1] -= v["yaw_rate_ref"]
-        y = y / self.sx
-        n = y.shape[0]
-        if self._x is None or self._x.shape[0] != n:
-            self._x = np.zeros((n, self.Kd.nstates))
-        u = self._x @ self.Kd.C.T + y @ self.Kd.D.T
-        self._x = self._x @ self.Kd.A.T + y @ self.Kd.B.T
+        y = self.measurement(v)
+        Kd = self.K_discrete
+        if self._state is None or self._state.shape[0] != y.shape[0]:
+            self._state = np.zeros((y.shape[0], Kd.nstates))
+        u = self._state @ Kd.C.T + y @ Kd.D.T
+        self._state = self._state @ Kd.A.T + y @ Kd.B.T
         return u[:, 0] * self.max_torque_nm
