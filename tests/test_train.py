@@ -43,6 +43,12 @@ def test_tiny_run_writes_kpis_and_reference_lines(tmp_path, config_file, overrid
     assert any(t.startswith("rewards/bump/") for t in agent_tags)
     for reference in ("passive", "lqr", "clairvoyant"):
         assert "eval/bump/peak_roll_deg" in _tags(run_dir / "tb" / f"reference_{reference}")
+    scores = {}
+    for reference in ("passive", "clairvoyant"):
+        accumulator = EventAccumulator(str(next((run_dir / "tb" / f"reference_{reference}").glob("events.*"))))
+        accumulator.Reload()
+        scores[reference] = accumulator.Scalars("eval/score")[0].value
+    assert scores["clairvoyant"] == pytest.approx(1.0) and scores["passive"] > 1.0  # ratios to the floor
     assert (run_dir / "final" / "model.zip").is_file() and (run_dir / "best" / "model.zip").is_file()
     summary = json.loads((run_dir / "summary.json").read_text())
     assert summary["steps"] >= 2048 and summary["env_steps_per_s"] > 0
