@@ -42,9 +42,10 @@ Weights:
   k/(s+a)) with k/(s+a) on the yaw rate (or on the roll for the driver-in-the-loop roll weighting), e.g.
   1e5/(s+0.01) in the loop, 1e5/(s+0.001) hands off with setup 1, 1e4/(s+0.1) hands off with setup 2.
   The thesis states them per SI unit with the torque in N m; here the torque is per unit of the maximum
-  torque, so the same relative weighting of performance against control divides W_p by T_max
-  (``WP_SCALE = 1 / T_max``): W_p,design = W_p,thesis * diag(observation scales) / T_max. This is the one
-  scaling applied to the thesis's weights; with it the synthesis succeeds for every tuning.
+  torque, so the same relative weighting of performance against control divides W_p by T_max:
+  W_p,design = W_p,thesis * diag(observation scales) / T_max. This is the one scaling applied to the
+  thesis's weights; with it the synthesis succeeds for every tuning. Driver out of the loop the thesis
+  has the yaw-rate weighting only, and ``weighting`` is ignored (as in ``lqr``).
 - W_u (actuator, "a filter for the actuator's rate limitation"): a first-order makeweight with |W_u(0)|
   = 0.1, |W_u| = 1 at the rate-limit frequency rho = max_roll_torque_rate / max_torque (10 rad/s: the
   highest frequency at which a full-amplitude torque can still be followed) and |W_u(inf)| = 2. Its high-
@@ -63,23 +64,32 @@ Weights:
   thesis's W_p have large DC gains (k/a up to 1e8) and the noise at DC bounds gamma from below by about
   |W_p(0)| * W_n; at 1e-4 this bound stays under 0.1 for every tuning.
 
-Synthesis: slycot's SB10AD, the routine behind ``control.hinfsyn``. ``control.hinfsyn`` itself starts its
-gamma iteration at 1e100 with bisection-then-scan (job=3); on these plants it took seconds per design and
-once returned gamma = 0.09 for a closed loop whose norm is 270. So gamma_min is found here by bisection on
-SB10AD's suboptimal mode (job=4), and K is the central controller at GAMMA_MARGIN * gamma_min (a slightly
-suboptimal controller is the usual choice: the gamma-optimal one is ill-conditioned). ``gamma`` is the
-H-infinity norm of N = F_l(P, K) computed with ``StateSpace.lft`` and ``control.system_norm``.
+Synthesis: ``control.hinfsyn`` (slycot's SB10AD, gamma iteration) gives gamma_min, checked against the
+norm of its closed loop (on a badly scaled version of this plant it once reported 0.09 for a closed loop of
+norm 270; then a bisection on SB10AD's suboptimal mode replaces it). Its gamma-optimal controller is not
+the one used: it has poles up to ~1e9 rad/s, which the Tustin map puts on z = -1 to working precision.
+K is SB10AD's central controller at GAMMA_MARGIN * gamma_min (job=4), the usual slightly suboptimal
+choice; its fastest poles are at 4e5-1e6 rad/s and its sampled loop keeps |z| < 1. ``gamma``
+is the H-infinity norm of N = F_l(P, K) (``StateSpace.lft``, ``control.system_norm``); ``gamma_min``
+the minimum.
+
+Typical values (sedan, 100 km/h): gamma = 1.16 (in loop and hands off, setup 1, yaw rate), 1.04 (in loop,
+setup 2, yaw rate), 0.84 (hands off, setup 2), 0.63 / 0.62 (in loop, roll, setups 1 / 2). With the
+yaw-rate weightings gamma is set by y_delta = u: holding a nominal 1 deg/s yaw-rate disturbance or
+reference at DC takes about 0.7 of the full torque, so RP (||N|| < 1) fails there while NS, NP and RS
+hold; with the roll weightings gamma sits at the bound W_im |W_u(inf)| = 0.6.
 
 Checks (thesis 3.2): N11 = the u_delta -> y_delta block (-T_i W_im), N22 = [r, d, n] -> [z_u, z_p], N:
   NS: every pole of N in the open left half plane;  NP: NS and ||N22|| < 1;
   RS: NS and ||N11|| < 1 (small-gain theorem);       RP: RS and ||N|| < 1 (the thesis's test; for the one
   scalar uncertainty it is sufficient).
 
-Discrete controller: ``control.c2d(K, dt, "tustin")``. Tustin keeps K's direct feedthrough; a ZOH
-discretisation of K (whose D is 0) delays the torque by one control period, which destabilises some of
-these loops. The controller state is kept per car, shape (N, n_K), and zeroed by ``reset()``. The policy
-has no anti-windup: when the torque saturates (predict clips to [-1, 1]) the controller state keeps
-integrating.
+Discrete controller: ``control.c2d(K, dt, "tustin")``. K is strictly proper (D = 0); its ZOH
+discretisation would act one control period late, Tustin's has a direct feedthrough (in the env it does
+as well or slightly better; with some wider-band weight choices the ZOH loop went unstable). The
+controller state is kept per car, shape (N, n_K), zeroed by ``reset()`` (or, for a batch, per car by
+``predict(..., episode_start=...)``, as a vector env's autoreset needs). There is no anti-windup:
+when the torque saturates (predict clips to [-1, 1]) the controller state keeps integrating.
 
 Known behaviour in the env: the design model has no driver and no steering system. With the driver in
 the loop and yaw-rate weighting the controller fights the driver's lane keeping for the yaw rate (in
@@ -174,7 +184,7 @@ def generalised_plant(policy: Policy, weighted_state: str, k: float, a: float) -
     def block(tf, inp, out):
         return control.ss(tf, inputs=[inp], outputs=[out], name=f"W_{inp}_{out}")
 
-    c = 1.0 / t_max  # WP_SCALE: the thesis's SI weights with the torque per unit of T_max
+    c = 1.0 / t_max  # the thesis's SI weights, with the torque per unit of T_max
     j = REDUCED_STATES.index(weighted_state)
     blocks = [block(control.tf([c * k * scales[i]], [1.0, a]) if i == j else control.tf([c * scales[i]], [1.0]),
                     f"e{i}", f"zp{i}") for i in range(_N_MEAS)]
@@ -209,8 +219,8 @@ def _sb10ad(P: control.StateSpace, gamma: float):
     return control.ss(*out[1:5])
 
 
-def synthesise(P: control.StateSpace, rtol: float = 1e-3) -> tuple[control.StateSpace, float]:
-    """(K, gamma_min): gamma_min by bisection on SB10AD (job=4), K at GAMMA_MARGIN * gamma_min."""
+def _bisect(P: control.StateSpace, rtol: float = 1e-3) -> float:
+    """The smallest gamma SB10AD (job=4) achieves, by bisection to a relative ``rtol``."""
     low, high = 0.0, 1.0
     while True:
         try:
@@ -227,7 +237,34 @@ def synthesise(P: control.StateSpace, rtol: float = 1e-3) -> tuple[control.State
             high = mid
         except slycot.exceptions.SlycotError:
             low = mid
-    return _sb10ad(P, GAMMA_MARGIN * high), high
+    return high
+
+
+def synthesise(P: control.StateSpace) -> tuple[control.StateSpace, float]:
+    """(K, gamma_min): gamma_min from ``control.hinfsyn``, K the central controller at GAMMA_MARGIN * gamma_min.
+
+    hinfsyn's own (gamma-optimal) controller is not used: it has poles up to ~1e9 rad/s, which the Tustin
+    map puts on z = -1 to working precision. Its gamma is checked against the norm of its closed loop;
+    if they disagree (hinfsyn's bisection from gamma = 1e100 can stop early on a badly scaled plant), or
+    hinfsyn fails, gamma_min comes from a bisection on SB10AD's suboptimal mode instead."""
+    gamma_min = None
+    try:
+        _, closed_loop, gamma, _ = control.hinfsyn(P, _N_MEAS, _N_CON)
+        achieved = float(control.system_norm(closed_loop, p="inf", print_warning=False))
+        if np.isfinite(gamma) and abs(achieved - gamma) <= 1e-2 * gamma:
+            gamma_min = float(gamma)
+    except (slycot.exceptions.SlycotError, ValueError, np.linalg.LinAlgError):
+        pass
+    if gamma_min is None:
+        gamma_min = _bisect(P)
+    margin = GAMMA_MARGIN
+    while True:
+        try:
+            return _sb10ad(P, margin * gamma_min), gamma_min
+        except slycot.exceptions.SlycotError:
+            margin *= GAMMA_MARGIN
+            if margin > 10.0:
+                raise ValueError(f"hinf: SB10AD found no controller above gamma_min = {gamma_min:.4g}") from None
 
 
 def robustness_checks(N: control.StateSpace) -> dict:
@@ -248,10 +285,14 @@ class HInf(Policy):
 
     name = "hinf"
 
-    def __init__(self, env, tuning: str = "thesis", weighting: str = "yaw_rate"):
+    def __init__(self, env, tuning: str = "thesis", weighting: str | None = None):
+        """``weighting`` defaults to the thesis's recommendation per driver mode (ch. 5, 6.1): ``roll`` with
+        the driver in the loop, ``yaw_rate`` hands off."""
         super().__init__(env)
         if tuning not in TUNINGS:
             raise ValueError(f"tuning={tuning!r}; allowed: {list(TUNINGS)}")
+        if weighting is None:
+            weighting = "roll" if self.config.driver == "in_loop" else "yaw_rate"
         self.weighted_state, k, a = thesis_performance_weight(self.config.driver, self.config.setup, weighting)
         self.performance_weight = (k, a)
         self.require(REDUCED_STATES + ("yaw_rate_ref",))
@@ -267,6 +308,15 @@ class HInf(Policy):
 
     def reset(self) -> None:
         self._state = None
+
+    def predict(self, obs, state=None, episode_start=None, deterministic: bool = True):
+        """As ``Policy.predict``; with a batch, ``episode_start`` zeroes only the starting cars' states."""
+        if episode_start is not None and self._state is not None:
+            starts = np.atleast_1d(np.asarray(episode_start, dtype=bool))
+            if starts.shape == (self._state.shape[0],):
+                self._state[starts] = 0.0
+                episode_start = None
+        return super().predict(obs, state, episode_start, deterministic)
 
     def measurement(self, v: dict) -> np.ndarray:
         """The controller's input (N, 8): the states in nominal units, the yaw rate as its error."""

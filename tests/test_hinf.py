@@ -1,0 +1,217 @@
+"""The robust H-infinity baseline: synthesis on the thesis's weights, the NS/NP/RS/RP checks, closed-loop
+stability (continuous and sampled), the discrete controller in the env, and its errors."""
+
+import control
+import gymnasium as gym
+import numpy as np
+import pytest
+import slycot
+
+import aarb_env  # noqa: F401  (registers the IDs)
+from baselines import hinf
+from baselines.base import design_model
+from baselines.hinf import HInf
+from baselines.passive import Passive
+
+TUNINGS = [("in_loop", "setup1", "yaw_rate"), ("in_loop", "setup1", "roll"), ("in_loop", "setup2", "yaw_rate"),
+           ("in_loop", "setup2", "roll"), ("hands_off", "setup1", "yaw_rate"), ("hands_off", "setup2", "yaw_rate")]
+
+_CACHE = {}
+
+
+def _policy(driver, setup, weighting="yaw_rate", env_id="AARB/Bank-v0"):
+    key = (driver, setup, weighting, env_id)
+    if key not in _CACHE:
+        env = gym.make(env_id, driver=driver, setup=setup)
+        _CACHE[key] = (env, HInf(env, weighting=weighting))
+    return _CACHE[key]
+
+
+def _nominal_plant(policy):
+    """The design model from torque (per unit of max torque) to the states (nominal units)."""
+    A, B = design_model(policy)
+    s = policy.scales
+    return control.ss(np.diag(1 / s) @ A @ np.diag(s), np.diag(1 / s) @ B * policy.max_torque_nm, np.eye(8), 0)
+
+
+def _episode(env, policy):
+    obs, _ = env.reset(seed=0)
+    policy.reset()
+    total, actions = 0.0, []
+    while True:
+        action, _ = policy.predict(obs)
+        actions.append(action)
+        obs, reward, terminated, truncated, _ = env.step(action)
+        total += reward
+        if terminated or truncated:
+            return total, np.array(actions)
+
+
+@pytest.mark.parametrize("driver,setup,weighting", TUNINGS)
+def test_synthesis_succeeds_with_the_thesis_weights(driver, setup, weighting):
+    env, policy = _policy(driver, setup, weighting)
+    state, k, a = hinf.THESIS_WP[(driver, setup, weighting)]
+    assert (policy.weighted_state, policy.performance_weight) == (state, (k, a))
+    c = policy.checks
+    assert np.isfinite(policy.gamma) and policy.gamma > 0
+    assert policy.gamma == c["N"]
+    # the controller is the central one at GAMMA_MARGIN * gamma_min, and it keeps that bound
+    assert policy.gamma_min <= policy.gamma <= hinf.GAMMA_MARGIN * policy.gamma_min * (1 + 1e-3)
+    # eq. 3.11's direct term W_u(inf) W_im from u_delta to z_u bounds gamma from below for every controller
+    assert policy.gamma >= hinf.W_IM * hinf.WU_HF * (1 - 1e-6)
+    assert c["NS"]
+    assert c["NP"] == (c["NS"] and c["N22"] < 1) and c["RS"] == (c["NS"] and c["N11"] < 1)
+    assert c["RP"] == (c["RS"] and c["N"] < 1)
+    assert max(c["N11"], c["N22"]) <= c["N"] * (1 + 1e-6)
+
+
+@pytest.mark.parametrize("driver,setup,weighting", TUNINGS)
+def test_closed_loop_with_the_design_model_is_stable(driver, setup, weighting):
+    """Continuous K on the design model (u = K y, positive feedback as in P), and the sampled loop: the
+    design model held over the control period with the Tustin-discretised K."""
+    env, policy = _policy(driver, setup, weighting)
+    G = _nominal_plant(policy)
+    continuous = control.feedback(G, policy.K, sign=1)
+    assert np.all(continuous.poles().real < 0)
+    sampled = control.feedback(control.c2d(G, policy.dt, "zoh"), policy.K_discrete, sign=1)
+    assert np.all(np.abs(sampled.poles()) < 1)
+
+
+def test_gamma_min_agrees_with_a_bisection_on_sb10ad():
+    """hinfsyn's gamma iteration and an independent bisection on SB10AD's suboptimal mode agree."""
+    env, policy = _policy("hands_off", "setup1", "yaw_rate")
+    assert hinf._bisect(policy.P, rtol=1e-4) == pytest.approx(policy.gamma_min, rel=2e-3)
+    with pytest.raises(slycot.exceptions.SlycotError):  # below gamma_min there is no controller
+        hinf._sb10ad(policy.P, 0.99 * policy.gamma_min)
+
+
+def test_n11_is_the_weighted_input_complementary_sensitivity():
+    """N11 = -W_im T_i, recomputed from K and the design model on a frequency grid."""
+    env, policy = _policy("in_loop", "setup1", "roll")
+    G = _nominal_plant(policy)
+    w = np.logspace(-3, 4, 400)
+    L = np.array([-(policy.K(1j * x) @ G(1j * x)).item() for x in w])  # loop gain at the plant input
+    t_i = L / (1 + L)
+    peak = hinf.W_IM * np.max(np.abs(t_i))
+    assert peak <= policy.checks["N11"] * (1 + 1e-3)
+    assert peak >= 0.98 * policy.checks["N11"]
+
+
+def test_makeweight_meets_its_three_gains():
+    W = hinf.makeweight(0.1, 10.0, 2.0)
+    assert abs(W(0)) == pytest.approx(0.1)
+    assert abs(W(10j)) == pytest.approx(1.0)
+    assert abs(W(1e9j)) == pytest.approx(2.0, rel=1e-6)
+
+
+@pytest.mark.parametrize("driver", ["hands_off", "in_loop"])
+def test_discrete_controller_drives_a_full_bank_episode(driver):
+    """In the loop the episode runs its 10 s; hands off every policy leaves the lane on the 4 % bank (the
+    free steering wheel cancels most of the bar's yaw authority), the H-infinity car no earlier than the
+    passive one."""
+    env, policy = _policy(driver, "setup1")
+    _, passive = _episode(env, Passive(env))
+    _, actions = _episode(env, policy)
+    assert len(actions) >= len(passive) and (driver == "hands_off" or len(actions) == 1000)
+    assert np.all(np.isfinite(actions))
+    assert np.all(np.abs(actions) <= 1.0)
+    assert np.max(np.abs(actions)) > 0.0  # it does act
+
+
+@pytest.mark.parametrize("setup", ["setup1", "setup2"])
+def test_in_loop_bank_beats_the_passive_car(setup):
+    """With the roll weighting (the thesis's in-loop choice): the bar levels the body on the 4 % bank.
+    (With the yaw-rate weighting the in-loop controller fights the driver's lane keeping for the yaw rate
+    and does worse than the passive car on this reward; see the module docstring.)"""
+    env, policy = _policy("in_loop", setup, "roll")
+    passive, _ = _episode(env, Passive(env))
+    active, _ = _episode(env, policy)
+    assert active > passive + 1.0
+
+
+def test_hands_off_bump_beats_the_passive_car():
+    env, policy = _policy("hands_off", "setup1", "yaw_rate", env_id="AARB/Bump-v0")
+    passive, _ = _episode(env, Passive(env))
+    active, _ = _episode(env, policy)
+    assert active > 1.2 * passive  # rewards are negative: at least 20 % less cost
+
+
+def test_batch_keeps_one_controller_state_per_car():
+    env, policy = _policy("in_loop", "setup1", "roll")
+    obs, _ = env.reset(seed=0)
+    observations = [obs]
+    for _ in range(300):
+        action, _ = policy.predict(obs)
+        obs, *_ = env.step(action)
+        observations.append(obs)
+    observations = np.array(observations)
+    policy.reset()
+    single = np.array([policy.predict(o)[0] for o in observations])
+    # three cars: the recorded run, the same run scaled by 0.5 (a linear controller: half the torque,
+    # where unsaturated) and a car at rest
+    policy.reset()
+    batch = np.array([policy.predict(np.stack([o, 0.5 * o, 0 * o]))[0] for o in observations])
+    assert policy._state.shape == (3, policy.K_discrete.nstates)
+    np.testing.assert_allclose(batch[:, 0], single, atol=1e-6)
+    unsaturated = np.abs(single[:, 0]) < 0.99
+    np.testing.assert_allclose(batch[unsaturated, 1, 0], 0.5 * single[unsaturated, 0], atol=1e-6)
+    np.testing.assert_array_equal(batch[:, 2], 0.0)
+    # a change of the number of cars starts fresh controller states
+    first, _ = policy.predict(observations[0])
+    assert policy._state.shape == (1, policy.K_discrete.nstates)
+    np.testing.assert_allclose(first, single[0], atol=1e-6)
+
+
+def test_reset_zeroes_the_controller_state():
+    env, policy = _policy("in_loop", "setup1", "roll")
+    first, _ = _episode(env, policy)
+    second, _ = _episode(env, policy)
+    assert first == pytest.approx(second, rel=1e-9)
+
+
+def test_bad_options_raise_and_name_the_allowed_values():
+    env = gym.make("AARB/Bank-v0")
+    with pytest.raises(ValueError, match=r"tuning='reward'.*allowed.*thesis"):
+        HInf(env, tuning="reward")
+    with pytest.raises(ValueError, match=r"weighting='heave'.*allowed.*roll.*yaw_rate"):
+        HInf(env, weighting="heave")
+
+
+def test_missing_observation_entries_raise():
+    env = gym.make("AARB/Bank-v0", observation=("roll", "roll_rate", "yaw_rate"))
+    with pytest.raises(ValueError, match=r"hinf needs the observation entries .*yaw_rate_ref"):
+        HInf(env)
+
+
+def test_vector_env_cars_keep_their_own_controller_across_autoresets():
+    """Two cars in the native vector env (random scenarios of different lengths, so that they autoreset at
+    different steps) act as two scalar envs with a controller each: ``episode_start`` zeroes only the
+    restarting car's controller state. Next-step autoreset: the step after an episode's end returns the
+    new episode's first observation (and ignores the action)."""
+    from aarb_env.vector import AARBVectorEnv
+
+    n, steps = 2, 1300
+    vec = AARBVectorEnv(num_envs=n, **gym.spec("AARB/Mixed-v0").kwargs)
+    scalars = [gym.make("AARB/Mixed-v0") for _ in range(n)]
+    policy, singles = HInf(vec), [HInf(env) for env in scalars]
+    obs_v, _ = vec.reset(seed=100)
+    obs_s = [env.reset(seed=100 + i)[0] for i, env in enumerate(scalars)]
+    first, restart = np.ones(n, dtype=bool), np.zeros(n, dtype=bool)
+    resets = []
+    for t in range(steps):
+        action_v, _ = policy.predict(obs_v, episode_start=first)
+        for i, env in enumerate(scalars):
+            if restart[i]:
+                obs_s[i] = env.reset()[0]
+                resets.append((i, t))
+                continue
+            if first[i]:
+                singles[i].reset()
+            action, _ = singles[i].predict(obs_s[i])
+            np.testing.assert_allclose(action_v[i], action, rtol=0, atol=1e-6)
+            obs_s[i] = env.step(action_v[i])[0]
+        obs_v, _, terminated, truncated, _ = vec.step(action_v)
+        np.testing.assert_allclose(obs_v, np.stack(obs_s), rtol=0, atol=1e-5)
+        first, restart = restart, terminated | truncated
+    assert {i for i, _ in resets} == set(range(n))
+    assert len({t for _, t in resets}) == len(resets)  # the cars restart at different steps
