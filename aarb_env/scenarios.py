@@ -167,7 +167,9 @@ def _gust(rng) -> Scenario:
 
 
 def _corner(rng) -> Scenario:
-    return Scenario("corner", road=roads.Flat(), curve=Curve(), hand_torque=HandTorque(), yaw_rate_scale=1.1,
+    # yaw-rate scale 1.02: hands off, the bar's steady yaw authority is about 5 % of this corner's yaw rate
+    # at full torque (free steering wheel); a larger scale asks every policy for the impossible
+    return Scenario("corner", road=roads.Flat(), curve=Curve(), hand_torque=HandTorque(), yaw_rate_scale=1.02,
                     duration_s=10.0)
 
 
@@ -200,7 +202,7 @@ def _mixed(rng: np.random.Generator | None) -> Scenario:
     sign = 1.0 if direction == "left" else -1.0
     return Scenario("mixed/corner", curve=Curve(radius_m=float(rng.uniform(300.0, 1500.0)), direction=direction),
                     hand_torque=HandTorque(torque_nm=sign * float(rng.uniform(0.5, 1.5))),
-                    yaw_rate_scale=float(rng.uniform(1.0, 1.2)), duration_s=10.0)
+                    yaw_rate_scale=float(rng.uniform(1.0, 1.04)), duration_s=10.0)
 
 
 SCENARIOS: dict[str, Callable[[np.random.Generator | None], Scenario]] = {
