@@ -62,11 +62,14 @@ def main() -> None:
     n_envs = args.num_envs
     native = gym.make_vec("AARB/Bump-v0", num_envs=n_envs, vectorization_mode="vector_entry_point")
     native_rate = median(lambda: vector_steps_per_s(native, 50 if args.quick else 500), repeats)
+    lean = gym.make_vec("AARB/Bump-v0", num_envs=n_envs, vectorization_mode="vector_entry_point", info_signals=False)
+    lean_rate = median(lambda: vector_steps_per_s(lean, 50 if args.quick else 500), repeats)
     sync = gym.vector.SyncVectorEnv([lambda: gym.make("AARB/Bump-v0") for _ in range(n_envs)])
     sync_rate = median(lambda: vector_steps_per_s(sync, 3 if args.quick else 10), repeats)
     print()
     print(f"{'vector env (design), N = ' + str(n_envs):34} {'env-steps/s':>12} {'ratio':>8}")
     print(f"{'native AARBVectorEnv':34} {native_rate:12,.0f} {native_rate / sync_rate:8.1f}")
+    print(f"{'native, info_signals=False':34} {lean_rate:12,.0f} {lean_rate / sync_rate:8.1f}")
     print(f"{'SyncVectorEnv':34} {sync_rate:12,.0f} {1.0:8.1f}")
 
 
