@@ -12,7 +12,6 @@ without linear tyres, the tyre lateral forces.
 from __future__ import annotations
 
 import control
-import numpy as np
 
 from aarb_env import plant as plant_models
 from aarb_env import steering

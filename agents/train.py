@@ -17,7 +17,6 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
 import torch
 import yaml
 from stable_baselines3 import PPO, SAC
@@ -58,12 +57,9 @@ def make_env(config: ExperimentConfig, seed_offset: int = 0):
     return venv
 
 
-def make_model(config: ExperimentConfig, venv, tensorboard_dir: Path):
-    policy_kwargs = {"net_arch": list(config.policy.net_arch), "activation_fn": ACTIVATION[config.policy.activation]}
-    if config.algo.name == "ppo":
-        policy_kwargs["log_std_init"] = config.policy.log_std_init
-    else:
-        policy_kwargs["log_std_init"] = config.policy.log_std_init
+def make_model(config: ExperimentConfig, venv):
+    policy_kwargs = {"net_arch": list(config.policy.net_arch), "activation_fn": ACTIVATION[config.policy.activation],
+                     "log_std_init": config.policy.log_std_init}
     cls = ALGORITHMS[config.algo.name]
     return cls("MlpPolicy", venv, seed=config.seed, device="cpu", verbose=0, policy_kwargs=policy_kwargs,
                **config.algo.params)
@@ -105,10 +101,6 @@ def save_checkpoint(model, run_dir: Path) -> Path:
     return model_path
 
 
-class _Stop(Exception):
-    pass
-
-
 def _raise_keyboard_interrupt(signum, frame):
     raise KeyboardInterrupt(f"signal {signum}")
 
@@ -139,7 +131,7 @@ def train(config: ExperimentConfig, run_dir: Path | None = None, resume: bool = 
         model = load_checkpoint(run_dir, config, venv)
         log(f"resuming {run_dir} at step {model.num_timesteps}")
     else:
-        model = make_model(config, venv, tensorboard_dir)
+        model = make_model(config, venv)
     model.set_logger(configure(str(tensorboard_dir / "agent"), ["tensorboard"]))
     evaluation = EvaluationCallback(config, run_dir, log=log)
     callbacks = CallbackList([CheckpointCallback(run_dir, config.checkpoint_every_steps), evaluation])
@@ -213,4 +205,4 @@ def load_agent(path: "str | Path"):
     return AgentPolicy.load(path)
 
 
-__all__ = ["train", "train_file", "resume", "save_checkpoint", "load_agent", "np"]
+__all__ = ["train", "train_file", "resume", "save_checkpoint", "load_agent"]

@@ -1,6 +1,5 @@
 """Classical baselines: designs against their textbook solutions, stability, and the clairvoyant floor."""
 
-from dataclasses import replace
 
 import gymnasium as gym
 import numpy as np
