@@ -13,9 +13,8 @@ import control
 import numpy as np
 
 from aarb_env.plant import REDUCED_STATES
-from aarb_env.rewards import quadratic_weights
 from baselines.base import Policy, design_model
-from baselines.lqr import THESIS_R, TUNINGS, thesis_weights
+from baselines.lqr import THESIS_R, check_tuning, reward_weights, thesis_weights
 
 
 class LQI(Policy):
@@ -23,8 +22,7 @@ class LQI(Policy):
 
     def __init__(self, env, tuning: str = "reward", weighting: str = "yaw_rate"):
         super().__init__(env)
-        if tuning not in TUNINGS:
-            raise ValueError(f"tuning={tuning!r}; allowed: {list(TUNINGS)}")
+        check_tuning(tuning)
         A, B = design_model(self)
         n = A.shape[0]
         yaw = REDUCED_STATES.index("yaw_rate")
@@ -35,9 +33,7 @@ class LQI(Policy):
         if tuning == "thesis":
             Q, R = np.diag(thesis_weights(self.config.driver, self.config.setup, weighting, "lqi")), THESIS_R
         else:
-            w = quadratic_weights(self.config.weights)
-            if w.get("roll_torque", 0.0) <= 0:
-                raise ValueError("lqi: the reward has no roll_torque weight, so R = 0; give it one or use tuning='thesis'")
+            w = reward_weights(self)
             R = w["roll_torque"]
             q = np.zeros(n + 1)
             q[REDUCED_STATES.index("roll")] = w.get("roll", 0.0)

@@ -42,21 +42,32 @@ def thesis_weights(driver: str, setup: str, weighting: str, kind: str) -> np.nda
     return np.array(THESIS_TUNING[key][kind])
 
 
+def check_tuning(tuning: str) -> None:
+    if tuning not in TUNINGS:
+        raise ValueError(f"tuning={tuning!r}; allowed: {list(TUNINGS)}")
+
+
+def reward_weights(policy: Policy) -> dict[str, float]:
+    """The env's reward as weights per squared SI signal; R (the torque's) must be positive."""
+    w = quadratic_weights(policy.config.weights)
+    if w.get("roll_torque", 0.0) <= 0:
+        raise ValueError(f"{policy.name}: the reward has no roll_torque weight, so R = 0; give it one or use "
+                         "tuning='thesis'")
+    return w
+
+
 class LQR(Policy):
     name = "lqr"
 
     def __init__(self, env, tuning: str = "reward", weighting: str = "roll"):
         super().__init__(env)
-        if tuning not in TUNINGS:
-            raise ValueError(f"tuning={tuning!r}; allowed: {list(TUNINGS)}")
+        check_tuning(tuning)
         A, B = design_model(self)
         states = list(REDUCED_STATES)
         if tuning == "thesis":
             Q, R = np.diag(thesis_weights(self.config.driver, self.config.setup, weighting, "lqr")), THESIS_R
         else:
-            w = quadratic_weights(self.config.weights)
-            if w.get("roll_torque", 0.0) <= 0:
-                raise ValueError("lqr: the reward has no roll_torque weight, so R = 0; give it one or use tuning='thesis'")
+            w = reward_weights(self)
             q = np.zeros(len(states))
             q[states.index("roll")] = w.get("roll", 0.0)
             q[states.index("yaw_rate")] = w.get("yaw_rate_error", 0.0)
