@@ -223,6 +223,8 @@ class Fleet:
         torque = action * self.max_torque
         torque_rate = (torque - self.previous_torque) / self.dt
         self.sim.step(torque)
+        if info:
+            self.sim.snapshot()  # every signal once; the reads below are slices of it
         y = self.sim.signals(self._read)
         col = self._col
         yaw_rate_error = y[:, col["yaw_rate"]] - y[:, col["yaw_rate_ref"]]
