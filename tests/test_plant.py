@@ -65,9 +65,12 @@ def test_peak_gain_and_dc_gains(reduced):
 def test_poles_stable_and_stabilisable_not_controllable(reduced):
     for model in (reduced, full_model(preset())):
         assert np.all(np.linalg.eigvals(model.A).real < 0)
-    # only roll and the lateral states are reachable from the roll torque (thesis 2.9)
-    ctrb = ct.ctrb(reduced.A, reduced.B[:, [0]])
-    assert np.linalg.matrix_rank(ctrb) == 4
+    # only roll and the lateral states are reachable from the roll torque (thesis 2.9); a PBH test, sound
+    # where the rank of the badly scaled controllability matrix is not (it fails on the full model)
+    from aarb_env.analysis import controllability
+    reduced_test = controllability(reduced, "reduced")
+    assert reduced_test.rank == 4 and reduced_test.stabilisable and not reduced_test.controllable
+    assert controllability(full_model(preset()), "full").rank == 8
 
 
 def test_setups_yaw_the_car_in_opposite_directions():
