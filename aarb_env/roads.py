@@ -28,6 +28,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from aarb_env.vehicle import check_range
+
 SIDES = ("left", "right")
 
 # --- ISO 8608 (Mechanical vibration - Road surface profiles - Reporting of measured data) ----------
@@ -57,12 +59,8 @@ def iso8608_variance_m2(road_class: str, n_low, n_high):
 # --- validation ---------------------------------------------------------------------------------------
 
 def _check_range(owner: str, name: str, value, low: float, high: float, low_open: bool = False) -> None:
-    """Raise ValueError naming the field, the value and the allowed range."""
-    bracket = "(" if low_open else "["
-    ok = isinstance(value, numbers.Real) and not isinstance(value, bool) and math.isfinite(value)
-    ok = ok and (value > low if low_open else value >= low) and value <= high
-    if not ok:
-        raise ValueError(f"{owner}.{name} = {value!r} is out of range; allowed {bracket}{low}, {high}]")
+    """``vehicle.check_range`` with a closed lower bound by default."""
+    check_range(owner, name, value, low, high, low_open=low_open)
 
 
 def _check_choice(owner: str, name: str, value, allowed: tuple) -> None:

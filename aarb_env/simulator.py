@@ -50,8 +50,7 @@ class _Model:
     system: object  # the continuous control.StateSpace
     Phi: np.ndarray  # (n, n) state transition over the control period
     Gamma: np.ndarray  # (n, 2) ZOH input matrix of CONTROL_INPUTS over the control period
-    substep_terms: np.ndarray  # (substeps, n, n_exo): Phi_h^(s-1-j) Gamma_h,exo
-    forcing_map: np.ndarray  # (substeps * n_exo, n): the same terms, to fold one period's inputs at once
+    forcing_map: np.ndarray  # (substeps * n_exo, n): Phi_h^(s-1-j) Gamma_h,exo for substep j, to fold a period at once
     driver_gain: np.ndarray  # (n,) the path layer's target angle from the state
     driver_curvature_gain: float  # target angle per preview curvature [rad m]
     passive_yaw_rate_per_hand_torque: float  # hands-off steady state [rad/s per N m]
@@ -166,7 +165,7 @@ class Simulator:
         yaw = sys.output_labels.index("yaw_rate")
         dc = -C[yaw, :n_car] @ np.linalg.solve(A[:n_car, :n_car], B[:n_car, hand]) + D[yaw, hand]
         forcing_map = np.ascontiguousarray(substep_terms.transpose(0, 2, 1).reshape(-1, substep_terms.shape[1]))
-        return _Model(sys, Phi, Gamma, substep_terms, forcing_map, gain, curvature_gain, float(dc))
+        return _Model(sys, Phi, Gamma, forcing_map, gain, curvature_gain, float(dc))
 
     # --- episodes ----------------------------------------------------------------------------------------
 

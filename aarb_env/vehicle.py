@@ -12,6 +12,7 @@ actuator limits) carry typical values for a car of this size, each marked as suc
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass, field, fields, replace
 
 WHEELS = ("fl", "fr", "rl", "rr")
@@ -20,8 +21,9 @@ KMH = 1.0 / 3.6  # m/s per km/h
 
 def check_range(owner: str, name: str, value: float, low: float, high: float,
                  low_open: bool = True) -> None:
-    """Raise ValueError naming the field, the value and the allowed range."""
-    ok = math.isfinite(value) and (value > low if low_open else value >= low) and value <= high
+    """Raise ValueError naming the field, the value and the allowed range (also for a non-number)."""
+    ok = isinstance(value, numbers.Real) and not isinstance(value, bool) and math.isfinite(value)
+    ok = ok and (value > low if low_open else value >= low) and value <= high
     if not ok:
         bracket = "(" if low_open else "["
         raise ValueError(f"{owner}.{name} = {value!r} is out of range; allowed {bracket}{low}, {high}]")
