@@ -2,7 +2,8 @@
 
 From the per-step ``info["signals"]`` (SI) and ``info["cost"]`` of one episode:
 peak roll [deg], RMS yaw-rate error [deg/s], peak lateral deviation [m], RMS steering-wheel torque [N m],
-roll-torque energy [kN^2 m^2 s: the integral of T_arb^2] and the total raw cost.
+roll-torque energy [kN^2 m^2 s: the integral of T_arb^2], the running cost (without any termination
+penalty), whether the episode ended early, and the return.
 """
 
 from __future__ import annotations
@@ -15,50 +16,64 @@ KPIS = ("peak_roll_deg", "rms_yaw_rate_error_degps", "peak_lateral_deviation_m",
 
 SERIES = ("time", "roll", "yaw_rate", "yaw_rate_ref", "lateral_deviation", "lateral_acceleration",
           "steering_wheel_angle", "steering_wheel_torque", "roll_torque")
-"""Signals kept as time series when asked (for figures)."""
+"""Signals kept as time series when asked (for figures), SI units."""
 
 
 class EpisodeLog:
-    """Collects what the KPIs need, step by step."""
+    """Collects what the KPIs need, step by step, for N cars at once (a scalar env's info is N = 1).
 
-    def __init__(self, dt: float, keep_series: bool = False):
-        self.dt = dt
-        self.roll, self.yaw_error, self.deviation, self.hand, self.torque, self.cost = [], [], [], [], [], 0.0
-        self.terminated = False
-        self.episode_return = 0.0
-        self.term_rewards: dict[str, float] = {}
-        self.series = {name: [] for name in SERIES} if keep_series else None
+    ``add`` takes the step's info (values of shape (N,) or scalars) and a mask of the cars whose episode
+    is still running; a car's steps after its episode ended are left out."""
 
-    def add(self, info: dict, terminated: bool = False, reward: float = 0.0) -> None:
+    def __init__(self, dt: float, num_cars: int = 1, keep_series: bool = False):
+        self.dt, self.num_cars, self.keep_series = dt, num_cars, keep_series
+        self._steps: list[dict[str, np.ndarray]] = []
+        self._active: list[np.ndarray] = []
+        self.cost = np.zeros(num_cars)
+        self.episode_return = np.zeros(num_cars)
+        self.terminated = np.zeros(num_cars, dtype=bool)
+        self.term_rewards: dict[str, np.ndarray] = {}
+
+    def add(self, info: dict, terminated=False, reward=0.0, active=None) -> None:
+        n = self.num_cars
+        active = np.ones(n, dtype=bool) if active is None else np.asarray(active, dtype=bool)
+        vector = lambda v: np.broadcast_to(np.asarray(v, dtype=float), (n,))  # noqa: E731
         s = info["signals"]
-        self.episode_return += float(reward)
+        names = SERIES if self.keep_series else ("roll", "yaw_rate", "yaw_rate_ref", "lateral_deviation",
+                                                  "steering_wheel_torque", "roll_torque")
+        self._steps.append({name: vector(s[name]).copy() for name in names})
+        self._active.append(active.copy())
+        self.episode_return += np.where(active, vector(reward), 0.0)
         for name, value in info["rewards"].items():
-            self.term_rewards[name] = self.term_rewards.get(name, 0.0) + float(value)
-        if self.series is not None:
-            for name in SERIES:
-                self.series[name].append(float(s[name]))
-        self.roll.append(s["roll"])
-        self.yaw_error.append(s["yaw_rate"] - s["yaw_rate_ref"])
-        self.deviation.append(s["lateral_deviation"])
-        self.hand.append(s["steering_wheel_torque"])
-        self.torque.append(s["roll_torque"])
-        self.cost += float(info["cost"]) - float(info.get("termination_penalty", 0.0)) * float(info.get("reference_cost", 1.0))
-        self.terminated |= bool(terminated)
+            self.term_rewards[name] = self.term_rewards.get(name, np.zeros(n)) + np.where(active, vector(value), 0.0)
+        penalty = vector(info.get("termination_penalty", 0.0)) * vector(info.get("reference_cost", 1.0))
+        self.cost += np.where(active, vector(info["cost"]) - penalty, 0.0)
+        self.terminated |= active & np.asarray(terminated, dtype=bool)
 
-    def kpis(self) -> dict[str, float]:
+    def _signal(self, name: str, car: int) -> np.ndarray:
+        return np.array([step[name][car] for step, active in zip(self._steps, self._active) if active[car]])
+
+    def kpis(self, car: int = 0) -> dict[str, float]:
         rms = lambda x: float(np.sqrt(np.mean(np.square(x)))) if len(x) else 0.0  # noqa: E731
         peak = lambda x: float(np.max(np.abs(x))) if len(x) else 0.0  # noqa: E731
+        signal = lambda name: self._signal(name, car)  # noqa: E731
         return {
-            "peak_roll_deg": np.degrees(peak(self.roll)),
-            "rms_yaw_rate_error_degps": np.degrees(rms(self.yaw_error)),
-            "peak_lateral_deviation_m": peak(self.deviation),
-            "rms_steering_wheel_torque_nm": rms(self.hand),
-            "roll_torque_energy_kn2m2s": float(np.sum(np.square(self.torque)) * self.dt / 1e6),
-            "cost": self.cost,
-            "terminated": float(self.terminated),
-            "return": self.episode_return,
-            **{f"reward_{name}": value for name, value in self.term_rewards.items()},
+            "peak_roll_deg": float(np.degrees(peak(signal("roll")))),
+            "rms_yaw_rate_error_degps": float(np.degrees(rms(signal("yaw_rate") - signal("yaw_rate_ref")))),
+            "peak_lateral_deviation_m": peak(signal("lateral_deviation")),
+            "rms_steering_wheel_torque_nm": rms(signal("steering_wheel_torque")),
+            "roll_torque_energy_kn2m2s": float(np.sum(np.square(signal("roll_torque"))) * self.dt / 1e6),
+            "cost": float(self.cost[car]),
+            "terminated": float(self.terminated[car]),
+            "return": float(self.episode_return[car]),
+            **{f"reward_{name}": float(value[car]) for name, value in self.term_rewards.items()},
         }
+
+    def series(self, car: int = 0) -> dict[str, np.ndarray]:
+        """The car's time series of ``SERIES`` (needs ``keep_series``)."""
+        if not self.keep_series:
+            raise ValueError("this log keeps no time series (make it with keep_series=True)")
+        return {name: self._signal(name, car) for name in SERIES}
 
 
 def run_episode(env, policy, seed: int, series: bool = False):
@@ -72,6 +87,23 @@ def run_episode(env, policy, seed: int, series: bool = False):
         obs, reward, terminated, truncated, info = env.step(action)
         log.add(info, terminated, reward)
         if terminated or truncated:
-            if series:
-                return log.kpis(), {k: np.array(v) for k, v in log.series.items()}
-            return log.kpis()
+            return (log.kpis(), log.series()) if series else log.kpis()
+
+
+def run_episodes(venv, policy, seeds: list[int], series: bool = False):
+    """One episode per car of the native vector env ``venv`` (``len(seeds)`` cars, car i reset with
+    ``seeds[i]``, so it drives the same episode as a scalar env reset with that seed), all cars stepped
+    together. Returns the list of KPIs per seed (and, with ``series``, the list of time series)."""
+    if len(seeds) != venv.num_envs:
+        raise ValueError(f"{len(seeds)} seeds for a vector env of {venv.num_envs} cars")
+    obs, _ = venv.reset(seed=list(seeds))
+    policy.reset()
+    log = EpisodeLog(venv.fleet.dt, num_cars=venv.num_envs, keep_series=series)
+    running = np.ones(venv.num_envs, dtype=bool)
+    while running.any():
+        action, _ = policy.predict(obs, deterministic=True)
+        obs, reward, terminated, truncated, info = venv.step(action)
+        log.add(info, terminated, reward, active=running)
+        running &= ~(terminated | truncated)
+    kpis = [log.kpis(car) for car in range(venv.num_envs)]
+    return (kpis, [log.series(car) for car in range(venv.num_envs)]) if series else kpis

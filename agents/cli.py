@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 import sys
+import time
+from pathlib import Path
 
 import numpy as np
 
@@ -54,6 +56,40 @@ def _train(args: argparse.Namespace) -> int:
     return 0
 
 
+def _eval(args: argparse.Namespace) -> int:
+    from agents.config import ConfigError
+    from agents.evaluate import default_workers, evaluate, parse_policies, write_results
+    from agents.report import summarize, summary_markdown, write_report
+    from agents.suite import Suite, load_suite, parse_suite
+
+    try:
+        suite = load_suite(args.suite) if args.suite else Suite()
+        flags = {key: getattr(args, key) for key in ("scenarios", "setups", "drivers", "fidelities", "policies")
+                 if getattr(args, key)}
+        if args.seeds is not None:
+            flags["seeds"] = args.seeds
+        if flags:
+            suite = parse_suite({**suite.to_dict(), **flags}, "command line")
+        specs = parse_policies(suite.policies)
+    except (ConfigError, ValueError) as error:
+        print(f"aarb eval: error: {error}", file=sys.stderr)
+        return 2
+    out_dir = Path(args.out_dir) if args.out_dir else Path("runs") / f"eval-{time.strftime('%Y%m%d-%H%M%S')}"
+    start = time.perf_counter()
+    rows, series = evaluate(suite, specs, workers=args.workers or default_workers())
+    write_results(out_dir, suite, specs, rows, series, meta={"wall_time_s": time.perf_counter() - start})
+    report = write_report(out_dir)
+    print(summary_markdown(summarize(rows)))
+    print(f"report: {report}")
+    return 0
+
+
+def _bench(args: argparse.Namespace) -> int:
+    from agents.bench import main_args
+
+    return main_args(args)
+
+
 def _analyze(args: argparse.Namespace) -> int:
     from aarb_env.analysis import analyze, format_report
 
@@ -98,6 +134,32 @@ def build_parser() -> argparse.ArgumentParser:
                        help="override a config value (parsed as YAML), e.g. --set algo.learning_rate=1e-4")
     train.add_argument("--resume", metavar="RUN_DIR", help="continue the run in RUN_DIR from its newest checkpoint")
     train.set_defaults(handler=_train)
+    evaluation = commands.add_parser(
+        "eval", help="evaluate baselines and trained agents on a suite; writes results.csv/json and report.md",
+        description="Every policy on every cell (scenario x setup x driver x fidelity) on the same seeds. "
+                    "Policies: baseline names, run directories or model files (LABEL=PATH[,PATH...] groups runs "
+                    "trained for different setups / driver modes under one label).")
+    evaluation.add_argument("--suite", help="a suite YAML file (or a benchmark file: its 'suite' section); "
+                                            "default: the thesis's scenarios, every baseline")
+    evaluation.add_argument("--policies", nargs="+", metavar="POLICY", help="overrides the suite's policies")
+    evaluation.add_argument("--scenarios", nargs="+", metavar="SCENARIO")
+    evaluation.add_argument("--setups", nargs="+", metavar="SETUP")
+    evaluation.add_argument("--drivers", nargs="+", metavar="DRIVER")
+    evaluation.add_argument("--fidelities", nargs="+", metavar="FIDELITY")
+    evaluation.add_argument("--seeds", type=int, help="number of seeds (0 .. N-1)")
+    evaluation.add_argument("--workers", type=int, default=None, help="worker processes (default: up to 2)")
+    evaluation.add_argument("--out-dir", help="output directory (default runs/eval-<timestamp>)")
+    evaluation.set_defaults(handler=_eval)
+
+    bench = commands.add_parser(
+        "bench", help="the benchmark: train PPO/SAC, evaluate them against every baseline, write the report",
+        description="Train the benchmark's agents, evaluate them and the classical baselines on the thesis's "
+                    "scenarios, and write runs/bench-<timestamp>/report.md (about 10 minutes on 2 cores).")
+    bench.add_argument("benchmark", nargs="?", help="a benchmark YAML file (default: configs/benchmark.yaml)")
+    bench.add_argument("--quick", action="store_true", help="tiny budgets and fewer cells: a smoke test of ~1 minute")
+    bench.add_argument("--output-dir", help="where the bench-<timestamp> directory goes (default: runs)")
+    bench.add_argument("--resume", metavar="BENCH_DIR", help="finish an interrupted benchmark")
+    bench.set_defaults(handler=_bench)
     return parser
 
 

@@ -16,6 +16,7 @@ import yaml
 
 import aarb_env  # noqa: F401  (registers the IDs)
 from aarb_env.config import make_config
+from aarb_env.fleet import observation_names
 from aarb_env.registration import ENV_IDS
 from aarb_env.scenarios import SCENARIOS
 
@@ -57,6 +58,8 @@ class PolicyConfig:
     net_arch: list = field(default_factory=lambda: [64, 64])
     activation: str = "tanh"
     log_std_init: float = -1.0
+    observation: list | None = None
+    """The env observation's entries the network sees (by name; None: all of them)."""
 
 
 @dataclass
@@ -91,7 +94,8 @@ class ExperimentConfig:
             "name": self.name, "env": {"id": self.env_id, "kwargs": copy.deepcopy(self.env_kwargs)},
             "algo": {"name": self.algo.name, **copy.deepcopy(self.algo.params)},
             "policy": {"net_arch": list(self.policy.net_arch), "activation": self.policy.activation,
-                       "log_std_init": self.policy.log_std_init},
+                       "log_std_init": self.policy.log_std_init,
+                       **({} if self.policy.observation is None else {"observation": list(self.policy.observation)})},
             "num_envs": self.num_envs,
             "normalize": {"observation": self.normalize_observation, "reward": self.normalize_reward},
             "total_timesteps": self.total_timesteps, "seed": self.seed, "output_dir": self.output_dir,
@@ -184,10 +188,19 @@ def parse(data: dict, source: str = "<dict>", default_name: str = "experiment") 
             else:
                 params[key] = algo.check(algo.key(key), value, kind if kind != _NUM else (int, float), low, high)
     policy = top.sub("policy")
-    policy.known(("net_arch", "activation", "log_std_init"))
+    policy.known(("net_arch", "activation", "log_std_init", "observation"))
     net_arch = policy.get("net_arch", list, default=[64, 64])
     for i, width in enumerate(net_arch):
         policy.check(f"policy.net_arch[{i}]", width, int, 1, 4096)
+    policy_observation = policy.get("observation", (list, type(None)), default=None)
+    if policy_observation is not None:
+        env_names = observation_names(make_config(**{**ENV_IDS[env_id], **env_kwargs}))
+        allowed = list(env_names) + (["preview"] if any(n.startswith("preview_") for n in env_names) else [])
+        for i, name in enumerate(policy_observation):
+            policy.check(f"policy.observation[{i}]", name, str, choices=allowed)
+        if not policy_observation or len(set(policy_observation)) != len(policy_observation):
+            policy.fail("policy.observation", f"{policy_observation!r}; allowed: a non-empty list of distinct names "
+                                              "of the env's observation ('preview': all its road-preview entries)")
     normalize = top.sub("normalize")
     normalize.known(("observation", "reward"))
     evaluation = top.sub("eval")
@@ -204,7 +217,8 @@ def parse(data: dict, source: str = "<dict>", default_name: str = "experiment") 
         algo=AlgoConfig(algo_name, params),
         policy=PolicyConfig(net_arch=list(net_arch),
                             activation=policy.get("activation", str, "tanh", choices=ACTIVATIONS),
-                            log_std_init=policy.get("log_std_init", float, -1.0, -10.0, 5.0)),
+                            log_std_init=policy.get("log_std_init", float, -1.0, -10.0, 5.0),
+                            observation=None if policy_observation is None else list(policy_observation)),
         num_envs=top.get("num_envs", int, 16, 1, 4096),
         normalize_observation=normalize.get("observation", bool, False),
         normalize_reward=normalize.get("reward", bool, False),
@@ -232,14 +246,19 @@ def apply_overrides(data: dict, overrides: list[str], source: str) -> dict:
             value = yaml.safe_load(raw)
         except yaml.YAMLError as error:
             raise ConfigError(f"{source}: --set {path}: value {raw!r} is not valid YAML ({error})") from None
-        keys = path.strip().split(".")
-        node = data
-        for key in keys[:-1]:
-            node = node.setdefault(key, {})
-            if not isinstance(node, dict):
-                raise ConfigError(f"{source}: --set {path}: {key!r} is not a mapping")
-        node[keys[-1]] = value
+        set_key_path(data, path, value, source)
     return data
+
+
+def set_key_path(data: dict, path: str, value, source: str) -> None:
+    """``data[a][b][c] = value`` for ``path`` 'a.b.c' (in place; missing mappings are created)."""
+    keys = path.strip().split(".")
+    node = data
+    for key in keys[:-1]:
+        node = node.setdefault(key, {})
+        if not isinstance(node, dict):
+            raise ConfigError(f"{source}: set {path}: {key!r} is not a mapping")
+    node[keys[-1]] = value
 
 
 def load(path: "str | Path", overrides: list[str] | None = None) -> ExperimentConfig:

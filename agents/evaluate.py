@@ -1,0 +1,289 @@
+"""``aarb eval``: every policy on every cell of a suite, on the same (paired) seeds.
+
+A policy is a classical baseline by name (``passive``, ``lqr``, ``lqi``, ``hinf``, ``preview_lqr``,
+``clairvoyant``) or a trained agent: a run directory or a model file, optionally labelled
+(``ppo=runs/ppo-a``) and optionally several runs under one label (``ppo=runs/a,runs/b``: in each cell the
+run trained for the cell's kinematic setup and driver mode drives). A trained agent keeps the
+observation it was trained with (its ``observation`` and ``preview_s``); the cell sets the rest.
+
+Each cell's seeds drive together in one native vector env (car i reset with seed i gives the same
+episode as a scalar env reset with that seed); with vehicle randomisation (one vehicle per fleet) they
+run one by one. Cells run in worker processes (``workers``); the rows come back in suite order, so the
+numbers do not depend on the number of workers.
+
+Output (``write_results``): ``results.csv`` and ``results.json`` (one row per policy x cell x seed: every
+KPI, ``cost`` = the episode's cost including any early-termination penalty, and ``running_cost`` without
+it), and ``series.npz`` (the first seed's time series per policy and cell, for the figures). Each file is
+written atomically.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import multiprocessing
+import os
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+import aarb_env  # noqa: F401
+import baselines
+from aarb_env.config import DEFAULT_OBSERVATION
+from aarb_env.env import AARBEnv
+from aarb_env.metrics import KPIS, run_episode, run_episodes
+from aarb_env.registration import ENV_IDS
+from aarb_env.vector import AARBVectorEnv
+from agents.suite import Cell, Suite
+
+AGENT_MATCH_KEYS = ("setup", "driver")
+"""Env options an agent must have been trained with to drive a cell: the kinematic setup flips the sign of
+the bar's yaw authority, the driver mode changes the task and its cost."""
+
+ROW_KEYS = ("policy", "scenario", "setup", "driver", "fidelity", "seed", "status", "error", *KPIS[:-3],
+            "running_cost", "cost", "terminated", "return")
+"""Columns of results.csv, in order (KPI units in aarb_env.metrics)."""
+
+
+@dataclass(frozen=True)
+class AgentRun:
+    """One trained run: where its model is and the env options it trained with."""
+
+    path: Path
+    env_kwargs: dict
+
+    def matches(self, cell: Cell) -> bool:
+        return all(self.env_kwargs.get(k) == getattr(cell, k) for k in AGENT_MATCH_KEYS)
+
+
+@dataclass(frozen=True)
+class PolicySpec:
+    """A policy of the evaluation: a baseline (no runs) or a trained agent (one or more runs)."""
+
+    label: str
+    runs: tuple = field(default_factory=tuple)
+
+    @property
+    def is_agent(self) -> bool:
+        return bool(self.runs)
+
+
+def _training_config(path: Path) -> dict:
+    """The env options a model trained with: its run directory's config.yaml (next to the model or up to
+    two levels above it); a bare model file without one is taken as trained on AARB/Mixed-v0's defaults."""
+    folder = path if path.is_dir() else path.parent
+    for candidate in (folder, folder.parent, folder.parent.parent):
+        config = candidate / "config.yaml"
+        if config.is_file():
+            try:
+                data = yaml.safe_load(config.read_text()) or {}
+                env = data.get("env", {})
+                return {**ENV_IDS[env.get("id", "AARB/Mixed-v0")], **(env.get("kwargs") or {})}
+            except (yaml.YAMLError, AttributeError, KeyError) as error:
+                raise ValueError(f"{config}: unreadable training config ({error})") from None
+    return dict(ENV_IDS["AARB/Mixed-v0"])
+
+
+def parse_policy(text: str) -> PolicySpec:
+    """``name`` (a baseline), ``PATH`` or ``LABEL=PATH[,PATH...]`` (trained agents)."""
+    if "=" not in text and text in baselines.POLICIES:
+        return PolicySpec(text)
+    label, _, paths = text.partition("=") if "=" in text else (None, "", text)
+    runs = []
+    for item in paths.split(","):
+        path = Path(item.strip())
+        if not path.exists():
+            raise ValueError(f"policy {text!r}: {str(path)!r} is neither a baseline {list(baselines.POLICIES)} "
+                             f"nor an existing run directory or model file")
+        if path.is_file() and path.suffix != ".zip":
+            raise ValueError(f"policy {text!r}: {str(path)!r} is not a model file (.zip) or a run directory")
+        runs.append(AgentRun(path, _training_config(path)))
+    if label is None:
+        label = runs[0].path.stem if runs[0].path.is_file() else runs[0].path.name
+    if not label or label in baselines.POLICIES:
+        raise ValueError(f"policy {text!r}: label {label!r} is empty or a baseline's name")
+    return PolicySpec(label, tuple(runs))
+
+
+def parse_policies(texts) -> list[PolicySpec]:
+    specs = [parse_policy(t) for t in texts]
+    labels = [s.label for s in specs]
+    repeated = sorted({label for label in labels if labels.count(label) > 1})
+    if repeated:
+        raise ValueError(f"policy labels {repeated} are given more than once")
+    return specs
+
+
+# --- one cell ---------------------------------------------------------------------------------------------
+
+def _error_rows(spec: PolicySpec, cell: Cell, seeds, status: str, message: str) -> list[dict]:
+    return [{"policy": spec.label, **_cell_keys(cell), "seed": s, "status": status, "error": message} for s in seeds]
+
+
+def _cell_keys(cell: Cell) -> dict:
+    return {"scenario": cell.scenario, "setup": cell.setup, "driver": cell.driver, "fidelity": cell.fidelity}
+
+
+def _drive(kwargs: dict, make_policy, seeds: list[int]):
+    """KPIs per seed and the first seed's time series, batched when the env allows it."""
+    if kwargs.get("randomize"):
+        env = AARBEnv(**kwargs)
+        policy = make_policy(env)
+        results = [run_episode(env, policy, s, series=(i == 0)) for i, s in enumerate(seeds)]
+        return [results[0][0]] + results[1:], results[0][1]
+    venv = AARBVectorEnv(num_envs=len(seeds), **kwargs)
+    kpis, series = run_episodes(venv, make_policy(venv), seeds, series=True)
+    return kpis, series[0]
+
+
+def evaluate_cell(suite: Suite, cell: Cell, specs: list[PolicySpec]) -> tuple[list[dict], dict]:
+    """Rows (one per policy x seed) and the first seed's series per policy, for one cell. A policy that
+    fails is reported in its rows (``status`` error, the message in ``error``); the others still run."""
+    from agents.policy import AgentPolicy
+
+    seeds = list(suite.seeds)
+    rows, series = [], {}
+    for spec in specs:
+        kwargs = suite.env_kwargs(cell)
+        try:
+            if spec.is_agent:
+                run = next((r for r in spec.runs if r.matches(cell)), None)
+                if run is None:
+                    trained = sorted({tuple(r.env_kwargs.get(k) for k in AGENT_MATCH_KEYS) for r in spec.runs})
+                    rows += _error_rows(spec, cell, seeds, "n/a", f"no run trained for {cell.setup}/{cell.driver} "
+                                                                 f"(trained for {['/'.join(t) for t in trained]})")
+                    continue
+                kwargs = {**kwargs, "preview_s": run.env_kwargs.get("preview_s", 0.0),
+                          "observation": run.env_kwargs.get("observation", DEFAULT_OBSERVATION)}
+                agent = AgentPolicy.load(run.path)
+
+                def make_policy(env, agent=agent):
+                    expected = agent.model.observation_space.shape
+                    if env.observation_space.shape[-1:] != expected:
+                        raise ValueError(f"the model observes {expected[0]} entries, this env {env.observation_space.shape[-1]}")
+                    return agent
+            else:
+                def make_policy(env, name=spec.label):
+                    return baselines.make(name, env)
+            kpis, series[spec.label] = _drive(kwargs, make_policy, seeds)
+        except Exception as error:  # noqa: BLE001 - one policy's failure is reported in its cell, the rest runs
+            rows += _error_rows(spec, cell, seeds, "error", f"{type(error).__name__}: {error}")
+            continue
+        for seed, k in zip(seeds, kpis):
+            rows.append({"policy": spec.label, **_cell_keys(cell), "seed": seed, "status": "ok", "error": "",
+                         **{key: k[key] for key in KPIS[:-3]}, "running_cost": k["cost"], "cost": -k["return"],
+                         "terminated": bool(k["terminated"]), "return": k["return"]})
+    return rows, series
+
+
+def _evaluate_cell_task(args):
+    suite, cell, specs = args
+    start = time.perf_counter()
+    rows, series = evaluate_cell(suite, cell, specs)
+    return rows, series, time.perf_counter() - start
+
+
+# --- the suite --------------------------------------------------------------------------------------------
+
+def evaluate(suite: Suite, specs: list[PolicySpec], workers: int = 1, progress: bool | None = None, log=print):
+    """All cells of the suite: (rows in suite order, {cell label: {policy: series}})."""
+    cells = suite.cells()
+    tasks = [(suite, cell, specs) for cell in cells]
+    results: list = [None] * len(cells)
+    if progress is None:
+        progress = sys.stderr.isatty()
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(cells), desc="aarb eval", unit="cell", file=sys.stderr)
+
+    def done(i, result):
+        results[i] = result
+        if bar is not None:
+            bar.set_postfix_str(cells[i].label)
+            bar.update()
+        else:
+            finished = sum(r is not None for r in results)
+            failed = sorted({r["policy"] for r in result[0] if r["status"] == "error"})
+            log(f"[{finished}/{len(cells)}] {cells[i].label}: {result[2]:.1f} s"
+                + (f"; failed: {', '.join(failed)}" if failed else ""))
+
+    workers = max(1, min(int(workers), len(cells)))
+    if workers == 1:
+        for i, task in enumerate(tasks):
+            done(i, _evaluate_cell_task(task))
+    else:
+        context = multiprocessing.get_context("spawn")  # no fork of a process that may hold torch threads
+        with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+            futures = {pool.submit(_evaluate_cell_task, task): i for i, task in enumerate(tasks)}
+            from concurrent.futures import as_completed
+
+            for future in as_completed(futures):
+                done(futures[future], future.result())
+    if bar is not None:
+        bar.close()
+    rows = [row for r in results for row in r[0]]
+    series = {cell.label: r[1] for cell, r in zip(cells, results)}
+    return rows, series
+
+
+def default_workers() -> int:
+    return max(1, min(2, os.cpu_count() or 1))
+
+
+# --- files ------------------------------------------------------------------------------------------------
+
+def write_atomic_bytes(path: Path, data: bytes) -> None:
+    """Write through a temporary file in the same folder and rename it over ``path``."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
+    tmp.write_bytes(data)
+    os.replace(tmp, path)
+
+
+def _csv_value(value):
+    if value is None:
+        return ""
+    if isinstance(value, float):
+        return repr(value)
+    return value
+
+
+def write_results(out_dir: Path, suite: Suite, specs: list[PolicySpec], rows: list[dict], series: dict,
+                  meta: dict | None = None) -> None:
+    """results.csv, results.json and series.npz in ``out_dir``, each written atomically."""
+    out_dir = Path(out_dir)
+    text = io.StringIO()
+    writer = csv.DictWriter(text, fieldnames=ROW_KEYS, lineterminator="\n")
+    writer.writeheader()
+    for row in rows:
+        writer.writerow({k: _csv_value(row.get(k)) for k in ROW_KEYS})
+    write_atomic_bytes(out_dir / "results.csv", text.getvalue().encode())
+    clean = [{k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in row.items()} for row in rows]
+    document = {"suite": suite.to_dict(),
+                "policies": [{"label": s.label, "runs": [str(r.path) for r in s.runs]} for s in specs],
+                **(meta or {}), "rows": clean}
+    write_atomic_bytes(out_dir / "results.json", json.dumps(document, indent=1).encode())
+    arrays = {f"{cell}|{policy}|{name}": values for cell, by_policy in series.items()
+              for policy, signals in by_policy.items() for name, values in signals.items()}
+    buffer = io.BytesIO()
+    np.savez_compressed(buffer, **arrays)
+    write_atomic_bytes(out_dir / "series.npz", buffer.getvalue())
+
+
+def read_series(path: Path) -> dict:
+    """series.npz back into {cell label: {policy: {signal: array}}}."""
+    out: dict = {}
+    with np.load(path) as data:
+        for key in data.files:
+            cell, policy, name = key.split("|")
+            out.setdefault(cell, {}).setdefault(policy, {})[name] = data[key]
+    return out

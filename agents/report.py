@@ -1,0 +1,200 @@
+"""The evaluation report: ``report.md`` with tables per cell and a summary, and figures in the thesis's
+style (chapter 5: time series of all policies overlaid), from the files ``aarb eval`` writes.
+
+Per cell and policy: mean and 95 % interval (Student's t over the seeds) of peak roll, RMS yaw-rate
+error, peak lateral deviation, RMS steering-wheel torque, roll-torque energy and cost; the cost as a ratio
+to passive's and to the clairvoyant floor's, each ratio taken per seed (paired) and then averaged. The
+best realisable policy (the clairvoyant oracle excluded) is marked in bold. The summary gives, per policy
+and group of cells (driver mode x fidelity), the geometric mean over the cells of the cost / clairvoyant
+ratio.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import math
+from collections import defaultdict
+from pathlib import Path
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+from scipy import stats
+
+from agents.evaluate import read_series, write_atomic_bytes
+
+COLUMNS = (("peak_roll_deg", "peak roll [deg]", ".3f"), ("rms_yaw_rate_error_degps", "RMS yaw-rate error [deg/s]", ".4f"),
+           ("peak_lateral_deviation_m", "peak lat. dev. [m]", ".3f"),
+           ("rms_steering_wheel_torque_nm", "RMS steering-wheel torque [N m]", ".3f"),
+           ("roll_torque_energy_kn2m2s", "roll-torque energy [kN² m² s]", ".3g"), ("cost", "cost", ".4g"))
+ORACLE = "clairvoyant"
+REFERENCE = "passive"
+
+
+def interval(values) -> tuple[float, float]:
+    """Mean and half-width of the 95 % Student-t interval (NaN half-width for one value)."""
+    x = np.asarray([v for v in values if v is not None and math.isfinite(v)], dtype=float)
+    if len(x) == 0:
+        return math.nan, math.nan
+    if len(x) == 1:
+        return float(x[0]), math.nan
+    half = stats.t.ppf(0.975, len(x) - 1) * np.std(x, ddof=1) / math.sqrt(len(x))
+    return float(np.mean(x)), float(half)
+
+
+def _fmt(mean: float, half: float, spec: str) -> str:
+    if not math.isfinite(mean):
+        return "–"
+    text = format(mean, spec)
+    return text if not math.isfinite(half) else f"{text} ± {format(half, spec)}"
+
+
+def cell_label(row: dict) -> str:
+    return f"{row['scenario']}/{row['setup']}/{row['driver']}/{row['fidelity']}"
+
+
+def summarize(rows: list[dict]) -> dict:
+    """{cell: {policy: {"status", "error", "seeds", <kpi>: (mean, half), "ratio_passive", "ratio_clairvoyant",
+    "terminated"}}}, policies in the order they first appear."""
+    by_cell: dict = defaultdict(lambda: defaultdict(list))
+    for row in rows:
+        by_cell[cell_label(row)][row["policy"]].append(row)
+    out = {}
+    for cell, by_policy in by_cell.items():
+        cost = {p: {r["seed"]: r["cost"] for r in rs if r["status"] == "ok"} for p, rs in by_policy.items()}
+        table = {}
+        for policy, rs in by_policy.items():
+            ok = [r for r in rs if r["status"] == "ok"]
+            entry = {"status": "ok" if ok else rs[0]["status"], "error": "" if ok else rs[0]["error"], "seeds": len(ok)}
+            for key, _, _ in COLUMNS:
+                entry[key] = interval([r[key] for r in ok])
+            for name, reference in (("ratio_passive", REFERENCE), ("ratio_clairvoyant", ORACLE)):
+                base = cost.get(reference, {})
+                entry[name] = interval([r["cost"] / base[r["seed"]] for r in ok
+                                        if r["seed"] in base and base[r["seed"]] > 0])
+            entry["terminated"] = sum(bool(r["terminated"]) for r in ok)
+            table[policy] = entry
+        realisable = [p for p, e in table.items() if p != ORACLE and e["status"] == "ok"]
+        best = min(realisable, key=lambda p: table[p]["cost"][0], default=None)
+        for p, e in table.items():
+            e["best"] = p == best
+        out[cell] = table
+    return out
+
+
+def summary_table(summary: dict) -> tuple[list[str], list[str], dict]:
+    """(groups, policies, {(policy, group): (geometric mean of cost/clairvoyant, cells, best count)})."""
+    groups = sorted({"/".join(cell.split("/")[2:]) for cell in summary}, key=lambda g: (g.split("/")[0], g))
+    groups.append("all")
+    policies = list(dict.fromkeys(p for table in summary.values() for p in table))
+    values = {}
+    for policy in policies:
+        for group in groups:
+            ratios, best = [], 0
+            for cell, table in summary.items():
+                if group != "all" and "/".join(cell.split("/")[2:]) != group:
+                    continue
+                entry = table.get(policy)
+                if entry is None or entry["status"] != "ok":
+                    continue
+                ratio = entry["ratio_clairvoyant"][0]
+                if math.isfinite(ratio) and ratio > 0:
+                    ratios.append(ratio)
+                best += entry["best"]
+            geo = float(np.exp(np.mean(np.log(ratios)))) if ratios else math.nan
+            values[(policy, group)] = (geo, len(ratios), best)
+    return groups, policies, values
+
+
+def summary_markdown(summary: dict) -> str:
+    groups, policies, values = summary_table(summary)
+    head = "| policy | " + " | ".join(groups) + " | best in |"
+    lines = [head, "|---" * (len(groups) + 2) + "|"]
+    for policy in policies:
+        cells = []
+        for group in groups:
+            geo, n, _ = values[(policy, group)]
+            cells.append("–" if not n else f"{geo:.3g} ({n})")
+        best = values[(policy, "all")][2]
+        lines.append(f"| {policy} | " + " | ".join(cells) + f" | {best} |")
+    return "\n".join(lines)
+
+
+def cell_markdown(cell: str, table: dict, figure: str | None) -> str:
+    lines = [f"### {cell}", ""]
+    header = ["policy", *[label for _, label, _ in COLUMNS], "cost / passive", "cost / clairvoyant", "ended early"]
+    lines += ["| " + " | ".join(header) + " |", "|---" * len(header) + "|"]
+    for policy, e in table.items():
+        name = f"**{policy}**" if e["best"] else policy
+        if e["status"] != "ok":
+            lines.append(f"| {name} | {e['status']}: {e['error']} |" + " |" * (len(header) - 2))
+            continue
+        values = [_fmt(*e[key], spec) for key, _, spec in COLUMNS]
+        values += [_fmt(*e["ratio_passive"], ".3g"), _fmt(*e["ratio_clairvoyant"], ".3g"), f"{e['terminated']}/{e['seeds']}"]
+        lines.append(f"| {name} | " + " | ".join(values) + " |")
+    if figure:
+        lines += ["", f"![{cell}]({figure})"]
+    return "\n".join(lines + [""])
+
+
+PANELS = (("roll", np.degrees, "roll [deg]"), ("yaw_rate", np.degrees, "yaw rate [deg/s]"),
+          ("lateral_deviation", None, "lateral deviation [m]"),
+          ("lateral_acceleration", None, "lateral acceleration [m/s²]"),
+          ("steering_wheel_angle", np.degrees, "steering-wheel angle [deg]"),
+          ("steering_wheel_torque", None, "steering-wheel torque [N m]"), ("roll_torque", None, "roll torque [N m]"))
+
+
+def cell_figure(cell: str, by_policy: dict) -> bytes:
+    """PNG: the first seed's time series of every policy, overlaid, one panel per signal."""
+    figure = Figure(figsize=(8.5, 11))
+    FigureCanvasAgg(figure)
+    axes = figure.subplots(len(PANELS), 1, sharex=True)
+    styles = ["-", "--", "-.", ":"]
+    for i, (policy, s) in enumerate(by_policy.items()):
+        style = dict(linestyle=styles[(i // 10) % len(styles)], linewidth=1.6 if policy == ORACLE else 1.1)
+        for ax, (name, convert, _) in zip(axes, PANELS):
+            values = s[name] if convert is None else convert(s[name])
+            ax.plot(s["time"], values, label=policy, color=f"C{i % 10}", **style)
+    for ax, (_, _, label) in zip(axes, PANELS):
+        ax.set_ylabel(label, fontsize=8)
+        ax.grid(alpha=0.3)
+        ax.tick_params(labelsize=8)
+    axes[0].legend(fontsize=7, ncol=min(5, max(1, len(by_policy))), loc="upper right")
+    axes[0].set_title(cell, fontsize=10)
+    axes[-1].set_xlabel("time [s]")
+    figure.tight_layout()
+    buffer = io.BytesIO()
+    figure.savefig(buffer, format="png", dpi=90)
+    return buffer.getvalue()
+
+
+def write_report(out_dir: "str | Path", title: str = "aarb-gym evaluation", preamble: str = "") -> Path:
+    """report.md and figures/<cell>.png from results.json and series.npz in ``out_dir``."""
+    out_dir = Path(out_dir)
+    document = json.loads((out_dir / "results.json").read_text())
+    rows = document["rows"]
+    summary = summarize(rows)
+    series = read_series(out_dir / "series.npz") if (out_dir / "series.npz").is_file() else {}
+    suite = document["suite"]
+    lines = [f"# {title}", "", preamble, "",
+             f"Suite: scenarios {', '.join(suite['scenarios'])}; setups {', '.join(suite['setups'])}; "
+             f"drivers {', '.join(suite['drivers'])}; fidelities {', '.join(suite['fidelities'])}; "
+             f"seeds {suite['seeds']}; env {suite['env']}.", "",
+             "## Summary", "",
+             "Geometric mean over the cells of each group of the episode cost as a ratio to the clairvoyant "
+             "floor (1 = optimal; the number of cells in brackets), and the number of cells where the policy is "
+             "the best realisable one (the clairvoyant oracle excluded).", "",
+             summary_markdown(summary), "",
+             "## Cells", "",
+             "Mean ± 95 % interval over the seeds (Student's t). Cost includes any early-termination penalty; "
+             "the ratios are taken per seed (paired) and averaged. Bold: the best realisable policy.", ""]
+    for cell, table in summary.items():
+        figure = None
+        if cell in series:
+            figure = f"figures/{cell.replace('/', '_')}.png"
+            write_atomic_bytes(out_dir / figure, cell_figure(cell, series[cell]))
+        lines.append(cell_markdown(cell, table, figure))
+    path = out_dir / "report.md"
+    write_atomic_bytes(path, "\n".join(lines).encode())
+    return path

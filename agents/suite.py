@@ -1,0 +1,128 @@
+"""An evaluation suite: scenarios x setups x driver modes x fidelities x seeds, from YAML or flags.
+
+Every policy drives every cell on the same seeds (paired comparison). The ``env`` mapping holds the
+environment options shared by all cells (e.g. ``sensor_noise``, ``speed_kmh``, ``preview_s``): the
+fixed thesis scenarios are deterministic, so what the seeds vary is what ``env`` randomises (sensor
+noise; ``randomize`` for the vehicle).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import yaml
+
+from aarb_env.config import make_config
+from aarb_env.driver import DRIVER_MODES
+from aarb_env.scenarios import SCENARIOS
+from aarb_env.simulator import FIDELITIES
+from aarb_env.vehicle import KINEMATIC_SETUPS
+from agents.config import BASELINE_NAMES, ConfigError
+from agents.config import _Reader as Reader
+
+SUITE_KEYS = ("scenarios", "setups", "drivers", "fidelities", "seeds", "policies", "env")
+CELL_KEYS = ("scenario", "setup", "driver", "fidelity")
+SUITE_OWNED_ENV_KEYS = CELL_KEYS + ("normalize", "info_signals", "reward")
+"""Env options a suite's ``env`` may not set: the cell sets the first four, the evaluation the others
+(raw, unnormalised cost of the driver mode's reward preset, every signal in info)."""
+
+
+@dataclass(frozen=True)
+class Cell:
+    scenario: str
+    setup: str
+    driver: str
+    fidelity: str
+
+    @property
+    def label(self) -> str:
+        return f"{self.scenario}/{self.setup}/{self.driver}/{self.fidelity}"
+
+    @property
+    def slug(self) -> str:
+        return self.label.replace("/", "_")
+
+
+@dataclass(frozen=True)
+class Suite:
+    scenarios: tuple = ("bump", "double_bump", "bank", "corner")
+    setups: tuple = ("setup1", "setup2")
+    drivers: tuple = ("hands_off", "in_loop")
+    fidelities: tuple = ("design", "nonlinear")
+    seeds: tuple = (0, 1, 2)
+    policies: tuple = BASELINE_NAMES
+    env: dict = field(default_factory=lambda: {"preview_s": 1.0})
+
+    def cells(self) -> list[Cell]:
+        return [Cell(sc, se, dr, fi) for sc in self.scenarios for dr in self.drivers for se in self.setups
+                for fi in self.fidelities]
+
+    def env_kwargs(self, cell: Cell) -> dict:
+        """The env options of one cell (for the classical baselines)."""
+        return {**self.env, "scenario": cell.scenario, "setup": cell.setup, "driver": cell.driver,
+                "fidelity": cell.fidelity, "normalize": False, "info_signals": True}
+
+    def to_dict(self) -> dict:
+        return {"scenarios": list(self.scenarios), "setups": list(self.setups), "drivers": list(self.drivers),
+                "fidelities": list(self.fidelities), "seeds": list(self.seeds), "policies": list(self.policies),
+                "env": dict(self.env)}
+
+
+def parse_suite(data: dict, source: str = "<suite>") -> Suite:
+    """Validate a suite mapping; errors name the source, the key path and what is allowed."""
+    top = Reader(source, data)
+    top.known(SUITE_KEYS)
+    default = Suite()
+
+    def names(key, allowed):
+        values = top.get(key, (list, str), default=list(getattr(default, key)))
+        values = [values] if isinstance(values, str) else values
+        if not values:
+            top.fail(key, f"is empty; allowed: a non-empty list from {list(allowed)}")
+        for i, v in enumerate(values):
+            top.check(f"{key}[{i}]", v, str, choices=list(allowed))
+        if len(set(values)) != len(values):
+            top.fail(key, f"{values!r} repeats a name")
+        return tuple(values)
+
+    seeds = top.get("seeds", (int, list), default=list(default.seeds))
+    if isinstance(seeds, int):
+        top.check("seeds", seeds, int, 1, 10_000)
+        seeds = list(range(seeds))
+    for i, s in enumerate(seeds):
+        top.check(f"seeds[{i}]", s, int, 0, 2**31 - 1)
+    if not seeds or len(set(seeds)) != len(seeds):
+        top.fail("seeds", f"{seeds!r}; allowed: a count >= 1 or a list of distinct seeds")
+    policies = top.get("policies", (list, str), default=list(default.policies))
+    policies = [policies] if isinstance(policies, str) else policies
+    for i, p in enumerate(policies):
+        top.check(f"policies[{i}]", p, str)
+    env = top.get("env", dict, default=dict(default.env))
+    owned = sorted(set(env) & set(SUITE_OWNED_ENV_KEYS))
+    if owned:
+        top.fail(f"env.{owned[0]}", f"is set by the suite's cells or the evaluation; the env mapping may not set "
+                                    f"{list(SUITE_OWNED_ENV_KEYS)}")
+    suite = Suite(scenarios=names("scenarios", [s for s in SCENARIOS if s != "mixed"]),
+                  setups=names("setups", sorted(KINEMATIC_SETUPS)), drivers=names("drivers", DRIVER_MODES),
+                  fidelities=names("fidelities", FIDELITIES), seeds=tuple(seeds), policies=tuple(policies),
+                  env=dict(env))
+    try:
+        make_config(**suite.env_kwargs(suite.cells()[0]))
+    except ValueError as error:
+        top.fail("env", str(error))
+    return suite
+
+
+def load_suite(path: "str | Path") -> Suite:
+    path = Path(path)
+    if not path.is_file():
+        raise ConfigError(f"{path}: no such suite file")
+    try:
+        data = yaml.safe_load(path.read_text()) or {}
+    except yaml.YAMLError as error:
+        raise ConfigError(f"{path}: not valid YAML ({error})") from None
+    if isinstance(data, dict) and "suite" in data:  # a benchmark file: its suite section
+        data = data["suite"]
+        return parse_suite(data, f"{path}: suite")
+    return parse_suite(data, str(path))

@@ -1,0 +1,35 @@
+# The default benchmark: `aarb bench` (or `make bench`). About 10 minutes on 2 CPU cores.
+#
+# suite: where every policy is evaluated (aarb eval --suite configs/benchmark.yaml uses this section).
+# The thesis's fixed scenarios are deterministic; the seeds vary the sensor noise (2 % of each signal's
+# nominal scale, e.g. 0.02 deg/s of yaw rate), so the intervals say how robust a policy is to it.
+suite:
+  scenarios: [bump, double_bump, bank, corner]
+  setups: [setup1, setup2]
+  drivers: [hands_off, in_loop]
+  fidelities: [design, nonlinear]
+  seeds: 3
+  env: {preview_s: 1.0, sensor_noise: 0.02}
+  policies: [passive, lqr, lqi, hinf, preview_lqr, clairvoyant]
+
+# agents: trained on the mixed distribution (design fidelity), one run per driver mode and setup
+# (the setup flips the sign of the bar's yaw authority); config paths are relative to this file.
+agents:
+  - {label: ppo, config: ppo_mixed_hands_off.yaml, total_timesteps: 1000000, setups: [setup1, setup2]}
+  - {label: ppo, config: ppo_mixed_in_loop.yaml, total_timesteps: 1000000, setups: [setup1, setup2]}
+  - {label: sac, config: sac_mixed_hands_off.yaml, total_timesteps: 60000, setups: [setup1]}
+  - {label: sac, config: sac_mixed_in_loop.yaml, total_timesteps: 60000, setups: [setup1]}
+  - {label: ppo_preview, config: ppo_mixed_hands_off_preview.yaml, total_timesteps: 1000000, setups: [setup1]}
+
+workers: 2
+output_dir: runs
+
+# aarb bench --quick: the same pipeline in about a minute (a smoke test, not a result).
+quick:
+  suite: {scenarios: [bump, bank], setups: [setup1], drivers: [hands_off, in_loop], fidelities: [design], seeds: 2}
+  setups: [setup1]
+  set:
+    ppo: {total_timesteps: 2048, num_envs: 8, algo.n_steps: 128, algo.batch_size: 256, algo.n_epochs: 2,
+          eval.every_steps: 2048, eval.scenarios: [bump], checkpoint_every_steps: 2048}
+    sac: {total_timesteps: 512, num_envs: 4, algo.learning_starts: 256, algo.batch_size: 64,
+          eval.every_steps: 512, eval.scenarios: [bump], checkpoint_every_steps: 512}
