@@ -46,8 +46,7 @@ class EpisodeLog:
         self.episode_return += np.where(active, vector(reward), 0.0)
         for name, value in info["rewards"].items():
             self.term_rewards[name] = self.term_rewards.get(name, np.zeros(n)) + np.where(active, vector(value), 0.0)
-        penalty = vector(info.get("termination_penalty", 0.0)) * vector(info.get("reference_cost", 1.0))
-        self.cost += np.where(active, vector(info["cost"]) - penalty, 0.0)
+        self.cost += np.where(active, vector(info["cost"]), 0.0)  # raw: without the termination penalty
         self.terminated |= active & np.asarray(terminated, dtype=bool)
 
     def _signal(self, name: str, car: int) -> np.ndarray:

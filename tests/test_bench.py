@@ -1,0 +1,71 @@
+"""aarb bench: the quick benchmark end to end, resume, and benchmark-file errors."""
+
+import json
+import re
+import subprocess
+import sys
+
+import pytest
+import yaml
+
+from agents.bench import load_benchmark, run_benchmark
+from agents.config import ConfigError
+
+
+def test_quick_benchmark_runs_end_to_end_and_names_every_policy_and_cell(tmp_path):
+    out = subprocess.run([sys.executable, "-m", "agents.cli", "bench", "--quick", "--output-dir", str(tmp_path)],
+                         capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr[-2000:]
+    bench_dir = next(tmp_path.glob("bench-*-quick"))
+    report = (bench_dir / "report.md").read_text()
+    bench = load_benchmark("configs/benchmark.yaml", quick=True)
+    policies = list(bench.suite.policies) + sorted({t.label for t in bench.trainings})
+    for cell in bench.suite.cells():
+        assert f"### {cell.label}" in report
+        assert (bench_dir / "figures" / f"{cell.slug}.png").is_file()
+        table = report.split(f"### {cell.label}")[1].split("###")[0]
+        for policy in policies:
+            assert re.search(rf"\| (\*\*)?{policy}(\*\*)? \|", table), (cell.label, policy)
+    assert f"report: {bench_dir / 'report.md'}" in out.stdout
+    assert "| policy |" in out.stdout  # the summary table is printed
+    for training in bench.trainings:
+        assert (bench_dir / "train" / training.name / "final" / "model.zip").is_file()
+        assert list((bench_dir / "train" / training.name / "tb").glob("*/events.out.tfevents.*"))
+    rows = json.loads((bench_dir / "results.json").read_text())["rows"]
+    assert "error" not in {r["status"] for r in rows}
+    assert {r["status"] for r in rows if r["policy"] == "ppo_preview" and r["driver"] == "in_loop"} == {"n/a"}
+
+    # resume: every training is finished, so it only evaluates and reports again
+    lines = []
+    run_benchmark(resume=bench_dir, log=lines.append)
+    assert sum("already trained" in line for line in lines) == len(bench.trainings)
+
+
+def _bench_file(tmp_path, **changes):
+    data = yaml.safe_load(open("configs/benchmark.yaml"))
+    data.update(changes)
+    path = tmp_path / "bench.yaml"
+    path.write_text(yaml.safe_dump(data))
+    (tmp_path / "ppo_mixed_in_loop.yaml").write_text(open("configs/ppo_mixed_in_loop.yaml").read())
+    return path
+
+
+@pytest.mark.parametrize("changes, message", [
+    ({"workerz": 2}, "workerz: unknown key"),
+    ({"agents": [{"label": "lqr", "config": "ppo_mixed_in_loop.yaml"}]}, "agents[0].label: 'lqr' is a baseline's name"),
+    ({"agents": [{"label": "ppo", "config": "nope.yaml"}]}, "nope.yaml: no such training config"),
+    ({"agents": [{"label": "ppo", "config": "ppo_mixed_in_loop.yaml", "set": {"algo.n_stepz": 3}}]},
+     "algo.n_stepz: unknown key"),
+    ({"agents": [{"label": "ppo", "config": "ppo_mixed_in_loop.yaml"}, {"label": "ppo", "config": "ppo_mixed_in_loop.yaml"}]},
+     "trained twice for in_loop/setup1"),
+])
+def test_bad_benchmark_files_name_the_key(tmp_path, changes, message):
+    with pytest.raises(ConfigError, match=re.escape(message)):
+        load_benchmark(_bench_file(tmp_path, **changes))
+
+
+def test_the_default_benchmark_trains_one_run_per_label_driver_and_setup():
+    bench = load_benchmark("configs/benchmark.yaml")
+    names = [t.name for t in bench.trainings]
+    assert len(names) == len(set(names)) and "ppo_hands_off_setup2" in names and "ppo_preview_hands_off_setup1" in names
+    assert all(t.config["env"]["kwargs"]["setup"] in ("setup1", "setup2") for t in bench.trainings)

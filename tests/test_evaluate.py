@@ -1,0 +1,166 @@
+"""aarb eval: suites, paired batched episodes, results files, the report's numbers, failures per cell."""
+
+import csv
+import json
+import math
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+import baselines
+from aarb_env.env import AARBEnv
+from aarb_env.metrics import run_episode, run_episodes
+from aarb_env.vector import AARBVectorEnv
+from agents.cli import main
+from agents.config import ConfigError, load
+from agents.evaluate import evaluate, parse_policies, parse_policy, write_atomic_bytes
+from agents.report import interval
+from agents.suite import Cell, load_suite, parse_suite
+from agents.train import train
+
+TINY_SUITE = {"scenarios": ["bump"], "setups": ["setup1"], "drivers": ["hands_off"], "fidelities": ["design"],
+              "seeds": 2, "env": {"preview_s": 1.0, "sensor_noise": 0.01},
+              "policies": ["passive", "lqr", "preview_lqr", "clairvoyant"]}
+
+
+def _suite_file(tmp_path, **changes) -> Path:
+    path = tmp_path / "suite.yaml"
+    path.write_text(yaml.safe_dump({**TINY_SUITE, **changes}))
+    return path
+
+
+def test_batched_episodes_equal_scalar_episodes_with_the_same_seeds():
+    kwargs = dict(scenario="bump", driver="hands_off", preview_s=1.0, sensor_noise=0.02)
+    env, venv = AARBEnv(**kwargs), AARBVectorEnv(num_envs=3, **kwargs)
+    for name in ("lqi", "clairvoyant"):
+        scalar = [run_episode(env, baselines.make(name, env), seed) for seed in (3, 4, 5)]
+        batched = run_episodes(venv, baselines.make(name, venv), [3, 4, 5])
+        for a, b in zip(scalar, batched):
+            assert a.keys() == b.keys()
+            for key in a:
+                assert b[key] == pytest.approx(a[key], rel=1e-9, abs=1e-15), (name, key)
+        if name == "lqi":  # the noise differs between seeds (the clairvoyant oracle reads the true state)
+            assert scalar[0]["cost"] != scalar[1]["cost"]
+
+
+def test_a_car_that_ends_early_stops_counting():
+    venv = AARBVectorEnv(num_envs=2, scenario="bump", driver="hands_off", max_roll_torque=10000.0)
+
+    class Wild:
+        def reset(self):
+            pass
+
+        def predict(self, obs, deterministic=True):  # car 0 holds 10 kN m (rolls past 10 deg), car 1 stays passive
+            return np.array([[1.0], [0.0]], dtype=np.float32), None
+
+    wild, calm = run_episodes(venv, Wild(), [0, 0])
+    passive = run_episodes(venv, baselines.make("passive", venv), [0, 0])[1]
+    assert wild["terminated"] == 1.0 and calm["terminated"] == 0.0
+    assert calm["cost"] == pytest.approx(passive["cost"], rel=1e-12)
+    assert -wild["return"] > wild["cost"]  # the termination penalty is in the total cost
+
+
+def test_eval_writes_the_three_files_and_the_table_matches_results_csv(tmp_path):
+    out = tmp_path / "out"
+    assert main(["eval", "--suite", str(_suite_file(tmp_path)), "--out-dir", str(out), "--workers", "1"]) == 0
+    for name in ("results.csv", "results.json", "report.md", "figures/bump_setup1_hands_off_design.png"):
+        assert (out / name).is_file(), name
+    with open(out / "results.csv") as handle:
+        rows = list(csv.DictReader(handle))
+    assert len(rows) == 4 * 2 and {r["status"] for r in rows} == {"ok"}
+    assert json.loads((out / "results.json").read_text())["rows"][0]["policy"] == "passive"
+    report = (out / "report.md").read_text()
+    cost = {(r["policy"], int(r["seed"])): float(r["cost"]) for r in rows}
+    for policy in ("passive", "lqr", "preview_lqr", "clairvoyant"):
+        cell_table = report.split("### bump/setup1/hands_off/design")[1]
+        line = next(x for x in cell_table.splitlines() if re.match(rf"\| (\*\*)?{policy}(\*\*)? \|", x))
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        mean, half = interval([cost[(policy, s)] for s in (0, 1)])
+        assert cells[6] == f"{mean:.4g} ± {half:.4g}"
+        ratio = interval([cost[(policy, s)] / cost[("clairvoyant", s)] for s in (0, 1)])
+        assert cells[8] == f"{ratio[0]:.3g} ± {ratio[1]:.3g}"
+        peak = interval([float(r["peak_roll_deg"]) for r in rows if r["policy"] == policy])
+        assert cells[1] == f"{peak[0]:.3f} ± {peak[1]:.3f}"
+    realisable = {p: np.mean([cost[(p, s)] for s in (0, 1)]) for p in ("passive", "lqr", "preview_lqr")}
+    assert f"| **{min(realisable, key=realisable.get)}** |" in report
+
+
+def test_interval_is_the_student_t_95_percent_interval():
+    mean, half = interval([1.0, 2.0, 3.0])
+    assert mean == 2.0 and half == pytest.approx(4.302652729911275 * 1.0 / math.sqrt(3))
+    assert math.isnan(interval([5.0])[1]) and math.isnan(interval([])[0])
+
+
+def test_a_failing_policy_is_reported_in_its_cell_and_the_rest_runs():
+    suite = parse_suite({**TINY_SUITE, "env": {"preview_s": 0.0}, "policies": ["passive", "preview_lqr", "lqr"]})
+    rows, series = evaluate(suite, parse_policies(suite.policies), workers=1, log=lambda line: None)
+    status = {r["policy"]: (r["status"], r["error"]) for r in rows}
+    assert status["passive"][0] == "ok" and status["lqr"][0] == "ok"
+    assert status["preview_lqr"][0] == "error" and "preview" in status["preview_lqr"][1]
+    assert set(series["bump/setup1/hands_off/design"]) == {"passive", "lqr"}
+
+
+@pytest.mark.parametrize("policy, message", [("lqrr", "'lqrr' is neither a baseline"),
+                                             ("runs/does-not-exist", "neither a baseline"),
+                                             ("ppo=missing/model.zip", "'missing/model.zip'")])
+def test_unknown_policies_and_missing_models_are_named(policy, message):
+    with pytest.raises(ValueError, match=re.escape(message)):
+        parse_policy(policy)
+
+
+def test_cli_names_a_bad_policy_or_scenario_without_a_traceback(tmp_path, capsys):
+    out = tmp_path / "out"
+    assert main(["eval", "--policies", "passive", "nosuch", "--out-dir", str(out)]) == 2
+    assert "'nosuch'" in capsys.readouterr().err
+    assert main(["eval", "--scenarios", "bumpy", "--out-dir", str(out)]) == 2
+    assert "scenarios[0]: 'bumpy' is not allowed" in capsys.readouterr().err
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("changes, message", [
+    ({"seedz": 3}, "seedz: unknown key"),
+    ({"seeds": 0}, "seeds: 0 is out of range"),
+    ({"fidelities": ["exact"]}, "fidelities[0]: 'exact' is not allowed"),
+    ({"env": {"scenario": "bank"}}, "env.scenario: is set by the suite's cells"),
+    ({"env": {"speed_kmh": 500}}, "speed_kmh=500 is out of range"),
+    ({"drivers": []}, "drivers: is empty"),
+])
+def test_bad_suites_name_the_key(tmp_path, changes, message):
+    with pytest.raises(ConfigError, match=re.escape(message)):
+        load_suite(_suite_file(tmp_path, **changes))
+
+
+def test_the_default_benchmark_suite_loads():
+    suite = load_suite("configs/benchmark.yaml")
+    assert len(suite.cells()) == 4 * 2 * 2 * 2 and "clairvoyant" in suite.policies
+
+
+def test_results_are_written_atomically(tmp_path, monkeypatch):
+    path = tmp_path / "results.csv"
+    write_atomic_bytes(path, b"old")
+
+    def broken_replace(src, dst):
+        raise OSError("disk full")
+
+    monkeypatch.setattr("os.replace", broken_replace)
+    with pytest.raises(OSError):
+        write_atomic_bytes(path, b"new and half-written")
+    assert path.read_bytes() == b"old"
+
+
+def test_a_trained_agent_drives_the_cells_it_was_trained_for(tmp_path):
+    overrides = ["total_timesteps=512", "num_envs=4", "algo.n_steps=128", "algo.batch_size=128", "algo.n_epochs=1",
+                 "eval.every_steps=512", "eval.scenarios=[bump]", "eval.baselines=[passive]",
+                 "eval.figure_scenario=bump", "checkpoint_every_steps=512", f"output_dir={tmp_path}"]
+    run_dir = train(load("configs/ppo_mixed_hands_off_preview.yaml", overrides), progress_bar=False, log=lambda _: None)
+    suite = parse_suite({**TINY_SUITE, "setups": ["setup1", "setup2"], "seeds": 1, "env": {}, "policies": ["passive"]})
+    specs = parse_policies(["passive", f"agent={run_dir}", f"zip={run_dir / 'final' / 'model.zip'}"])
+    rows, _ = evaluate(suite, specs, workers=1, log=lambda _: None)
+    status = {(r["policy"], r["setup"]): r for r in rows}
+    assert status[("agent", "setup1")]["status"] == "ok"  # it brings its own observation (1 s of road preview)
+    assert status[("zip", "setup1")]["status"] == "ok"  # a model file finds its run's config.yaml
+    assert status[("agent", "setup2")]["status"] == "n/a" and "setup1/hands_off" in status[("agent", "setup2")]["error"]
+    assert Cell("bump", "setup1", "hands_off", "design").label == "bump/setup1/hands_off/design"
