@@ -1,4 +1,4 @@
-# One-command set-up and test. A second `make test` does not reinstall:
+# One-command set-up, test and benchmark. A second `make test` does not reinstall:
 # the venv is rebuilt only when pyproject.toml changes.
 PYTHON ?= python3
 VENV ?= .venv
@@ -7,7 +7,7 @@ TORCH_SPEC ?= torch==2.13.0
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: venv test clean
+.PHONY: venv test bench bench-quick clean
 
 venv: $(STAMP)
 
@@ -20,6 +20,13 @@ $(STAMP): pyproject.toml
 
 test: $(STAMP)
 	$(BIN)/python -m pytest
+
+# The benchmark: train the agents, evaluate everything, write runs/bench-<timestamp>/report.md (~10 min).
+bench: $(STAMP)
+	$(BIN)/aarb bench
+
+bench-quick: $(STAMP)
+	$(BIN)/aarb bench --quick
 
 clean:
 	rm -rf $(VENV) build *.egg-info

@@ -60,10 +60,11 @@ def _eval(args: argparse.Namespace) -> int:
     from agents.config import ConfigError
     from agents.evaluate import default_workers, evaluate, parse_policies, write_results
     from agents.report import summarize, summary_markdown, write_report
-    from agents.suite import Suite, load_suite, parse_suite
+    from agents.bench import DEFAULT_BENCHMARK
+    from agents.suite import load_suite, parse_suite
 
     try:
-        suite = load_suite(args.suite) if args.suite else Suite()
+        suite = load_suite(args.suite or DEFAULT_BENCHMARK)
         flags = {key: getattr(args, key) for key in ("scenarios", "setups", "drivers", "fidelities", "policies")
                  if getattr(args, key)}
         if args.seeds is not None:
@@ -140,7 +141,7 @@ def build_parser() -> argparse.ArgumentParser:
                     "Policies: baseline names, run directories or model files (LABEL=PATH[,PATH...] groups runs "
                     "trained for different setups / driver modes under one label).")
     evaluation.add_argument("--suite", help="a suite YAML file (or a benchmark file: its 'suite' section); "
-                                            "default: the thesis's scenarios, every baseline")
+                                            "default: configs/benchmark.yaml's suite)")
     evaluation.add_argument("--policies", nargs="+", metavar="POLICY", help="overrides the suite's policies")
     evaluation.add_argument("--scenarios", nargs="+", metavar="SCENARIO")
     evaluation.add_argument("--setups", nargs="+", metavar="SETUP")

@@ -139,10 +139,10 @@ def cell_markdown(cell: str, table: dict, figure: str | None) -> str:
 
 
 PANELS = (("roll", np.degrees, "roll [deg]"), ("yaw_rate", np.degrees, "yaw rate [deg/s]"),
-          ("lateral_deviation", None, "lateral deviation [m]"),
-          ("lateral_acceleration", None, "lateral acceleration [m/s²]"),
-          ("steering_wheel_angle", np.degrees, "steering-wheel angle [deg]"),
-          ("steering_wheel_torque", None, "steering-wheel torque [N m]"), ("roll_torque", None, "roll torque [N m]"))
+          ("lateral_deviation", None, "lat. deviation [m]"), ("lateral_acceleration", None, "lat. acc. [m/s²]"),
+          ("steering_wheel_angle", np.degrees, "SW angle [deg]"), ("steering_wheel_torque", None, "SW torque [N m]"),
+          ("roll_torque", None, "roll torque [N m]"))
+"""Figure panels: signal, conversion from SI, axis label (SW: steering wheel)."""
 
 
 def cell_figure(cell: str, by_policy: dict) -> bytes:
@@ -160,10 +160,12 @@ def cell_figure(cell: str, by_policy: dict) -> bytes:
         ax.set_ylabel(label, fontsize=8)
         ax.grid(alpha=0.3)
         ax.tick_params(labelsize=8)
-    axes[0].legend(fontsize=7, ncol=min(5, max(1, len(by_policy))), loc="upper right")
-    axes[0].set_title(cell, fontsize=10)
+    handles, labels = axes[0].get_legend_handles_labels()
+    figure.legend(handles, labels, loc="upper center", bbox_to_anchor=(0.5, 0.975), ncol=min(5, max(1, len(labels))),
+                  fontsize=8, frameon=False)
+    figure.suptitle(cell, fontsize=10, y=0.995)
     axes[-1].set_xlabel("time [s]")
-    figure.tight_layout()
+    figure.tight_layout(rect=(0, 0, 1, 0.94))
     buffer = io.BytesIO()
     figure.savefig(buffer, format="png", dpi=90)
     return buffer.getvalue()

@@ -1,15 +1,16 @@
 # The default benchmark: `aarb bench` (or `make bench`). About 10 minutes on 2 CPU cores.
 #
 # suite: where every policy is evaluated (aarb eval --suite configs/benchmark.yaml uses this section).
-# The thesis's fixed scenarios are deterministic; the seeds vary the sensor noise (2 % of each signal's
-# nominal scale, e.g. 0.02 deg/s of yaw rate), so the intervals say how robust a policy is to it.
+# The thesis's fixed scenarios are deterministic; the seeds vary the sensor noise: white, 0.2 % of each
+# signal's nominal scale (0.002 deg/s of yaw rate, 1 mm of lateral deviation: a good sensor). The
+# high-gain hands-off LQR is sensitive to it (its bump cost doubles from 0 to 0.2 %, grows 150-fold at 2 %).
 suite:
   scenarios: [bump, double_bump, bank, corner]
   setups: [setup1, setup2]
   drivers: [hands_off, in_loop]
   fidelities: [design, nonlinear]
   seeds: 3
-  env: {preview_s: 1.0, sensor_noise: 0.02}
+  env: {preview_s: 1.0, sensor_noise: 0.002}
   policies: [passive, lqr, lqi, hinf, preview_lqr, clairvoyant]
 
 # agents: trained on the mixed distribution (design fidelity), one run per driver mode and setup
