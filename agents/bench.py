@@ -27,7 +27,7 @@ from pathlib import Path
 
 import yaml
 
-from agents.config import ALGO_PARAMS, BASELINE_NAMES, ConfigError, parse, set_key_path
+from agents.config import ALGO_PARAMS, BASELINE_NAMES, ConfigError, parse, read_yaml, set_key_path
 from agents.config import _Reader as Reader
 from agents.evaluate import AgentRun, PolicySpec, evaluate, parse_policies, write_atomic_bytes, write_results
 from agents.report import summarize, summary_markdown, write_report
@@ -68,13 +68,7 @@ def _with(data: dict, overrides: dict, source: str) -> dict:
 def load_benchmark(path: "str | Path" = DEFAULT_BENCHMARK, quick: bool = False) -> Benchmark:
     """Validate a benchmark file (errors name the file and the key path) and resolve its trainings."""
     path = Path(path)
-    if not path.is_file():
-        raise ConfigError(f"{path}: no such benchmark file")
-    try:
-        data = yaml.safe_load(path.read_text()) or {}
-    except yaml.YAMLError as error:
-        raise ConfigError(f"{path}: not valid YAML ({error})") from None
-    top = Reader(str(path), data)
+    top = Reader(str(path), read_yaml(path, "benchmark"))
     top.known(BENCH_KEYS)
     suite_data = top.get("suite", dict, default={})
     quick_reader = top.sub("quick")
@@ -96,12 +90,10 @@ def load_benchmark(path: "str | Path" = DEFAULT_BENCHMARK, quick: bool = False) 
         if label in BASELINE_NAMES:
             reader.fail(reader.key("label"), f"{label!r} is a baseline's name; choose another label")
         config_path = path.parent / reader.get("config", str, required=True)
-        if not config_path.is_file():
-            reader.fail(reader.key("config"), f"{config_path}: no such training config")
         try:
-            config_data = yaml.safe_load(config_path.read_text()) or {}
-        except yaml.YAMLError as error:
-            reader.fail(reader.key("config"), f"{config_path}: not valid YAML ({error})")
+            config_data = read_yaml(config_path, "training config")
+        except ConfigError as error:
+            reader.fail(reader.key("config"), str(error))
         setups = reader.get("setups", list, default=["setup1"])
         setups = [s for s in setups if quick_setups is None or s in quick_setups]
         budget = reader.get("total_timesteps", int, default=None, low=1, high=10**10)

@@ -261,14 +261,19 @@ def set_key_path(data: dict, path: str, value, source: str) -> None:
     node[keys[-1]] = value
 
 
+def read_yaml(path: "str | Path", what: str = "config"):
+    """A YAML file's content (an empty file reads {}); a missing file or bad YAML raises ConfigError."""
+    path = Path(path)
+    if not path.is_file():
+        raise ConfigError(f"{path}: no such {what} file")
+    try:
+        return yaml.safe_load(path.read_text()) or {}
+    except yaml.YAMLError as error:
+        raise ConfigError(f"{path}: not valid YAML ({error})") from None
+
+
 def load(path: "str | Path", overrides: list[str] | None = None) -> ExperimentConfig:
     """Load, override and validate a YAML config file."""
     path = Path(path)
-    if not path.is_file():
-        raise ConfigError(f"{path}: no such config file")
-    try:
-        data = yaml.safe_load(path.read_text()) or {}
-    except yaml.YAMLError as error:
-        raise ConfigError(f"{path}: not valid YAML ({error})") from None
-    data = apply_overrides(data, overrides or [], str(path))
+    data = apply_overrides(read_yaml(path), overrides or [], str(path))
     return parse(data, str(path), default_name=path.stem)

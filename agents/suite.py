@@ -11,14 +11,12 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import yaml
-
 from aarb_env.config import make_config
 from aarb_env.driver import DRIVER_MODES
 from aarb_env.scenarios import SCENARIOS
 from aarb_env.simulator import FIDELITIES
 from aarb_env.vehicle import KINEMATIC_SETUPS
-from agents.config import BASELINE_NAMES, ConfigError
+from agents.config import BASELINE_NAMES, read_yaml
 from agents.config import _Reader as Reader
 
 SUITE_KEYS = ("scenarios", "setups", "drivers", "fidelities", "seeds", "policies", "env")
@@ -115,14 +113,7 @@ def parse_suite(data: dict, source: str = "<suite>") -> Suite:
 
 
 def load_suite(path: "str | Path") -> Suite:
-    path = Path(path)
-    if not path.is_file():
-        raise ConfigError(f"{path}: no such suite file")
-    try:
-        data = yaml.safe_load(path.read_text()) or {}
-    except yaml.YAMLError as error:
-        raise ConfigError(f"{path}: not valid YAML ({error})") from None
+    data = read_yaml(path, "suite")
     if isinstance(data, dict) and "suite" in data:  # a benchmark file: its suite section
-        data = data["suite"]
-        return parse_suite(data, f"{path}: suite")
+        return parse_suite(data["suite"], f"{path}: suite")
     return parse_suite(data, str(path))
