@@ -73,6 +73,9 @@ class EnvConfig:
     """Road preview horizon [s]: PREVIEW_POINTS heights per side up to preview_s * speed ahead; 0: none."""
     normalize: bool | None = None
     """Divide rewards by the passive car's cost of the same episode; default: only for ``mixed``."""
+    normalize_floor: float = 0.0
+    """Cost per second of episode added to the normaliser (the passive cost), so that it cannot vanish:
+    0.001 is the cost of a constant 10 % of 2000 N m under either preset (see ``aarb_env.fleet``)."""
     gamma: float = 0.995
     """Discount factor that prices an early termination as r_min / (1 - gamma)."""
     driver_delay_s: float = 0.2
@@ -100,6 +103,7 @@ class EnvConfig:
         number("preview_s", self.preview_s, 0.0, 5.0)
         number("gamma", self.gamma, 0.0, 0.99999)
         number("driver_delay_s", self.driver_delay_s, 0.0, 2.0)
+        number("normalize_floor", self.normalize_floor, 0.0, 1e6)
         if self.max_roll_torque is not None:
             number("max_roll_torque", self.max_roll_torque, 1.0, 10000.0)
         if not isinstance(self.info_signals, bool):

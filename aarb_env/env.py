@@ -21,7 +21,9 @@ Reward
     minus a quadratic cost per step, dt * sum_i w_i (s_i / n_i)^2 (``aarb_env.rewards``); presets
     ``in_loop`` (steering effort) and ``hands_off`` (straight-line stability), default by driver mode.
     ``info["rewards"]`` holds each term, ``info["signals"]`` every signal in SI units, ``info["cost"]``
-    the raw cost. ``mixed`` divides rewards by the passive car's cost of the same episode.
+    the raw cost. ``mixed`` divides rewards by the passive car's cost of the same episode (plus
+    ``normalize_floor`` per second of episode, 0 by default: a floor that keeps the normaliser from
+    vanishing on easy episodes; ``info["cost"]`` is never normalised).
 
 Episode end
     terminated: |roll| > 10 deg (rollover risk), |lateral_deviation| > 1.5 m (lane departure) or a

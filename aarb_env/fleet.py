@@ -57,6 +57,18 @@ def vehicle_for(config: EnvConfig, rng: np.random.Generator | None = None) -> Ve
     return params.with_changes(**changes)
 
 
+def preview_names(config: EnvConfig) -> tuple[str, ...]:
+    """Names of the road-preview entries that follow the configured observation (none without preview)."""
+    if config.preview_s <= 0:
+        return ()
+    return tuple(f"preview_{side}_{j}" for side in roads.SIDES for j in range(PREVIEW_POINTS))
+
+
+def observation_names(config: EnvConfig) -> tuple[str, ...]:
+    """The names of the observation's entries, in order (what ``Fleet.observation_names`` holds)."""
+    return tuple(config.observation) + preview_names(config)
+
+
 class Fleet:
     """N cars driving AARB episodes; every array has the car as its first axis."""
 
@@ -105,9 +117,7 @@ class Fleet:
                          substeps=self.substeps, num_cars=num_cars)
 
     def _preview_names(self) -> tuple[str, ...]:
-        if self.config.preview_s <= 0:
-            return ()
-        return tuple(f"preview_{side}_{j}" for side in roads.SIDES for j in range(PREVIEW_POINTS))
+        return preview_names(self.config)
 
     def _bounds(self) -> np.ndarray:
         bounds = dict(TERM_BOUNDS)
@@ -163,7 +173,16 @@ class Fleet:
 
     def _refill(self) -> None:
         """Draw the next episodes of every car ahead (REFERENCE_BLOCK each) and price them all with one
-        batched passive run: the normaliser costs a fraction of a step per episode, not an episode."""
+        batched passive run: the normaliser costs a fraction of a step per episode, not an episode.
+
+        The normaliser of an episode is its passive cost plus ``normalize_floor`` times its duration.
+        Why the floor: the passive cost spans six decades over ``mixed`` (in the loop: ~3e-4 for a small
+        bump, ~10 for a bank or a corner), so dividing by it alone amplifies the easy episodes' cost - and
+        with it the torque and torque-rate price of the exploration noise, which does not shrink with the
+        road - hundreds of times: the noise of those episodes then dominates the policy gradient. A floor
+        of about the cost of a modest constant torque bounds that amplification and leaves the episodes
+        whose passive cost is large (what there is to gain) normalised as before. It changes the training
+        signal only: ``info["cost"]`` stays the raw quadratic cost."""
         block = 1 if self.randomized else max(1, min(REFERENCE_BLOCK, 1024 // self.num_cars))
         drawn = []
         for car in range(self.num_cars):
@@ -174,6 +193,7 @@ class Fleet:
         for params in {id(p): p for _, p, _ in drawn}.values():
             group = [(car, scenario) for car, p, scenario in drawn if p is params]
             costs = self._passive_costs([scenario for _, scenario in group], params)
+            costs = costs + self.config.normalize_floor * np.array([s.duration_s for _, s in group])
             for (car, scenario), cost in zip(group, costs):
                 self._queues[car].append((params, scenario, float(cost)))
 

@@ -60,6 +60,8 @@ class PolicyConfig:
     log_std_init: float = -1.0
     observation: list | None = None
     """The env observation's entries the network sees (by name; None: all of them)."""
+    actor_bias: bool = True
+    """False: a bias-free actor, odd in the observation (``agents.features.OddActorCriticPolicy``)."""
 
 
 @dataclass
@@ -94,7 +96,7 @@ class ExperimentConfig:
             "name": self.name, "env": {"id": self.env_id, "kwargs": copy.deepcopy(self.env_kwargs)},
             "algo": {"name": self.algo.name, **copy.deepcopy(self.algo.params)},
             "policy": {"net_arch": list(self.policy.net_arch), "activation": self.policy.activation,
-                       "log_std_init": self.policy.log_std_init,
+                       "log_std_init": self.policy.log_std_init, "actor_bias": self.policy.actor_bias,
                        **({} if self.policy.observation is None else {"observation": list(self.policy.observation)})},
             "num_envs": self.num_envs,
             "normalize": {"observation": self.normalize_observation, "reward": self.normalize_reward},
@@ -188,7 +190,7 @@ def parse(data: dict, source: str = "<dict>", default_name: str = "experiment") 
             else:
                 params[key] = algo.check(algo.key(key), value, kind if kind != _NUM else (int, float), low, high)
     policy = top.sub("policy")
-    policy.known(("net_arch", "activation", "log_std_init", "observation"))
+    policy.known(("net_arch", "activation", "log_std_init", "observation", "actor_bias"))
     net_arch = policy.get("net_arch", list, default=[64, 64])
     for i, width in enumerate(net_arch):
         policy.check(f"policy.net_arch[{i}]", width, int, 1, 4096)
@@ -218,7 +220,8 @@ def parse(data: dict, source: str = "<dict>", default_name: str = "experiment") 
         policy=PolicyConfig(net_arch=list(net_arch),
                             activation=policy.get("activation", str, "tanh", choices=ACTIVATIONS),
                             log_std_init=policy.get("log_std_init", float, -1.0, -10.0, 5.0),
-                            observation=None if policy_observation is None else list(policy_observation)),
+                            observation=None if policy_observation is None else list(policy_observation),
+                            actor_bias=policy.get("actor_bias", bool, True)),
         num_envs=top.get("num_envs", int, 16, 1, 4096),
         normalize_observation=normalize.get("observation", bool, False),
         normalize_reward=normalize.get("reward", bool, False),

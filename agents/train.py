@@ -24,7 +24,11 @@ from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.logger import configure
 from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
+from aarb_env.config import make_config
+from aarb_env.fleet import observation_names
+from aarb_env.registration import ENV_IDS
 from agents.config import ExperimentConfig, load, parse
+from agents.features import ObservationSubset, OddActorCriticPolicy, OddSACPolicy
 from agents.vec_env import FleetVecEnv
 
 ALGORITHMS = {"ppo": PPO, "sac": SAC}
@@ -57,11 +61,26 @@ def make_env(config: ExperimentConfig, seed_offset: int = 0):
     return venv
 
 
+def policy_indices(config: ExperimentConfig) -> list[int] | None:
+    """Positions in the env's observation of the entries ``policy.observation`` names ('preview': every
+    road-preview entry); None when the network sees the whole observation."""
+    if config.policy.observation is None:
+        return None
+    names = observation_names(make_config(**{**ENV_IDS[config.env_id], **config.env_kwargs}))
+    wanted = [n for name in config.policy.observation
+              for n in ([m for m in names if m.startswith("preview_")] if name == "preview" else [name])]
+    return [names.index(n) for n in wanted]
+
+
 def make_model(config: ExperimentConfig, venv):
     policy_kwargs = {"net_arch": list(config.policy.net_arch), "activation_fn": ACTIVATION[config.policy.activation],
                      "log_std_init": config.policy.log_std_init}
+    indices = policy_indices(config)
+    if indices is not None:
+        policy_kwargs.update(features_extractor_class=ObservationSubset, features_extractor_kwargs={"indices": indices})
     cls = ALGORITHMS[config.algo.name]
-    return cls("MlpPolicy", venv, seed=config.seed, device="cpu", verbose=0, policy_kwargs=policy_kwargs,
+    policy = "MlpPolicy" if config.policy.actor_bias else {"ppo": OddActorCriticPolicy, "sac": OddSACPolicy}[config.algo.name]
+    return cls(policy, venv, seed=config.seed, device="cpu", verbose=0, policy_kwargs=policy_kwargs,
                **config.algo.params)
 
 

@@ -183,3 +183,19 @@ def test_registration_works_in_a_spawned_subprocess(tmp_path):
     assert out.stdout.strip() == "(15,)"
     aarb_env.register_envs()  # idempotent
     assert isinstance(gym.make("AARB/Bump-v0").unwrapped, AARBEnv)
+
+
+def test_normalize_floor_adds_a_budget_per_second_to_the_passive_cost():
+    passive = gym.make("AARB/Mixed-v0", driver="in_loop")
+    floored = gym.make("AARB/Mixed-v0", driver="in_loop", normalize_floor=0.001)
+    _, info = passive.reset(seed=5)
+    _, info_floored = floored.reset(seed=5)
+    duration = floored.unwrapped.fleet.scenarios[0].duration_s
+    assert info_floored["reference_cost"] == pytest.approx(info["reference_cost"] + 0.001 * duration, rel=1e-12)
+    action = np.array([0.2], dtype=np.float32)
+    _, reward, _, _, step_info = passive.step(action)
+    _, reward_floored, _, _, step_info_floored = floored.step(action)
+    assert step_info_floored["cost"] == step_info["cost"]  # the env's cost is never normalised
+    assert reward_floored == pytest.approx(-step_info["cost"] / info_floored["reference_cost"], rel=1e-9)
+    with pytest.raises(ValueError, match=r"normalize_floor=-1 is out of range"):
+        gym.make("AARB/Mixed-v0", normalize_floor=-1)

@@ -8,12 +8,16 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
+from aarb_env.config import make_config
+from aarb_env.fleet import observation_names
+from aarb_env.registration import ENV_IDS
 from agents.config import ConfigError, load
 from agents.policy import AgentPolicy
-from agents.train import resume, train
+from agents.train import policy_indices, resume, train
 
 TINY = ["total_timesteps=2048", "num_envs=8", "eval.every_steps=1024", "eval.scenarios=[bump]",
         "eval.baselines=[passive, lqr]", "eval.figure_scenario=bump", "checkpoint_every_steps=1024"]
@@ -95,6 +99,26 @@ def test_sigint_leaves_a_loadable_checkpoint(tmp_path):
 def test_bad_configs_name_the_key(overrides, message):
     with pytest.raises(ConfigError, match=r"configs/ppo_mixed_hands_off\.yaml: " + message):
         load("configs/ppo_mixed_hands_off.yaml", overrides)
+
+
+def test_policy_observation_feeds_the_network_a_subset(tmp_path):
+    names = ["roll", "yaw_rate", "steering_wheel_torque"]
+    config = load("configs/ppo_mixed_in_loop.yaml", TINY_PPO + [f"output_dir={tmp_path}", f"policy.observation={names}"])
+    assert config.to_dict()["policy"]["observation"] == names
+    run_dir = train(config, progress_bar=False, log=lambda line: None)
+    assert "eval/score" in _tags(run_dir / "tb" / "reference_lqr")  # the env still observes every state
+    agent = AgentPolicy.load(run_dir)
+    extractor = agent.model.policy.features_extractor
+    full = observation_names(make_config(**{**ENV_IDS[config.env_id], **config.env_kwargs}))
+    assert extractor.indices == [full.index(n) for n in names] and extractor.features_dim == 3
+    obs = np.zeros(len(full), dtype=np.float32)
+    changed = obs.copy()
+    changed[full.index("z")] = 5.0  # an entry the network does not see
+    assert agent.predict(obs)[0] == agent.predict(changed)[0]
+    with pytest.raises(ConfigError, match=r"policy\.observation\[0\]: 'warp' is not allowed"):
+        load("configs/ppo_mixed_in_loop.yaml", ["policy.observation=[warp]"])
+    preview = load("configs/ppo_mixed_hands_off_preview.yaml", ["policy.observation=[roll, preview]"])
+    assert len(policy_indices(preview)) == 1 + 20
 
 
 def test_overrides_parse_numbers_the_way_users_type_them():
