@@ -1,7 +1,8 @@
 # PPO on the mixed distribution, driver out of the loop.
 env:
   id: AARB/Mixed-v0
-  kwargs: {driver: hands_off, setup: setup1, fidelity: design}
+  # normalize_floor: passive cost + 0.001 per second as the normaliser (see aarb_env/fleet.py)
+  kwargs: {driver: hands_off, setup: setup1, fidelity: design, normalize_floor: 0.001}
 algo:
   name: ppo
   learning_rate: 3.0e-4
@@ -15,15 +16,23 @@ algo:
   max_grad_norm: 0.5
   use_sde: true          # smooth (state-dependent) exploration: white noise pays the torque-rate price
   sde_sample_freq: 8
-policy: {net_arch: [64, 64], activation: tanh, log_std_init: -2.0}
+policy:
+  net_arch: [64, 64]
+  activation: tanh
+  log_std_init: -2.0
+  # bias-free (odd) actor: a learned steady torque drifts a hands-off car out of its lane on straight roads
+  actor_bias: false
+  # slow signals only (no heave/pitch, no rates: a gain on them chatters); the env keeps every state
+  observation: [roll, v_y, yaw_rate, yaw_rate_ref, yaw_rate_error_integral, lateral_deviation, heading,
+                steering_wheel_angle, steering_wheel_torque, previous_action]
 num_envs: 64
 normalize: {observation: false, reward: false}
 seed: 0
 output_dir: runs
 checkpoint_every_steps: 200000
-total_timesteps: 2000000
+total_timesteps: 1500000   # about 90 s on a 2-core CPU
 eval:
-  every_steps: 100000
+  every_steps: 250000
   episodes: 1
   # bank and corner hands off are beyond the bar's authority in this model (see README): not scored here
   scenarios: [bump, double_bump, gust, rough_road]
