@@ -33,6 +33,7 @@ from pathlib import Path
 
 import numpy as np
 import yaml
+from threadpoolctl import threadpool_limits
 
 import aarb_env  # noqa: F401
 import baselines
@@ -186,7 +187,8 @@ def evaluate_cell(suite: Suite, cell: Cell, specs: list[PolicySpec]) -> tuple[li
 def _evaluate_cell_task(args):
     suite, cell, specs = args
     start = time.perf_counter()
-    rows, series = evaluate_cell(suite, cell, specs)
+    with threadpool_limits(limits=1):  # small matrices: BLAS threads would only contend with the other worker
+        rows, series = evaluate_cell(suite, cell, specs)
     return rows, series, time.perf_counter() - start
 
 

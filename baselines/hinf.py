@@ -102,6 +102,7 @@ from __future__ import annotations
 import control
 import numpy as np
 import slycot
+from threadpoolctl import threadpool_limits
 
 from aarb_env import plant as plant_models
 from aarb_env.config import OBSERVATION_SCALES
@@ -298,9 +299,10 @@ class HInf(Policy):
         self.require(REDUCED_STATES + ("yaw_rate_ref",))
         self.scales = np.array([OBSERVATION_SCALES[n] for n in REDUCED_STATES])
         self.P = generalised_plant(self, self.weighted_state, k, a)
-        self.K, self.gamma_min = synthesise(self.P)
-        self.N = self.P.lft(self.K, nu=_N_CON, ny=_N_MEAS)
-        self.checks = robustness_checks(self.N)
+        with threadpool_limits(limits=1):  # 30-state problems: BLAS threads only contend (12x slower on a busy machine)
+            self.K, self.gamma_min = synthesise(self.P)
+            self.N = self.P.lft(self.K, nu=_N_CON, ny=_N_MEAS)
+            self.checks = robustness_checks(self.N)
         self.gamma = self.checks["N"]
         self.K_discrete = control.c2d(self.K, self.dt, "tustin")
         self._yaw = REDUCED_STATES.index("yaw_rate")
