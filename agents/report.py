@@ -84,14 +84,15 @@ def summarize(rows: list[dict]) -> dict:
 
 
 def summary_table(summary: dict) -> tuple[list[str], list[str], dict]:
-    """(groups, policies, {(policy, group): (geometric mean of cost/clairvoyant, cells, best count)})."""
+    """(groups, policies, {(policy, group): (geometric mean of cost/clairvoyant, cells, best count, episodes
+    ended early, episodes)})."""
     groups = sorted({"/".join(cell.split("/")[2:]) for cell in summary}, key=lambda g: (g.split("/")[0], g))
     groups.append("all")
     policies = list(dict.fromkeys(p for table in summary.values() for p in table))
     values = {}
     for policy in policies:
         for group in groups:
-            ratios, best = [], 0
+            ratios, best, early, episodes = [], 0, 0, 0
             for cell, table in summary.items():
                 if group != "all" and "/".join(cell.split("/")[2:]) != group:
                     continue
@@ -102,22 +103,24 @@ def summary_table(summary: dict) -> tuple[list[str], list[str], dict]:
                 if math.isfinite(ratio) and ratio > 0:
                     ratios.append(ratio)
                 best += entry["best"]
+                early += entry["terminated"]
+                episodes += entry["seeds"]
             geo = float(np.exp(np.mean(np.log(ratios)))) if ratios else math.nan
-            values[(policy, group)] = (geo, len(ratios), best)
+            values[(policy, group)] = (geo, len(ratios), best, early, episodes)
     return groups, policies, values
 
 
 def summary_markdown(summary: dict) -> str:
     groups, policies, values = summary_table(summary)
-    head = "| policy | " + " | ".join(groups) + " | best in |"
-    lines = [head, "|---" * (len(groups) + 2) + "|"]
+    head = "| policy | " + " | ".join(groups) + " | best in | ended early |"
+    lines = [head, "|---" * (len(groups) + 3) + "|"]
     for policy in policies:
         cells = []
         for group in groups:
-            geo, n, _ = values[(policy, group)]
+            geo, n = values[(policy, group)][:2]
             cells.append("–" if not n else f"{geo:.3g} ({n})")
-        best = values[(policy, "all")][2]
-        lines.append(f"| {policy} | " + " | ".join(cells) + f" | {best} |")
+        _, _, best, early, episodes = values[(policy, "all")]
+        lines.append(f"| {policy} | " + " | ".join(cells) + f" | {best} | {early}/{episodes} |")
     return "\n".join(lines)
 
 
@@ -185,8 +188,9 @@ def write_report(out_dir: "str | Path", title: str = "aarb-gym evaluation", prea
              f"seeds {suite['seeds']}; env {suite['env']}.", "",
              "## Summary", "",
              "Geometric mean over the cells of each group of the episode cost as a ratio to the clairvoyant "
-             "floor (1 = optimal; the number of cells in brackets), and the number of cells where the policy is "
-             "the best realisable one (the clairvoyant oracle excluded).", "",
+             "floor (1 = optimal; the number of cells in brackets), the number of cells where the policy is "
+             "the best realisable one (the clairvoyant oracle excluded), and how many of its episodes left the "
+             "lane or rolled past 10 deg (their cost holds the termination penalty).", "",
              summary_markdown(summary), "",
              "## Cells", "",
              "Mean ± 95 % interval over the seeds (Student's t). Cost includes any early-termination penalty; "

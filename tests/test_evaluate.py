@@ -88,6 +88,13 @@ def test_eval_writes_the_three_files_and_the_table_matches_results_csv(tmp_path)
     assert f"| **{min(realisable, key=realisable.get)}** |" in report
 
 
+def test_rows_do_not_depend_on_the_number_of_workers():
+    suite = parse_suite({**TINY_SUITE, "setups": ["setup1", "setup2"], "policies": ["passive", "lqi"]})
+    one, _ = evaluate(suite, parse_policies(suite.policies), workers=1, log=lambda line: None)
+    two, _ = evaluate(suite, parse_policies(suite.policies), workers=2, log=lambda line: None)
+    assert one == two and len(one) == 2 * 2 * 2
+
+
 def test_interval_is_the_student_t_95_percent_interval():
     mean, half = interval([1.0, 2.0, 3.0])
     assert mean == 2.0 and half == pytest.approx(4.302652729911275 * 1.0 / math.sqrt(3))
