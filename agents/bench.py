@@ -26,7 +26,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import yaml
-from threadpoolctl import threadpool_limits
 
 from agents.config import ALGO_PARAMS, BASELINE_NAMES, ConfigError, parse, read_yaml, set_key_path
 from agents.config import _Reader as Reader
@@ -137,8 +136,7 @@ def _train_task(args) -> dict:
             log_file.write(line + "\n")
             log_file.flush()
 
-        with threadpool_limits(limits=1):  # one BLAS thread per worker, as torch has one thread
-            train(config, run_dir=run_dir, resume=resume, progress_bar=False, log=log)
+        train(config, run_dir=run_dir, resume=resume, progress_bar=False, log=log)
     return {**json.loads(summary_file.read_text()), "run_dir": str(run_dir), "skipped": False}
 
 

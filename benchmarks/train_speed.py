@@ -1,42 +1,57 @@
-"""Training throughput: env-steps/s of stable-baselines3 PPO (and SAC) on the batched fleet VecEnv.
+"""Training throughput: env-steps/s of stable-baselines3 PPO and SAC on the batched fleet VecEnv.
 
-    python benchmarks/train_speed.py [--steps N]
+    python benchmarks/train_speed.py [--steps N] [--repeats R]
 
-The whole training loop (rollouts + updates), without evaluation, on this machine's CPU; one row per
-(algorithm, number of cars, batch size). Compare with SB3 PPO on Pendulum with 8 Python envs (~6.7 k/s).
+The whole training loop (rollouts + updates, without the evaluation callback) of the shipped configs
+``configs/ppo_mixed_in_loop.yaml`` and ``configs/sac_mixed_in_loop.yaml`` (with a few car / batch
+variations for PPO), one torch thread as ``aarb train`` uses; each with the BLAS thread pools at their
+default and limited to one thread as ``aarb train`` does (small matrices: a second thread only contends).
+Medians over the repeats, side by side in one run. Compare with SB3 PPO on Pendulum with 8 Python envs
+(~6.7 k env-steps/s on this machine).
 """
 
 from __future__ import annotations
 
 import argparse
+import statistics
 import time
 
 import torch
-from stable_baselines3 import PPO, SAC
+from threadpoolctl import threadpool_limits
 
-from agents.vec_env import FleetVecEnv
+from agents.config import load
+from agents.train import make_env, make_model
 
 
-def rate(algo: str, num_envs: int, steps: int, **params) -> float:
-    venv = FleetVecEnv("AARB/Mixed-v0", {"driver": "hands_off"}, num_envs, seed=0)
-    cls = PPO if algo == "ppo" else SAC
-    model = cls("MlpPolicy", venv, device="cpu", seed=0, verbose=0, policy_kwargs={"net_arch": [64, 64]}, **params)
-    start = time.perf_counter()
-    model.learn(total_timesteps=steps)
-    return model.num_timesteps / (time.perf_counter() - start)
+def rate(config_file: str, overrides: list[str], steps: int, blas_threads: int | None) -> float:
+    config = load(config_file, overrides)
+    model = make_model(config, make_env(config))
+    with threadpool_limits(limits=blas_threads):
+        model.learn(total_timesteps=min(steps, 20_000))  # warm-up: the first episodes' reference costs
+        start = time.perf_counter()
+        before = model.num_timesteps
+        model.learn(total_timesteps=steps, reset_num_timesteps=False)
+        return (model.num_timesteps - before) / (time.perf_counter() - start)
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--steps", type=int, default=200_000)
+    parser.add_argument("--repeats", type=int, default=3)
     args = parser.parse_args()
-    print(f"torch threads: {torch.get_num_threads()}")
-    print(f"{'algorithm':10} {'cars':>5} {'n_steps':>8} {'batch':>6} {'epochs':>6} {'env-steps/s':>12}")
-    for num_envs, n_steps, batch, epochs in ((16, 256, 1024, 5), (64, 256, 4096, 5), (256, 64, 4096, 5), (256, 64, 16384, 3)):
-        r = rate("ppo", num_envs, args.steps, n_steps=n_steps, batch_size=batch, n_epochs=epochs, gamma=0.995)
-        print(f"{'ppo':10} {num_envs:5d} {n_steps:8d} {batch:6d} {epochs:6d} {r:12,.0f}")
-    r = rate("sac", 16, max(5000, args.steps // 20), batch_size=512, learning_starts=1000, gamma=0.995)
-    print(f"{'sac':10} {16:5d} {'-':>8} {512:6d} {'-':>6} {r:12,.0f}")
+    torch.set_num_threads(1)
+    cases = [("configs/ppo_mixed_in_loop.yaml", "ppo, 64 cars, n_steps 256, batch 4096 (shipped)", [], args.steps),
+             ("configs/ppo_mixed_in_loop.yaml", "ppo, 16 cars, n_steps 256, batch 1024",
+              ["num_envs=16", "algo.batch_size=1024"], args.steps),
+             ("configs/ppo_mixed_in_loop.yaml", "ppo, 256 cars, n_steps 64, batch 4096",
+              ["num_envs=256", "algo.n_steps=64"], args.steps),
+             ("configs/sac_mixed_in_loop.yaml", "sac (shipped)", ["algo.learning_starts=1000"], max(5000, args.steps // 20))]
+    print(f"{'configuration':52} {'BLAS default':>13} {'BLAS 1 thread':>14} {'ratio':>6}")
+    for config_file, label, overrides, steps in cases:
+        results = {}
+        for threads in (None, 1):
+            results[threads] = statistics.median(rate(config_file, overrides, steps, threads) for _ in range(args.repeats))
+        print(f"{label:52} {results[None]:13,.0f} {results[1]:14,.0f} {results[1] / results[None]:6.2f}")
 
 
 if __name__ == "__main__":
