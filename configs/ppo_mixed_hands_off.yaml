@@ -5,7 +5,7 @@ env:
   kwargs: {driver: hands_off, setup: setup1, fidelity: design, normalize_floor: 0.001}
 algo:
   name: ppo
-  learning_rate: 3.0e-4
+  learning_rate: 1.0e-3     # hands-off signals are small (cm, 0.01 deg/s): 3e-4 grows the gains too slowly (51 vs 43 at 2 M steps); 2e-3 is unstable
   n_steps: 256
   batch_size: 4096
   n_epochs: 5
@@ -29,10 +29,10 @@ num_envs: 64
 normalize: {observation: false, reward: false}
 seed: 0
 output_dir: runs
-checkpoint_every_steps: 200000
-total_timesteps: 1500000   # about 90 s on a 2-core CPU
+checkpoint_every_steps: 500000
+total_timesteps: 3000000   # about 100 s here; still improving (seed 0: 44.9 at 4 M with lr 3e-4; seed 1: 39.3 at 3 M with lr 1e-3)
 eval:
-  every_steps: 250000
+  every_steps: 500000
   episodes: 1
   # bank and corner hands off are beyond the bar's authority in this model (see README): not scored here
   scenarios: [bump, double_bump, gust, rough_road]

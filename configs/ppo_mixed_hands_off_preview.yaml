@@ -5,7 +5,7 @@ env:
   kwargs: {driver: hands_off, setup: setup1, fidelity: design, normalize_floor: 0.001, preview_s: 1.0}
 algo:
   name: ppo
-  learning_rate: 3.0e-4
+  learning_rate: 1.0e-3     # as ppo_mixed_hands_off.yaml
   n_steps: 256
   batch_size: 4096
   n_epochs: 5
@@ -29,10 +29,10 @@ num_envs: 64
 normalize: {observation: false, reward: false}
 seed: 0
 output_dir: runs
-checkpoint_every_steps: 200000
-total_timesteps: 1500000   # about 90 s on a 2-core CPU
+checkpoint_every_steps: 500000
+total_timesteps: 3000000   # about 100 s here (budget and learning rate as ppo_mixed_hands_off.yaml)
 eval:
-  every_steps: 250000
+  every_steps: 500000
   episodes: 1
   # bank and corner hands off are beyond the bar's authority in this model (see README): not scored here
   scenarios: [bump, double_bump, gust, rough_road]
