@@ -224,7 +224,7 @@ def run_benchmark(path: "str | Path" = DEFAULT_BENCHMARK, quick: bool = False, o
     train_s = time.perf_counter() - train_start
     eval_start = time.perf_counter()
     specs = policy_specs(bench, bench_dir)
-    rows, series = evaluate(bench.suite, specs, workers=bench.workers, log=log)
+    rows, series = evaluate(bench.suite, specs, workers=bench.workers, log=log, cache_dir=bench_dir / "cells")
     eval_s = time.perf_counter() - eval_start
     total_s = time.perf_counter() - start
     meta = {"wall_time_s": {"training": train_s, "evaluation": eval_s, "total": total_s},

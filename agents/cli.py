@@ -77,7 +77,12 @@ def _eval(args: argparse.Namespace) -> int:
         return 2
     out_dir = Path(args.out_dir) if args.out_dir else Path("runs") / f"eval-{time.strftime('%Y%m%d-%H%M%S')}"
     start = time.perf_counter()
-    rows, series = evaluate(suite, specs, workers=args.workers or default_workers())
+    try:
+        rows, series = evaluate(suite, specs, workers=args.workers or default_workers(), cache_dir=out_dir / "cells")
+    except KeyboardInterrupt:
+        print(f"aarb eval: interrupted; the finished cells are kept in {out_dir / 'cells'}: run the same command "
+              f"with --out-dir {out_dir} to continue", file=sys.stderr)
+        return 130
     write_results(out_dir, suite, specs, rows, series, meta={"wall_time_s": time.perf_counter() - start})
     report = write_report(out_dir)
     print(summary_markdown(summarize(rows)))

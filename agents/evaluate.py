@@ -11,6 +11,9 @@ episode as a scalar env reset with that seed); with vehicle randomisation (one v
 run one by one. Cells run in worker processes (``workers``); the rows come back in suite order, so the
 numbers do not depend on the number of workers.
 
+Finished cells are kept in ``<out_dir>/cells/`` (``aarb eval`` and ``aarb bench``): a run interrupted
+with Ctrl-C starts again where it stopped when given the same output directory.
+
 Output (``write_results``): ``results.csv`` and ``results.json`` (one row per policy x cell x seed: every
 KPI, ``cost`` = the episode's cost including any early-termination penalty, and ``running_cost`` without
 it), and ``series.npz`` (the first seed's time series per policy and cell, for the figures). Each file is
@@ -20,11 +23,13 @@ written atomically.
 from __future__ import annotations
 
 import csv
+import hashlib
 import io
 import json
 import math
 import multiprocessing
 import os
+import pickle
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -184,20 +189,47 @@ def evaluate_cell(suite: Suite, cell: Cell, specs: list[PolicySpec]) -> tuple[li
     return rows, series
 
 
+def _cell_key(suite: Suite, cell: Cell, specs: list[PolicySpec]) -> str:
+    """What a cell's numbers depend on: seeds, env options, the cell, the policies (and their model files)."""
+    def models(run: AgentRun):
+        files = [run.path] if run.path.is_file() else [run.path / "best" / "model.zip", run.path / "final" / "model.zip"]
+        return [(str(f), f.stat().st_mtime_ns) for f in files if f.is_file()]
+
+    policies = [(s.label, [models(r) for r in s.runs]) for s in specs]
+    text = json.dumps({"seeds": list(suite.seeds), "env": suite.env, "cell": cell.label, "policies": policies},
+                      sort_keys=True, default=str)
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
 def _evaluate_cell_task(args):
-    suite, cell, specs = args
+    """One cell, from the cache when it holds this cell's result for the same inputs (then 0 s)."""
+    suite, cell, specs, cache_dir = args
+    key = _cell_key(suite, cell, specs)
+    cached = None if cache_dir is None else Path(cache_dir) / f"{cell.slug}.pkl"
+    if cached is not None and cached.is_file():
+        try:
+            entry = pickle.loads(cached.read_bytes())
+            if entry["key"] == key:
+                return entry["rows"], entry["series"], 0.0
+        except (pickle.UnpicklingError, EOFError, KeyError, TypeError, AttributeError):
+            pass  # a corrupt cache entry: evaluate again
     start = time.perf_counter()
     with threadpool_limits(limits=1):  # small matrices: BLAS threads would only contend with the other worker
         rows, series = evaluate_cell(suite, cell, specs)
+    if cached is not None:
+        write_atomic_bytes(cached, pickle.dumps({"key": key, "rows": rows, "series": series}))
     return rows, series, time.perf_counter() - start
 
 
 # --- the suite --------------------------------------------------------------------------------------------
 
-def evaluate(suite: Suite, specs: list[PolicySpec], workers: int = 1, progress: bool | None = None, log=print):
-    """All cells of the suite: (rows in suite order, {cell label: {policy: series}})."""
+def evaluate(suite: Suite, specs: list[PolicySpec], workers: int = 1, progress: bool | None = None, log=print,
+             cache_dir: "Path | None" = None):
+    """All cells of the suite: (rows in suite order, {cell label: {policy: series}}). With ``cache_dir``,
+    each finished cell is saved there (atomically), and a cell saved for the same inputs is not run again:
+    an interrupted evaluation resumes where it stopped."""
     cells = suite.cells()
-    tasks = [(suite, cell, specs) for cell in cells]
+    tasks = [(suite, cell, specs, cache_dir) for cell in cells]
     results: list = [None] * len(cells)
     if progress is None:
         progress = sys.stderr.isatty()

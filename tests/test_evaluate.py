@@ -95,6 +95,20 @@ def test_rows_do_not_depend_on_the_number_of_workers():
     assert one == two and len(one) == 2 * 2 * 2
 
 
+def test_finished_cells_are_kept_and_not_run_again(tmp_path):
+    suite = parse_suite({**TINY_SUITE, "setups": ["setup1", "setup2"], "policies": ["passive", "lqr"]})
+    specs = parse_policies(suite.policies)
+    first, _ = evaluate(suite, specs, log=lambda line: None, cache_dir=tmp_path)
+    (tmp_path / "bump_setup2_hands_off_design.pkl").write_bytes(b"corrupt")
+    lines = []
+    again, _ = evaluate(suite, specs, log=lines.append, cache_dir=tmp_path)
+    assert again == first
+    assert "bump/setup1/hands_off/design: 0.0 s" in lines[0] and ": 0.0 s" not in lines[1]  # the corrupt one ran again
+    changed = parse_suite({**suite.to_dict(), "seeds": [0, 1, 2]})
+    rows, _ = evaluate(changed, specs, log=lambda line: None, cache_dir=tmp_path)
+    assert len(rows) == 2 * 2 * 3  # other seeds: not taken from the cache
+
+
 def test_interval_is_the_student_t_95_percent_interval():
     mean, half = interval([1.0, 2.0, 3.0])
     assert mean == 2.0 and half == pytest.approx(4.302652729911275 * 1.0 / math.sqrt(3))
