@@ -18,8 +18,8 @@ suite:
 agents:
   - {label: ppo, config: ppo_mixed_hands_off.yaml, total_timesteps: 3000000, setups: [setup1, setup2]}
   - {label: ppo, config: ppo_mixed_in_loop.yaml, total_timesteps: 1000000, setups: [setup1, setup2]}
-  - {label: sac, config: sac_mixed_hands_off.yaml, total_timesteps: 60000, setups: [setup1]}
-  - {label: sac, config: sac_mixed_in_loop.yaml, total_timesteps: 60000, setups: [setup1]}
+  - {label: sac, config: sac_mixed_hands_off.yaml, total_timesteps: 40000, setups: [setup1]}
+  - {label: sac, config: sac_mixed_in_loop.yaml, total_timesteps: 40000, setups: [setup1]}
   - {label: ppo_preview, config: ppo_mixed_hands_off_preview.yaml, total_timesteps: 3000000, setups: [setup1]}
 
 workers: 2
