@@ -173,11 +173,12 @@ def policy_specs(bench: Benchmark, bench_dir: Path) -> list[PolicySpec]:
 
 
 def _training_table(bench: Benchmark, summaries: list[dict]) -> str:
-    lines = ["| agent | config | driver | setup | steps | wall time [s] | env-steps/s | best training score |",
-             "|---|---|---|---|---|---|---|---|"]
+    lines = ["| agent | config | driver | setup | trained on | steps | wall time [s] | env-steps/s | best training score |",
+             "|---|---|---|---|---|---|---|---|---|"]
     for t, s in zip(bench.trainings, summaries):
         kwargs = t.config["env"]["kwargs"]
         lines.append(f"| {t.label} | {Path(t.source).name} | {kwargs.get('driver')} | {kwargs.get('setup')} | "
+                     f"{kwargs.get('fidelity', 'design')} | "
                      f"{s['steps']:,} | {s['wall_time_s']:.0f} | {s['env_steps_per_s']:,.0f} | {s['best_score']:.3g} |")
     return "\n".join(lines)
 
@@ -233,7 +234,10 @@ def run_benchmark(path: "str | Path" = DEFAULT_BENCHMARK, quick: bool = False, o
     preamble = "\n".join([
         f"`aarb bench{' --quick' if quick else ''}` ({bench.source}); wall time {total_s:.0f} s "
         f"(training {train_s:.0f} s, evaluation {eval_s:.0f} s, {bench.workers} workers).", "",
-        "## Trained agents", "", _training_table(bench, summaries) if bench.trainings else "(none)", "",
+        "## Trained agents", "",
+        "Best training score: the run's best evaluation (cost / clairvoyant on its training fidelity and "
+        "evaluation scenarios), the checkpoint evaluated here.", "",
+        _training_table(bench, summaries) if bench.trainings else "(none)", "",
         f"TensorBoard: `tensorboard --logdir {bench_dir / 'train'}`.",
     ])
     report = write_report(bench_dir, title="aarb-gym benchmark", preamble=preamble)

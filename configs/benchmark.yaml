@@ -1,4 +1,4 @@
-# The default benchmark: `aarb bench` (or `make bench`). About 10 minutes on 2 CPU cores.
+# The default benchmark: `aarb bench` (or `make bench`). About 8 minutes on 2 CPU cores.
 #
 # suite: where every policy is evaluated (aarb eval --suite configs/benchmark.yaml uses this section).
 # The thesis's fixed scenarios are deterministic; the seeds vary the sensor noise: white, 0.2 % of each
@@ -13,14 +13,20 @@ suite:
   env: {preview_s: 1.0, sensor_noise: 0.002}
   policies: [passive, lqr, lqi, hinf, preview_lqr, clairvoyant]
 
-# agents: trained on the mixed distribution (design fidelity), one run per driver mode and setup
-# (the setup flips the sign of the bar's yaw authority); config paths are relative to this file.
+# agents: trained on the mixed distribution, one run per driver mode and setup (the setup flips the sign of
+# the bar's yaw authority); config paths are relative to this file. Training fidelity: agents trained on the
+# design model do not transfer (hands-off PPO: bump cost 727x the floor on `full`, 3580x on `nonlinear`, where
+# LQI stays at 28x), so PPO trains hands off on `full` (linear, as fast as design; 3 M steps) and in the loop on
+# `nonlinear` (4x slower per step; 1 M steps suffice). SAC stays on design: on `nonlinear` it diverged within 10-20 k.
 agents:
-  - {label: ppo, config: ppo_mixed_hands_off.yaml, total_timesteps: 3000000, setups: [setup1, setup2]}
-  - {label: ppo, config: ppo_mixed_in_loop.yaml, total_timesteps: 1000000, setups: [setup1, setup2]}
+  - {label: ppo, config: ppo_mixed_hands_off.yaml, total_timesteps: 3000000, setups: [setup1, setup2],
+     set: {env.kwargs.fidelity: full}}
+  - {label: ppo, config: ppo_mixed_in_loop.yaml, total_timesteps: 1000000, setups: [setup1, setup2],
+     set: {env.kwargs.fidelity: nonlinear}}
   - {label: sac, config: sac_mixed_hands_off.yaml, total_timesteps: 40000, setups: [setup1]}
   - {label: sac, config: sac_mixed_in_loop.yaml, total_timesteps: 40000, setups: [setup1]}
-  - {label: ppo_preview, config: ppo_mixed_hands_off_preview.yaml, total_timesteps: 3000000, setups: [setup1]}
+  - {label: ppo_preview, config: ppo_mixed_hands_off_preview.yaml, total_timesteps: 3000000, setups: [setup1],
+     set: {env.kwargs.fidelity: full}}
 
 workers: 2
 output_dir: runs
