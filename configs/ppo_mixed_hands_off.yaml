@@ -1,4 +1,7 @@
 # PPO on the mixed distribution, driver out of the loop.
+# Design fidelity here; an agent trained on design does not transfer to `full`/`nonlinear` (bump cost 727x
+# the floor on full). `--set env.kwargs.fidelity=full` (as aarb bench does) trains on the full linear model at
+# the same speed: best score 3.4 (seed 0) and 21.7 (seed 1) at 3 M steps, vs passive 34 on full.
 env:
   id: AARB/Mixed-v0
   # normalize_floor: passive cost + 0.001 per second as the normaliser (see aarb_env/fleet.py)

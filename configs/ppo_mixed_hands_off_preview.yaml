@@ -1,4 +1,5 @@
 # PPO that sees 1 s of road ahead (the rival of preview_lqr), driver out of the loop.
+# Design fidelity here; aarb bench trains it on `full` (see ppo_mixed_hands_off.yaml).
 env:
   id: AARB/Mixed-v0
   # normalize_floor: passive cost + 0.001 per second as the normaliser (see aarb_env/fleet.py)
