@@ -158,8 +158,12 @@ def train(config: ExperimentConfig, run_dir: Path | None = None, resume: bool = 
     remaining = config.total_timesteps - int(model.num_timesteps)
     if progress_bar is None:
         progress_bar = sys.stdout.isatty()
-    previous = {s: signal.getsignal(s) for s in (signal.SIGTERM,)}
-    signal.signal(signal.SIGTERM, _raise_keyboard_interrupt)
+    # SIGINT too: a process started in the background by a non-interactive shell inherits SIGINT ignored, and
+    # Python then never raises KeyboardInterrupt (Ctrl-C / kill -INT would not save the checkpoint)
+    stops = (signal.SIGTERM, signal.SIGINT)
+    previous = {s: signal.getsignal(s) for s in stops}
+    for s in stops:
+        signal.signal(s, _raise_keyboard_interrupt)
     start = time.perf_counter()
     start_steps = int(model.num_timesteps)
     try:
