@@ -32,7 +32,7 @@ import os
 import pickle
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -149,36 +149,46 @@ def _drive(kwargs: dict, make_policy, seeds: list[int]):
     return kpis, series[0]
 
 
+class NotApplicable(Exception):
+    """An agent has no run trained for the cell's setup and driver mode."""
+
+
+def _policy_for_cell(spec: PolicySpec, cell: Cell, kwargs: dict):
+    """(env options, make_policy(env)) of one policy in one cell: a baseline is designed for the cell's env;
+    an agent takes the run trained for the cell's setup and driver, and brings its own observation."""
+    if not spec.is_agent:
+        return kwargs, lambda env: baselines.make(spec.label, env)
+    from agents.policy import AgentPolicy
+
+    run = next((r for r in spec.runs if r.matches(cell)), None)
+    if run is None:
+        trained = sorted({"/".join(str(r.env_kwargs.get(k)) for k in AGENT_MATCH_KEYS) for r in spec.runs})
+        raise NotApplicable(f"no run trained for {cell.setup}/{cell.driver} (trained for {trained})")
+    kwargs = {**kwargs, "preview_s": run.env_kwargs.get("preview_s", 0.0),
+              "observation": run.env_kwargs.get("observation", DEFAULT_OBSERVATION)}
+    agent = AgentPolicy.load(run.path)
+
+    def make_policy(env):
+        expected = agent.model.observation_space.shape
+        if env.observation_space.shape[-1:] != expected:
+            raise ValueError(f"the model observes {expected[0]} entries, this env {env.observation_space.shape[-1]}")
+        return agent
+
+    return kwargs, make_policy
+
+
 def evaluate_cell(suite: Suite, cell: Cell, specs: list[PolicySpec]) -> tuple[list[dict], dict]:
     """Rows (one per policy x seed) and the first seed's series per policy, for one cell. A policy that
     fails is reported in its rows (``status`` error, the message in ``error``); the others still run."""
-    from agents.policy import AgentPolicy
-
     seeds = list(suite.seeds)
     rows, series = [], {}
     for spec in specs:
-        kwargs = suite.env_kwargs(cell)
         try:
-            if spec.is_agent:
-                run = next((r for r in spec.runs if r.matches(cell)), None)
-                if run is None:
-                    trained = sorted({tuple(r.env_kwargs.get(k) for k in AGENT_MATCH_KEYS) for r in spec.runs})
-                    rows += _error_rows(spec, cell, seeds, "n/a", f"no run trained for {cell.setup}/{cell.driver} "
-                                                                 f"(trained for {['/'.join(t) for t in trained]})")
-                    continue
-                kwargs = {**kwargs, "preview_s": run.env_kwargs.get("preview_s", 0.0),
-                          "observation": run.env_kwargs.get("observation", DEFAULT_OBSERVATION)}
-                agent = AgentPolicy.load(run.path)
-
-                def make_policy(env, agent=agent):
-                    expected = agent.model.observation_space.shape
-                    if env.observation_space.shape[-1:] != expected:
-                        raise ValueError(f"the model observes {expected[0]} entries, this env {env.observation_space.shape[-1]}")
-                    return agent
-            else:
-                def make_policy(env, name=spec.label):
-                    return baselines.make(name, env)
+            kwargs, make_policy = _policy_for_cell(spec, cell, suite.env_kwargs(cell))
             kpis, series[spec.label] = _drive(kwargs, make_policy, seeds)
+        except NotApplicable as reason:
+            rows += _error_rows(spec, cell, seeds, "n/a", str(reason))
+            continue
         except Exception as error:  # noqa: BLE001 - one policy's failure is reported in its cell, the rest runs
             rows += _error_rows(spec, cell, seeds, "error", f"{type(error).__name__}: {error}")
             continue
@@ -258,8 +268,6 @@ def evaluate(suite: Suite, specs: list[PolicySpec], workers: int = 1, progress: 
         context = multiprocessing.get_context("spawn")  # no fork of a process that may hold torch threads
         with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
             futures = {pool.submit(_evaluate_cell_task, task): i for i, task in enumerate(tasks)}
-            from concurrent.futures import as_completed
-
             for future in as_completed(futures):
                 done(futures[future], future.result())
     if bar is not None:
