@@ -29,7 +29,8 @@ import yaml
 
 from agents.config import ALGO_PARAMS, BASELINE_NAMES, ConfigError, parse, read_yaml, set_key_path
 from agents.config import _Reader as Reader
-from agents.evaluate import AgentRun, PolicySpec, evaluate, parse_policies, write_atomic_bytes, write_results
+from agents.evaluate import (AgentRun, PolicySpec, evaluate, parse_policies, training_env_kwargs, write_atomic_bytes,
+                             write_results)
 from agents.report import summarize, summary_markdown, write_report
 from agents.suite import Suite, parse_suite
 
@@ -166,7 +167,7 @@ def policy_specs(bench: Benchmark, bench_dir: Path) -> list[PolicySpec]:
     specs = parse_policies(bench.suite.policies)
     labels = list(dict.fromkeys(t.label for t in bench.trainings))
     for label in labels:
-        runs = tuple(AgentRun(bench_dir / "train" / t.name, {**t.config["env"]["kwargs"]})
+        runs = tuple(AgentRun(bench_dir / "train" / t.name, training_env_kwargs(t.config))
                      for t in bench.trainings if t.label == label)
         specs.append(PolicySpec(label, runs))
     return specs

@@ -81,6 +81,12 @@ class PolicySpec:
         return bool(self.runs)
 
 
+def training_env_kwargs(config: dict) -> dict:
+    """The env options of a training config mapping: its env ID's defaults overridden by its kwargs."""
+    env = config.get("env", {})
+    return {**ENV_IDS[env.get("id", "AARB/Mixed-v0")], **(env.get("kwargs") or {})}
+
+
 def _training_config(path: Path) -> dict:
     """The env options a model trained with: its run directory's config.yaml (next to the model or up to
     two levels above it); a bare model file without one is taken as trained on AARB/Mixed-v0's defaults."""
@@ -89,9 +95,7 @@ def _training_config(path: Path) -> dict:
         config = candidate / "config.yaml"
         if config.is_file():
             try:
-                data = yaml.safe_load(config.read_text()) or {}
-                env = data.get("env", {})
-                return {**ENV_IDS[env.get("id", "AARB/Mixed-v0")], **(env.get("kwargs") or {})}
+                return training_env_kwargs(yaml.safe_load(config.read_text()) or {})
             except (yaml.YAMLError, AttributeError, KeyError) as error:
                 raise ValueError(f"{config}: unreadable training config ({error})") from None
     return dict(ENV_IDS["AARB/Mixed-v0"])
