@@ -46,8 +46,12 @@ RANDOMIZABLE = {
     "speed_kmh": (20.0, 200.0),
     "bump_steer_scale": (0.0, 3.0),
     "max_roll_torque_nm": (1.0, 10000.0),
+    "steering_friction_nm": (0.1, 10.0),
+    "eps_assist_gain": (0.0, 10.0),
 }
-"""Domain-randomisation keys and the bounds their [low, high] ranges must lie in."""
+"""Domain-randomisation keys and the bounds their [low, high] ranges must lie in: vehicle mass scale, speed
+[km/h], bump-steer scale, bar torque limit [N m], rack friction's Coulomb level at the steering wheel
+[N m] (``SteeringParams.friction_torque_nm``) and the EPS assist gain [-]."""
 
 
 @dataclass(frozen=True)

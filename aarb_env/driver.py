@@ -12,7 +12,10 @@ cornering test applies a constant 1 N m, fig. 5.32b); the wheel moves with the k
   angle, delta = (L + K_us V^2) kappa (Gillespie 1992, eq. 6-14).
 - Arm layer (neuromuscular, no delay): the hand torque that pulls the wheel towards that angle,
   T_hand = k_arm (delta_sw,target - delta_sw) - c_arm * omega_sw (an arm impedance, Pick and Cole 2008,
-  Vehicle System Dynamics 46(4); typical values).
+  Vehicle System Dynamics 46(4)). The thesis's driver is IPGDriver, which "produces steering angle
+  inputs" (thesis 5, l. 1133): the arm is stiff enough to impose the path layer's angle on the column
+  against the rack friction and the aligning moment (within ~5 %), and the steering-wheel torque is the
+  torque the hands then deliver.
 """
 
 from __future__ import annotations
@@ -37,10 +40,24 @@ class Driver:
     preview_time_s: float | None = None
     """Look-ahead time of the path layer [s]: the preview point lies V * preview_time_s ahead. Default
     0.5 s + 1.5 * reaction_delay_s: a later driver looks further ahead to stay stable (0.8 s at 0.2 s)."""
-    arm_stiffness_nm_per_rad: float = 25.0
-    """Arm stiffness k_arm at the steering wheel [N m/rad] (typical value for hands on the wheel)."""
-    arm_damping_nms_per_rad: float = 1.0
-    """Arm damping c_arm at the steering wheel [N m s/rad] (typical value)."""
+    arm_stiffness_nm_per_rad: float = 1000.0
+    """Arm stiffness k_arm at the steering wheel [N m/rad]: an angle-steering driver (IPGDriver, thesis
+    l. 1133). With the assist it is 25x the rack friction's pre-sliding stiffness and ~100x the aligning
+    stiffness at the wheel, so the wheel follows the target within ~5 % (assumption: the stiff end of
+    the co-contracted arms in Pick and Cole 2008, whose relaxed arms are ~10-100 N m/rad)."""
+    arm_damping_nms_per_rad: float = 3.0
+    """Arm damping c_arm at the steering wheel [N m s/rad]: damps the arm-column mode (~37 Hz) to a
+    damping ratio of ~0.35 (assumption; Pick and Cole 2008 report 0.5-3 N m s/rad)."""
+
+    effective_steering_rate_rad_per_s: float = 0.12
+    """Steering-wheel rate |omega|_eff that linearises the rack friction's Dahl law for the linear
+    fidelities while this driver is in the loop [rad/s] (``aarb_env.steering.friction_rate_linear``; at
+    low frequency the friction is then a damper T_c / |omega|_eff). Calibrated: with 0.12 the passive
+    car's RMS steering-wheel torque on the linear ``full`` model is 0.78-1.08 of the nonlinear
+    fidelity's on bump, double bump, bank, crown, corner and rough road and 1.45 on the gust (setups 1
+    and 2; geometric means 0.99 and 1.03). It is larger than the mean |omega| there (0.003-0.03 rad/s):
+    the few sliding phases are what relax the friction. The stuck limit (0) would hold the steady
+    counter-steer of a bank or a corner with the friction spring: several times the nonlinear torque."""
 
     def __post_init__(self) -> None:
         if self.mode not in DRIVER_MODES:
@@ -49,12 +66,20 @@ class Driver:
         if self.preview_time_s is None:
             object.__setattr__(self, "preview_time_s", 0.5 + 1.5 * self.reaction_delay_s)
         check_range("Driver", "preview_time_s", self.preview_time_s, 0.0, 10.0)
-        check_range("Driver", "arm_stiffness_nm_per_rad", self.arm_stiffness_nm_per_rad, 0.0, 1e3)
+        check_range("Driver", "arm_stiffness_nm_per_rad", self.arm_stiffness_nm_per_rad, 0.0, 1e5)
+        check_range("Driver", "effective_steering_rate_rad_per_s", self.effective_steering_rate_rad_per_s,
+                    0.0, 10.0, low_open=False)
         check_range("Driver", "arm_damping_nms_per_rad", self.arm_damping_nms_per_rad, 0.0, 1e3, low_open=False)
 
     @property
     def in_loop(self) -> bool:
         return self.mode == "in_loop"
+
+    @property
+    def friction_linearisation_rate_rad_per_s(self) -> float:
+        """|omega|_eff [rad/s] of the friction's linearisation: hands off the wheel rests and the friction
+        is stuck (0); in the loop the driver keeps it moving."""
+        return self.effective_steering_rate_rad_per_s if self.in_loop else 0.0
 
     def preview_distance_m(self, speed_mps: float) -> float:
         """Distance from the car to the preview point [m]."""

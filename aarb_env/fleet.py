@@ -48,6 +48,13 @@ def vehicle_for(config: EnvConfig, rng: np.random.Generator | None = None) -> Ve
             changes["mass_kg"] = params.mass_kg * draw["mass_scale"]
         speed_kmh = draw.get("speed_kmh", speed_kmh)
         max_torque = draw.get("max_roll_torque_nm", max_torque)
+        steering = {}
+        if "steering_friction_nm" in draw:
+            steering["friction_torque_nm"] = draw["steering_friction_nm"]
+        if "eps_assist_gain" in draw:
+            steering["assist_gain"] = draw["eps_assist_gain"]
+        if steering:
+            changes["steering"] = replace(params.steering, **steering)
         if "bump_steer_scale" in draw:
             kc = params.kinematics
             changes["kinematics"] = replace(

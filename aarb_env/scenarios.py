@@ -105,7 +105,8 @@ class Scenario:
     """The lane's curve for a driver in the loop, if any (else a straight lane)."""
     hand_torque: HandTorque | None = None
     """Hand torque applied when the driver is out of the loop, if any. With it, the lane (and the
-    yaw-rate reference) is the path the passive car takes under that torque, times ``yaw_rate_scale``."""
+    yaw-rate reference) is the path the passive car takes under that torque on the same fidelity, its
+    yaw rate times ``yaw_rate_scale`` (``Simulator``)."""
     yaw_rate_scale: float = 1.0
     """Scaling of the yaw-rate reference in corners (thesis fig. 5.33): > 1 asks the bar to add yaw."""
 
@@ -167,9 +168,10 @@ def _gust(rng) -> Scenario:
 
 
 def _corner(rng) -> Scenario:
-    # yaw-rate scale 1.02: hands off, the bar's steady yaw authority is about 5 % of this corner's yaw rate
-    # at full torque (free steering wheel); a larger scale asks every policy for the impossible
-    return Scenario("corner", road=roads.Flat(), curve=Curve(), hand_torque=HandTorque(), yaw_rate_scale=1.02,
+    # Yaw-rate scale 1.1 (thesis fig. 5.33 scales the reference "by a constant" chosen "considering the
+    # AARB actuator limits", 5.3.2, and prints no number): hands off, the bar's steady authority at full
+    # torque is 2-5x the passive car's yaw rate under 1 N m, so 10 % more is well within reach.
+    return Scenario("corner", road=roads.Flat(), curve=Curve(), hand_torque=HandTorque(), yaw_rate_scale=1.1,
                     duration_s=10.0)
 
 
@@ -202,7 +204,7 @@ def _mixed(rng: np.random.Generator | None) -> Scenario:
     sign = 1.0 if direction == "left" else -1.0
     return Scenario("mixed/corner", curve=Curve(radius_m=float(rng.uniform(300.0, 1500.0)), direction=direction),
                     hand_torque=HandTorque(torque_nm=sign * float(rng.uniform(0.5, 1.5))),
-                    yaw_rate_scale=float(rng.uniform(1.0, 1.04)), duration_s=10.0)
+                    yaw_rate_scale=float(rng.uniform(1.0, 1.2)), duration_s=10.0)
 
 
 SCENARIOS: dict[str, Callable[[np.random.Generator | None], Scenario]] = {

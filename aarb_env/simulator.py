@@ -4,8 +4,9 @@ Fidelities (one code path for one car or many):
 - ``design``: the reduced 8-state roll-yaw model (thesis eq. 2.44) - what the controllers are designed on.
 - ``full``: the 16-state model with unsprung masses (eq. 2.41) plus the roll moment of the lateral
   tyre forces about the roll axis (CoG height above the roll axis).
-- ``nonlinear``: ``full`` with magic-formula tyres fed by the wheel loads (eqs. 2.2, 2.4) and the
-  actuator's first-order lag, rate limit and saturation.
+- ``nonlinear``: ``full`` with magic-formula tyres fed by the wheel loads (eqs. 2.2, 2.4), the rack
+  friction's full Dahl law (stuck, then sliding at its Coulomb level) and the actuator's first-order
+  lag, rate limit and saturation.
 All include the steering system, the driver and the lane kinematics (``aarb_env.assembly``).
 
 Linear fidelities step exactly: zero-order hold of the commands over the control period (matrix
@@ -29,6 +30,7 @@ from aarb_env import assembly
 from aarb_env.driver import Driver, make_driver
 from aarb_env.plant import TYRE_FORCE_INPUTS, UNITS
 from aarb_env.scenarios import Scenario, exogenous_signals
+from aarb_env.steering import dahl_correction
 from aarb_env.tyres import LateralTyres, static_wheel_loads
 from aarb_env.vehicle import WHEELS, VehicleParams
 
@@ -53,7 +55,6 @@ class _Model:
     forcing_map: np.ndarray  # (substeps * n_exo, n): Phi_h^(s-1-j) Gamma_h,exo for substep j, to fold a period at once
     driver_gain: np.ndarray  # (n,) the path layer's target angle from the state
     driver_curvature_gain: float  # target angle per preview curvature [rad m]
-    passive_yaw_rate_per_hand_torque: float  # hands-off steady state [rad/s per N m]
 
 
 def _zoh(A: np.ndarray, B: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
@@ -97,8 +98,9 @@ class Simulator:
         self._output_index = {name: i for i, name in enumerate(self.output_names)}
         self._plans: dict = {}
         self.units = {**{n: UNITS.get(n, "") for n in self.output_names}, "steering_wheel_angle": "rad",
-                      "steering_wheel_rate": "rad/s", "lateral_deviation": "m", "heading": "rad",
-                      "steering_wheel_torque": "N m", "road_wheel_angle": "rad", "kingpin_moment": "N m",
+                      "steering_wheel_rate": "rad/s", "steering_friction_torque": "N m", "lateral_deviation": "m",
+                      "heading": "rad", "steering_wheel_torque": "N m", "road_wheel_angle": "rad",
+                      "front_steer_angle": "rad", "kingpin_moment": "N m",
                       "roll_torque": "N m", "roll_torque_command": "N m", "yaw_rate_ref": "rad/s", "time": "s",
                       **{f"wheel_load_{w}": "N" for w in WHEELS}}
         self.signal_names = self.output_names + EXTRA_SIGNALS + self.exo_names
@@ -123,10 +125,13 @@ class Simulator:
             self._tyre_map_target = self._D[tyre_rows, 1]
             self._tyre_map_exo = np.ascontiguousarray(self._D[tyre_rows][:, self._exo_slice].T)
             B = sys.B
+            self._rate_index = self.state_names.index("steering_wheel_rate")
+            self._friction_index = self.state_names.index("steering_friction_torque")
             self._rk4_matrices = (np.ascontiguousarray(sys.A.T), B[:, 0], B[:, 1],
                                   np.ascontiguousarray(B[:, self._exo_slice].T),
                                   np.ascontiguousarray(B[:, self._tyre_slice].T))
         self._static_loads = static_wheel_loads(params)
+        self._lanes_from_passive_path = True
         self._allocate(1)
 
     # --- model -------------------------------------------------------------------------------------------
@@ -145,27 +150,15 @@ class Simulator:
         substep_terms = np.stack(terms[::-1])  # term j multiplies the input held over substep j
         # The path layer: target = driver_gain @ state + curvature_gain * curvature ahead.
         names = list(sys.state_labels)
-        gain, curvature_gain = np.zeros(len(names)), 0.0
+        driver_gain, curvature_gain = np.zeros(len(names)), 0.0
         if self.driver.in_loop:
             from aarb_env.linear import Signals
             sig = Signals(tuple(names) + ("curvature_ahead",), ())
             target = self.driver.target_angle(params, params.speed_mps, sig("lateral_deviation"), sig("heading"),
                                               sig("curvature_ahead"))
-            gain, curvature_gain = target.X[0, :-1], float(target.X[0, -1])
-        # Hands-off steady state of the car (without the lane integrators) under the prescribed torque,
-        # on linear tyres (the nonlinear fidelity's small-input limit).
-        if nonlinear:
-            sys_linear = assembly.vehicle_system(params, params.speed_mps, full, self.driver,
-                                                 roll_moment_of_lateral_force=full)
-            A, B, C, D = sys_linear.A, sys_linear.B, sys_linear.C, sys_linear.D
-        else:
-            C, D = sys.C, sys.D
-        n_car = len(names) - len(assembly.LANE_STATES)
-        hand = sys.input_labels.index("prescribed_hand_torque")
-        yaw = sys.output_labels.index("yaw_rate")
-        dc = -C[yaw, :n_car] @ np.linalg.solve(A[:n_car, :n_car], B[:n_car, hand]) + D[yaw, hand]
+            driver_gain, curvature_gain = target.X[0, :-1], float(target.X[0, -1])
         forcing_map = np.ascontiguousarray(substep_terms.transpose(0, 2, 1).reshape(-1, substep_terms.shape[1]))
-        return _Model(sys, Phi, Gamma, forcing_map, gain, curvature_gain, float(dc))
+        return _Model(sys, Phi, Gamma, forcing_map, driver_gain, curvature_gain)
 
     # --- episodes ----------------------------------------------------------------------------------------
 
@@ -185,22 +178,61 @@ class Simulator:
         if self.fidelity == "nonlinear":
             self._exo_fine = np.zeros((N, steps + 1, self.substeps, len(self.exo_names)))
         self.scenarios: list[Scenario | None] = [None] * N
+        self._passive_yaw_rate: list[np.ndarray | None] = [None] * N
 
-    def reset(self, scenarios: "Scenario | Sequence[Scenario]", cars: Sequence[int] | None = None) -> None:
-        """Start new episodes: one scenario for all cars, or one per car in ``cars`` (default: all)."""
+    def reset(self, scenarios: "Scenario | Sequence[Scenario]", cars: Sequence[int] | None = None,
+              passive_yaw_rates: "Sequence[np.ndarray | None] | None" = None) -> None:
+        """Start new episodes: one scenario for all cars, or one per car in ``cars`` (default: all).
+
+        ``passive_yaw_rates`` gives the hands-off lanes of scenarios with a prescribed hand torque (one array
+        per car, from another simulator's ``passive_yaw_rate``: a linear twin then drives the same lane as
+        the nonlinear car); by default they are computed on this simulator."""
         cars = list(range(self.num_cars)) if cars is None else [int(c) for c in cars]
         if isinstance(scenarios, Scenario):
             scenarios = [scenarios] * len(cars)
         if len(scenarios) != len(cars):
             raise SimulationError(f"{len(scenarios)} scenarios for {len(cars)} cars")
+        for scenario in scenarios:
+            if not isinstance(scenario, Scenario):
+                raise SimulationError(f"expected a Scenario, got {type(scenario).__name__}")
         steps = [int(round(s.duration_s / self.dt)) for s in scenarios]
         if max(steps) + 1 > self._forcing.shape[1]:
             if len(cars) != self.num_cars and any(s is not None for s in self.scenarios):
                 self._grow(max(steps))
             else:
                 self._allocate(max(steps))
-        for car, scenario, n_steps in zip(cars, scenarios, steps):
-            self._load_episode(car, scenario, n_steps)
+        passive = self._passive_yaw_rates(scenarios, steps) if passive_yaw_rates is None else list(passive_yaw_rates)
+        if len(passive) != len(cars):
+            raise SimulationError(f"{len(passive)} passive yaw-rate arrays for {len(cars)} cars")
+        for car, scenario, n_steps, yaw_rate in zip(cars, scenarios, steps, passive):
+            self._load_episode(car, scenario, n_steps, yaw_rate)
+            self._passive_yaw_rate[car] = yaw_rate
+
+    def passive_yaw_rate(self, car: int) -> np.ndarray | None:
+        """The yaw rate [rad/s] per control step of the passive path that defines the car's hands-off lane
+        (None where the lane is the scenario's own)."""
+        return self._passive_yaw_rate[car]
+
+    def _passive_yaw_rates(self, scenarios: Sequence[Scenario], steps: Sequence[int]) -> list:
+        """Hands off, a scenario's prescribed hand torque defines the lane: the path of the passive car (this
+        fidelity, zero bar torque, flat road) under that torque (thesis 5.3.2: the driver-out-of-the-loop
+        corner is driven with 1 N m of steering torque). Its yaw rate [rad/s] at every control step, one
+        array per scenario (None where the lane is the scenario's own)."""
+        wanted = [i for i, s in enumerate(scenarios) if not self.driver.in_loop and s.hand_torque is not None]
+        out = [None] * len(scenarios)
+        if not wanted or not self._lanes_from_passive_path:
+            return out
+        helper = Simulator(self.params, self.fidelity, self.driver, self.dt, self.substeps, num_cars=len(wanted))
+        helper._lanes_from_passive_path = False  # its lane is irrelevant: hands off, nothing steers by it
+        helper.reset([Scenario(f"{scenarios[i].name}/passive", hand_torque=scenarios[i].hand_torque,
+                               duration_s=scenarios[i].duration_s) for i in wanted])
+        yaw_rate = np.zeros((len(wanted), max(steps[i] for i in wanted) + 1))
+        for k in range(yaw_rate.shape[1]):
+            yaw_rate[:, k] = helper.signal("yaw_rate")
+            helper.step(np.zeros(len(wanted)))
+        for row, i in enumerate(wanted):
+            out[i] = yaw_rate[row, :steps[i] + 1]
+        return out
 
     def _grow(self, steps: int) -> None:
         extra = steps + 1 - self._forcing.shape[1]
@@ -210,9 +242,7 @@ class Simulator:
         if self.fidelity == "nonlinear":
             self._exo_fine = pad(self._exo_fine)
 
-    def _load_episode(self, car: int, scenario: Scenario, n_steps: int) -> None:
-        if not isinstance(scenario, Scenario):
-            raise SimulationError(f"expected a Scenario, got {type(scenario).__name__}")
+    def _load_episode(self, car: int, scenario: Scenario, n_steps: int, passive_yaw_rate: np.ndarray | None) -> None:
         p, model, speed = self.params, self.model, self.speed_mps
         t_fine = np.arange((n_steps + 1) * self.substeps) * self.h
         signals = exogenous_signals(scenario, p, speed, t_fine)
@@ -222,11 +252,13 @@ class Simulator:
             curvature = scenario.lane_curvature(x_cog)
             ahead = scenario.lane_curvature(x_cog + self.driver.preview_distance_m(speed))
             yaw_rate_ref = scenario.yaw_rate_scale * speed * curvature
-        else:  # the lane is the passive car's path under the prescribed torque, scaled (thesis fig. 5.33)
-            curvature = (scenario.yaw_rate_scale * model.passive_yaw_rate_per_hand_torque / speed
-                         * signals["prescribed_hand_torque"])
+        elif passive_yaw_rate is not None:  # the lane is the passive car's path, scaled (thesis fig. 5.33)
+            coarse = np.arange(n_steps + 1) * self.dt
+            curvature = scenario.yaw_rate_scale * np.interp(t_fine, coarse, passive_yaw_rate) / speed
             ahead = np.zeros_like(t_fine)
             yaw_rate_ref = speed * curvature
+        else:
+            curvature = ahead = yaw_rate_ref = np.zeros_like(t_fine)
         signals["lane_curvature"] = curvature
         exo_fine = np.stack([signals[name] for name in self.exo_names], axis=-1).reshape(
             n_steps + 1, self.substeps, len(self.exo_names))
@@ -324,19 +356,30 @@ class Simulator:
         return late
 
     def _step_nonlinear(self, command: np.ndarray, target: np.ndarray, k: np.ndarray) -> None:
+        self.state, self.roll_torque = self.transition(self.state, self.roll_torque, command, target, k)
+
+    def transition(self, z: np.ndarray, torque: np.ndarray, command: np.ndarray, target: np.ndarray,
+                   k: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """One control period of the nonlinear fidelity from given states, a pure function: the state z
+        (N, n) and applied bar torque [N m] (N,) after the period under the commanded torque [N m] and the
+        driver's target angle [rad] held over it, with each car's exogenous inputs of step k (N,). RK4 at
+        the physics substep over the plant, the magic-formula tyres, the Dahl friction and the actuator."""
         a = self.params.actuator
         A_T, B_torque, B_target, B_exo_T, B_tyre_T = self._rk4_matrices
         limited = np.clip(command, -a.max_roll_torque_nm, a.max_roll_torque_nm)
         rate_per_s, max_rate = 2 * np.pi * a.bandwidth_hz, a.max_roll_torque_rate_nm_per_s
+        rate, friction = self._rate_index, self._friction_index
+        cars = np.arange(len(z))
 
         def derivative(z, torque, held, tyre_held):
             forces = self._tyre_forces_from(z, torque, tyre_held)
             z_dot = z @ A_T + torque[:, None] * B_torque + held + forces @ B_tyre_T
+            z_dot[:, friction] += dahl_correction(self.params, z[:, rate], z[:, friction])  # sliding rack friction
             return z_dot, np.clip(rate_per_s * (limited - torque), -max_rate, max_rate)
 
-        z, torque, h = self.state, self.roll_torque, self.h
+        h = self.h
         for j in range(self.substeps):
-            exo = self._exo_fine[self._cars, k, j]
+            exo = self._exo_fine[cars, k, j]
             held = exo @ B_exo_T + target[:, None] * B_target  # inputs held over the substep
             tyre_held = target[:, None] * self._tyre_map_target + exo @ self._tyre_map_exo
             k1 = derivative(z, torque, held, tyre_held)
@@ -345,7 +388,7 @@ class Simulator:
             k4 = derivative(z + h * k3[0], torque + h * k3[1], held, tyre_held)
             z = z + h / 6 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0])
             torque = torque + h / 6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
-        self.state, self.roll_torque = z, torque
+        return z, torque
 
     def _tyre_forces_from(self, z: np.ndarray, torque: np.ndarray, held: np.ndarray) -> np.ndarray:
         """Magic-formula lateral forces [N], (N, 4), from the slip, camber and load-change outputs (which do

@@ -82,8 +82,10 @@ class Kinematics:
 
 @dataclass(frozen=True)
 class SteeringParams:
-    """Steering column, rack and electric power steering (typical values for a mid-size sedan at
-    100 km/h; the thesis gives none). Inertia and damping are referred to the steering wheel."""
+    """Steering column, rack, electric power steering (EPS) and rack friction (typical values for a
+    mid-size sedan at 100 km/h; the thesis gives none). Inertia, damping and friction are referred to
+    the steering wheel (rack-side values divided by the steering ratio). ``aarb_env.steering`` has the
+    equations."""
 
     ratio: float = 16.0
     """Steering-wheel angle per front road-wheel angle [-] (typical value)."""
@@ -92,12 +94,25 @@ class SteeringParams:
     inertia_kgm2: float = 0.045
     """Steering wheel, column, rack and road wheels about their axes, referred to the steering wheel
     [kg m^2] (typical value)."""
-    damping_nms_per_rad: float = 0.5
-    """Viscous damping of column, rack and EPS motor, referred to the steering wheel [N m s/rad]
-    (typical value)."""
+    damping_nms_per_rad: float = 0.15
+    """Viscous damping of column, rack and EPS motor, referred to the steering wheel [N m s/rad]: IPG
+    CarMaker's steering examples and the EPS model of Parmar and Hung (IEEE Trans. Ind. Electron. 51(2),
+    2004) use 0.1-0.2 (assumption within that range)."""
     assist_gain: float = 1.5
-    """EPS assist torque per unit of hand torque [-]: the rack sees (1 + assist_gain) * hand torque
-    (typical value for highway speed)."""
+    """EPS assist torque per unit of hand torque [-]: the rack sees (1 + assist_gain) * hand torque; the
+    slope of a boost curve near centre at highway speed (typical value)."""
+    friction_torque_nm: float = 2.0
+    """Coulomb level T_c of the rack friction, referred to the steering wheel [N m] (about 200 N at the
+    rack). Assumption inside the bounds the thesis sets: its hands-off 4 % bank (5.2.2) is nulled within
+    2000 N m only above ~1.3 N m, and its hands-off corner (5.3.2) responds to 1 N m of hand torque only
+    below (1 + assist_gain) * 1 N m = 2.5 N m. 0 switches the friction off."""
+    friction_stiffness_nm_per_rad: float = 1000.0
+    """Pre-sliding (Dahl) stiffness sigma of the rack friction at the steering wheel [N m/rad]: the
+    friction reaches T_c after about T_c / sigma = 2 mrad of wheel travel, ~16 um of rack travel at a
+    typical 50 mm per wheel revolution, the order of the pre-sliding displacements of machine contacts
+    (Armstrong-Helouvry, Dupont and Canudas de Wit, Automatica 30(7), 1994) (assumption of that order).
+    With it the nonlinear fidelity equals the linear ones within 2 % on a 2 mm bump hands off; a tenth
+    of it (0.02 rad of pre-sliding) made even a 1 mm bump differ by 6 %. 0 switches the friction off."""
 
     def __post_init__(self) -> None:
         check_range("SteeringParams", "ratio", self.ratio, 1.0, 50.0)
@@ -105,6 +120,17 @@ class SteeringParams:
         check_range("SteeringParams", "inertia_kgm2", self.inertia_kgm2, 0.0, 10.0)
         check_range("SteeringParams", "damping_nms_per_rad", self.damping_nms_per_rad, 0.0, 100.0)
         check_range("SteeringParams", "assist_gain", self.assist_gain, 0.0, 50.0, low_open=False)
+        check_range("SteeringParams", "friction_torque_nm", self.friction_torque_nm, 0.0, 50.0, low_open=False)
+        check_range("SteeringParams", "friction_stiffness_nm_per_rad", self.friction_stiffness_nm_per_rad,
+                    0.0, 1e4, low_open=False)
+        pairs = (("friction_torque_nm", self.friction_torque_nm, "friction_stiffness_nm_per_rad",
+                  self.friction_stiffness_nm_per_rad),
+                 ("friction_stiffness_nm_per_rad", self.friction_stiffness_nm_per_rad, "friction_torque_nm",
+                  self.friction_torque_nm))
+        for name, value, other, other_value in pairs:
+            if value == 0.0 and other_value > 0.0:
+                raise ValueError(f"SteeringParams.{name} = {value!r} with {other} = {other_value!r}; allowed: both > 0 "
+                                 "(rack friction) or both 0 (no friction)")
 
 
 @dataclass(frozen=True)

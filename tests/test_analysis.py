@@ -126,7 +126,7 @@ def test_locked_wheel_hold_torque_keeps_the_free_wheel_at_zero():
     inputs = list(sys.input_labels)
     u = np.zeros(len(inputs))
     u[inputs.index("roll_torque")], u[inputs.index("prescribed_hand_torque")] = 2000.0, hold_nm
-    x = -np.linalg.solve(sys.A[np.ix_(keep, keep)], sys.B[keep] @ u)
+    x = assembly.steady_state(params, sys.A, sys.B @ u, sys.state_labels)
     states = [sys.state_labels[i] for i in keep]
     assert abs(x[states.index("steering_wheel_angle")]) < 1e-9
     assert x[states.index("yaw_rate")] == pytest.approx(yaw_rad_per_s, rel=1e-9)

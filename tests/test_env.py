@@ -144,6 +144,21 @@ def test_domain_randomisation_draws_from_the_env_generator():
     assert all(80 / 3.6 <= s <= 120 / 3.6 for s in speeds)
 
 
+def test_steering_friction_and_assist_can_be_randomised():
+    env = gym.make("AARB/Bump-v0", driver="hands_off",
+                   randomize={"steering_friction_nm": [1.0, 3.0], "eps_assist_gain": [1.0, 2.0]})
+    drawn = set()
+    for seed in (1, 2):
+        env.reset(seed=seed)
+        steering = env.unwrapped.fleet.params.steering
+        assert 1.0 <= steering.friction_torque_nm <= 3.0 and 1.0 <= steering.assist_gain <= 2.0
+        drawn.add((steering.friction_torque_nm, steering.assist_gain))
+        env.step(np.zeros(1))
+    assert len(drawn) == 2
+    with pytest.raises(ValueError, match=r"randomize\['steering_friction_nm'\]=\[0.0, 1.0\]"):
+        gym.make("AARB/Bump-v0", randomize={"steering_friction_nm": [0.0, 1.0]})
+
+
 def test_mixed_rewards_are_normalised_by_the_passive_episode():
     env = gym.make("AARB/Mixed-v0")
     _, info = env.reset(seed=5)

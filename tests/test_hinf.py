@@ -106,9 +106,8 @@ def test_makeweight_meets_its_three_gains():
 
 @pytest.mark.parametrize("driver", ["hands_off", "in_loop"])
 def test_discrete_controller_drives_a_full_bank_episode(driver):
-    """In the loop the episode runs its 10 s; hands off every policy leaves the lane on the 4 % bank (the
-    free steering wheel cancels most of the bar's yaw authority), the H-infinity car no earlier than the
-    passive one."""
+    """In the loop the episode runs its 10 s; hands off the passive car leaves the lane on the 4 % bank, the
+    H-infinity car no earlier (thesis 5.2.2: with setup 1 it holds the lane)."""
     env, policy = _policy(driver, "setup1")
     _, passive = _episode(env, Passive(env))
     _, actions = _episode(env, policy)
@@ -118,15 +117,20 @@ def test_discrete_controller_drives_a_full_bank_episode(driver):
     assert np.max(np.abs(actions)) > 0.0  # it does act
 
 
-@pytest.mark.parametrize("setup", ["setup1", "setup2"])
-def test_in_loop_bank_beats_the_passive_car(setup):
-    """With the roll weighting (the thesis's in-loop choice): the bar levels the body on the 4 % bank.
-    (With the yaw-rate weighting the in-loop controller fights the driver's lane keeping for the yaw rate
-    and does worse than the passive car on this reward; see the module docstring.)"""
-    env, policy = _policy("in_loop", setup, "roll")
-    passive, _ = _episode(env, Passive(env))
-    active, _ = _episode(env, policy)
-    assert active > passive + 1.0
+def test_in_loop_bank_levels_the_body_and_only_setup1_gains():
+    """With the roll weighting (the thesis's in-loop choice) on the 4 % bank: with setup 1 the episode costs
+    less than the passive car's; with setup 2 more, the levelling roll steers the car downhill and the
+    driver's torque rises (thesis 5.2.1, l. 1428: "steering
+    torque increases with setup-2"). (With the yaw-rate weighting the in-loop controller fights the
+    driver's lane keeping for the yaw rate; see the module docstring.)"""
+    cost = {}
+    for setup in ("setup1", "setup2"):
+        env, policy = _policy("in_loop", setup, "roll")
+        passive, _ = _episode(env, Passive(env))
+        active, _ = _episode(env, policy)
+        cost[setup] = (passive, active)
+    assert cost["setup1"][1] > cost["setup1"][0] + 1.0  # returns: higher is better
+    assert cost["setup2"][1] < cost["setup2"][0]
 
 
 def test_hands_off_bump_beats_the_passive_car():

@@ -1,0 +1,102 @@
+"""The steering system's own physics: rack friction (Dahl), the vertical-load moment, parameter checks."""
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from aarb_env import steering
+from aarb_env.vehicle import SteeringParams, preset
+
+
+@pytest.mark.parametrize("changes, field", [
+    ({"friction_torque_nm": -1.0}, "friction_torque_nm"),
+    ({"friction_stiffness_nm_per_rad": -5.0}, "friction_stiffness_nm_per_rad"),
+    ({"friction_torque_nm": float("nan")}, "friction_torque_nm"),
+    ({"friction_torque_nm": 0.0}, "friction_torque_nm"),  # sigma > 0 with no Coulomb level
+    ({"friction_stiffness_nm_per_rad": 0.0}, "friction_stiffness_nm_per_rad"),  # T_c > 0 with no stiffness
+    ({"damping_nms_per_rad": -0.1}, "damping_nms_per_rad"),
+])
+def test_bad_friction_parameters_name_the_field_and_the_range(changes, field):
+    with pytest.raises(ValueError, match=rf"SteeringParams\.{field}"):
+        SteeringParams(**changes)
+
+
+def test_friction_can_be_switched_off():
+    free = SteeringParams(friction_torque_nm=0.0, friction_stiffness_nm_per_rad=0.0)
+    params = preset().with_changes(steering=free)
+    assert np.all(steering.dahl_correction(params, np.array([1.0, -2.0]), np.array([0.0, 0.0])) == 0.0)
+
+
+def _axis_moment_lever(caster_rad, kingpin_rad, trail_m, scrub_m) -> float:
+    """Exact moment of a unit upward road force on the left front wheel about its steering axis,
+    by the vector product (no small angles): the lever [m] (moment = -F_z * lever)."""
+    axis = np.array([-math.tan(caster_rad), -math.tan(kingpin_rad), 1.0])
+    axis /= np.linalg.norm(axis)
+    contact = np.array([-trail_m, scrub_m, 0.0])  # from where the axis meets the ground; outboard is +y
+    return -float(axis @ np.cross(contact, np.array([0.0, 0.0, 1.0])))
+
+
+def test_vertical_load_lever_matches_a_hand_calculation():
+    """d sin(nu) + t_c sin(lambda): 0.02 sin 6 deg + 0.02 sin 13 deg = 2.09 + 4.50 = 6.59 mm for the sedan;
+    the exact vector moment agrees to second order in the angles."""
+    params = preset()
+    kc = params.kinematics
+    lever = steering.vertical_load_lever_m(params)
+    assert lever == pytest.approx(0.02 * math.sin(math.radians(6)) + 0.02 * math.sin(math.radians(13)), rel=1e-12)
+    assert lever == pytest.approx(6.59e-3, abs=0.01e-3)
+    exact = _axis_moment_lever(kc.caster_angle_rad, kc.kingpin_inclination_rad, kc.caster_trail_m, kc.scrub_radius_m)
+    assert lever == pytest.approx(exact, rel=0.03)
+    # each term alone, and the right wheel mirrors the left
+    assert _axis_moment_lever(kc.caster_angle_rad, 0.0, 0.0, kc.scrub_radius_m) == pytest.approx(
+        kc.scrub_radius_m * math.sin(kc.caster_angle_rad), rel=1e-3)
+    assert _axis_moment_lever(0.0, kc.kingpin_inclination_rad, kc.caster_trail_m, 0.0) == pytest.approx(
+        kc.caster_trail_m * math.sin(kc.kingpin_inclination_rad), rel=0.03)
+
+
+def test_more_load_on_the_left_front_wheel_steers_right():
+    """Sign of the vertical-load term (ISO 8855, positive left): more load on the left wheel than on the
+    right turns the wheels right, by lever x load difference."""
+    from aarb_env.linear import Signals
+    params = preset()
+    sig = Signals(("fy_fl", "fy_fr", "dfz_fl", "dfz_fr", "delta"), ())
+    moment = steering.kingpin_moment(params, sig("fy_fl"), sig("fy_fr"), sig("dfz_fl"), sig("dfz_fr"), sig("delta"))
+    per_newton = moment.X[0]
+    assert per_newton[2] == pytest.approx(-steering.vertical_load_lever_m(params))
+    assert per_newton[3] == pytest.approx(steering.vertical_load_lever_m(params))
+    assert per_newton[0] < 0 and per_newton[1] < 0  # a lateral force to the left is aligned back (trail)
+
+
+def test_dahl_friction_saturates_at_its_coulomb_level_and_is_a_spring_at_rest():
+    """Sliding at a constant rate the Dahl law tends to T_c with the pre-sliding distance T_c / sigma
+    (T_f = T_c (1 - exp(-sigma x / T_c))); the linear law hands off is the stuck spring sigma * omega."""
+    params = preset()
+    s = params.steering
+    from aarb_env.linear import Signals
+    sig = Signals(("rate", "friction"), ())
+    stuck = steering.friction_rate_linear(params, sig("rate"), sig("friction"), 0.0)
+    assert stuck.X[0] == pytest.approx([s.friction_stiffness_nm_per_rad, 0.0])
+    rate, dt, friction, travel = 0.05, 1e-5, 0.0, 0.0
+    for _ in range(int(0.4 / dt)):  # 20 mrad: ten pre-sliding ranges
+        friction += dt * (s.friction_stiffness_nm_per_rad * rate
+                          + steering.dahl_correction(params, np.array(rate), np.array(friction)))
+        travel += rate * dt
+    expected = s.friction_torque_nm * (1 - math.exp(-s.friction_stiffness_nm_per_rad * travel / s.friction_torque_nm))
+    assert friction == pytest.approx(expected, rel=1e-3)
+    assert friction == pytest.approx(s.friction_torque_nm, rel=1e-3)
+
+
+def test_in_loop_linearisation_relaxes_the_friction():
+    """In the loop the linear law is Dahl's with |omega| replaced by the driver's effective rate: at low
+    frequency a damper T_c / |omega|_eff; hands off the leak is zero (stuck)."""
+    params = preset()
+    s = params.steering
+    from aarb_env.linear import Signals
+    sig = Signals(("rate", "friction"), ())
+    leaky = steering.friction_rate_linear(params, sig("rate"), sig("friction"), 0.12)
+    sigma, leak = leaky.X[0]
+    assert sigma == pytest.approx(s.friction_stiffness_nm_per_rad)
+    assert -sigma / leak == pytest.approx(s.friction_torque_nm / 0.12)  # N m s/rad at low frequency
+    free = params.with_changes(steering=replace(s, friction_torque_nm=0.0, friction_stiffness_nm_per_rad=0.0))
+    assert np.all(steering.friction_rate_linear(free, sig("rate"), sig("friction"), 0.12).X == 0.0)
