@@ -99,27 +99,7 @@ class EpisodeLQ:
             self._solve_constrained(A, B, f, H, G, h, W, np.clip(u, -self.max_torque_nm, self.max_torque_nm))
 
     def _solve(self, A, B, f, H, G, h, W) -> None:
-        m, K_steps = self.m, self.num_steps
-        P, q, c = np.zeros((m, m)), np.zeros(m), 0.0
-        self.K = np.zeros((K_steps, 1, m))
-        self.kff = np.zeros(K_steps)
-        HW, GW = H.T @ W, G.T @ W
-        Qxx0, Qxu0, Quu0 = HW @ H, HW @ G, GW @ G
-        for k in range(K_steps - 1, -1, -1):
-            Pf_q = P @ f[k] + q
-            Qxx = Qxx0 + A.T @ P @ A
-            Qxu = Qxu0 + A.T @ P @ B
-            Quu = Quu0 + B.T @ P @ B
-            qx = HW @ h[k] + A.T @ Pf_q
-            qu = GW @ h[k] + B.T @ Pf_q
-            gain = np.linalg.solve(Quu, Qxu.T)
-            feed = np.linalg.solve(Quu, qu)
-            c = float(h[k] @ W @ h[k] + f[k] @ P @ f[k] + 2 * q @ f[k] + c - qu @ feed)
-            P = Qxx - Qxu @ gain
-            P = 0.5 * (P + P.T)
-            q = qx - Qxu @ feed
-            self.K[k], self.kff[k] = gain, feed[0]
-        self.cost_from_rest = c
+        self.K, self.kff, self.cost_from_rest = riccati_backward(A, B, f, H, G, h, W)
         """The optimal episode cost from the rest state (the env's raw cost, before any normalisation)."""
 
     def _rollout(self, A, B, f, H, G, h, W):
@@ -163,6 +143,35 @@ class EpisodeLQ:
         if self.open_loop is not None:
             return float(self.open_loop[k])
         return float(-(self.K[k] @ xi)[0] - self.kff[k])
+
+
+def riccati_backward(A, B, f, H, G, h, W) -> tuple[np.ndarray, np.ndarray, float]:
+    """Dynamic programming backwards over an episode of K steps (a Riccati recursion with feed-forward):
+    xi[k+1] = A_k xi[k] + B_k u[k] + f[k], step cost e' W e with e = H_k xi[k] + G_k u[k] + h[k]. A, B, H,
+    G are one matrix for every step or a stack of K (time-varying). Returns the law u[k] = -K[k] xi[k] -
+    kff[k] as (K (K, 1, m), kff (K,)) and the optimal cost from xi[0] = 0."""
+    K_steps, m = len(h), f.shape[1]
+    per_step = lambda M: M if M.ndim == 3 else np.broadcast_to(M, (K_steps,) + M.shape)  # noqa: E731
+    A, B, H, G = per_step(A), per_step(B), per_step(H), per_step(G)
+    P, q, c = np.zeros((m, m)), np.zeros(m), 0.0
+    gains, feeds = np.zeros((K_steps, 1, m)), np.zeros(K_steps)
+    for k in range(K_steps - 1, -1, -1):
+        HW, GW = H[k].T @ W, G[k].T @ W
+        Pf_q = P @ f[k] + q
+        AP = A[k].T @ P
+        Qxx = HW @ H[k] + AP @ A[k]
+        Qxu = HW @ G[k] + AP @ B[k]
+        Quu = GW @ G[k] + B[k].T @ P @ B[k]
+        qx = HW @ h[k] + A[k].T @ Pf_q
+        qu = GW @ h[k] + B[k].T @ Pf_q
+        gain = np.linalg.solve(Quu, Qxu.T)
+        feed = np.linalg.solve(Quu, qu)
+        c = float(h[k] @ W @ h[k] + f[k] @ P @ f[k] + 2 * q @ f[k] + c - qu @ feed)
+        P = Qxx - Qxu @ gain
+        P = 0.5 * (P + P.T)
+        q = qx - Qxu @ feed
+        gains[k], feeds[k] = gain, feed[0]
+    return gains, feeds, c
 
 
 def augmented_state(fleet, car: int = 0, sim=None) -> np.ndarray:

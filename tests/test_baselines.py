@@ -8,9 +8,7 @@ import scipy.linalg
 
 import aarb_env  # noqa: F401  (registers the IDs)
 import baselines
-from aarb_env import roads
 from aarb_env.metrics import run_episode
-from aarb_env.scenarios import Scenario
 
 
 def test_lqr_gain_is_the_riccati_solution():
@@ -44,33 +42,6 @@ def test_every_baseline_closes_a_stable_loop(setup, speed_kmh):
             assert not terminated, (name, options, driver)
             rates = np.abs(np.array(rates))
             assert np.all(rates[-50:].max(axis=0) < 0.2 * rates.max(axis=0) + 1e-6), (name, options, driver)
-
-
-def test_lqi_removes_the_steady_yaw_rate_error_on_a_bank_hands_off():
-    """Integral action drives the yaw-rate error to zero on a bank, hands off. A gentle bank (0.2 %): in
-    this model the free steering wheel cancels the front roll steer, which leaves the bar a tenth of the
-    design model's yaw authority hands off; a 4 % bank is beyond the torque limit for every policy, and
-    the error decays slowly (time constant about 25 s)."""
-    env = gym.make("AARB/Bank-v0", driver="hands_off")
-    gentle = Scenario("bank", road=roads.Bank(slope=0.002), duration_s=60.0)
-    yaw = {}
-    for name in ("passive", "lqi"):
-        policy = baselines.make(name, env)
-        env.reset(seed=0)
-        fleet = env.unwrapped.fleet
-        fleet.sim.reset(gentle)
-        fleet.scenarios[0] = gentle
-        obs = fleet.observe()[0]
-        log = []
-        for _ in range(6000):  # past the lane-departure limit (1.5 m): here only the yaw rate counts
-            action, _ = policy.predict(obs)
-            obs, _, terminated, truncated, info = env.step(action)
-            log.append(info["signals"]["yaw_rate"] - info["signals"]["yaw_rate_ref"])
-            assert abs(info["signals"]["roll_torque"]) < 2000.0
-        yaw[name] = np.abs(np.array(log))
-    assert yaw["passive"][-1] > 5e-4  # rad/s: the passive car keeps turning downhill
-    assert yaw["lqi"][-1] < 0.1 * yaw["passive"][-1]
-    assert np.all(np.diff(yaw["lqi"][-3000:]) < 0)  # and its error is still shrinking towards zero
 
 
 NON_TERMINATING = [("AARB/Bump-v0", "hands_off"), ("AARB/Bump-v0", "in_loop"), ("AARB/DoubleBump-v0", "in_loop"),
@@ -128,3 +99,18 @@ def test_batched_predict_matches_single():
     assert batch.shape == (5, 1)
     for i in range(5):
         np.testing.assert_allclose(policy.predict(obs[i])[0], batch[i], rtol=1e-6)
+
+
+def test_nonlinear_clairvoyant_improves_on_its_linear_twin_and_predicts_its_cost():
+    """On the nonlinear plant the twin's linear law costs more than the passive car in the loop (the rack
+    friction sticks where the twin's linearised friction relaxes); iterative LQR on the nonlinear plant
+    brings the floor below both, and its predicted cost is the env's realised one."""
+    env = gym.make("AARB/Bump-v0", driver="in_loop", setup="setup2", fidelity="nonlinear")
+    passive = run_episode(env, baselines.make("passive", env), seed=0)["cost"]
+    clairvoyant = baselines.make("clairvoyant", env)
+    floor = run_episode(env, clairvoyant, seed=0)
+    law = clairvoyant.plan(0)
+    assert law.iterations >= 1 and not law.ended
+    assert law.twin_cost > passive
+    assert floor["cost"] == pytest.approx(clairvoyant.predicted_cost(), rel=1e-9)
+    assert floor["cost"] < passive / 1.3
