@@ -31,7 +31,7 @@ from agents.config import ALGO_PARAMS, BASELINE_NAMES, ConfigError, parse, read_
 from agents.config import _Reader as Reader
 from agents.evaluate import (AgentRun, PolicySpec, evaluate, parse_policies, training_env_kwargs, write_atomic_bytes,
                              write_results)
-from agents.report import summarize, summary_markdown, write_report
+from agents.report import discrimination_line, summarize, summary_markdown, write_report
 from agents.suite import Suite, parse_suite
 
 DEFAULT_BENCHMARK = Path(__file__).resolve().parent.parent / "configs" / "benchmark.yaml"
@@ -243,7 +243,9 @@ def run_benchmark(path: "str | Path" = DEFAULT_BENCHMARK, quick: bool = False, o
     ])
     report = write_report(bench_dir, title="aarb-gym benchmark", preamble=preamble)
     log("")
-    log(summary_markdown(summarize(rows)))
+    summary = summarize(rows)
+    log(summary_markdown(summary))
+    log("\n" + discrimination_line(summary))
     log(f"\nreport: {report} ({total_s:.0f} s)")
     return report
 

@@ -124,6 +124,40 @@ def summary_markdown(summary: dict) -> str:
     return "\n".join(lines)
 
 
+DISCRIMINATION = 1.3
+"""A cell discriminates when the passive car costs at least this many times the clairvoyant floor and not
+every realisable policy ends every episode early."""
+
+
+def discrimination(summary: dict) -> list[tuple[str, float, bool, bool]]:
+    """Per cell: (cell, passive cost / floor, whether every realisable policy ended every episode early,
+    whether the cell discriminates)."""
+    out = []
+    for cell, table in summary.items():
+        passive = table.get(REFERENCE)
+        ratio = passive["ratio_clairvoyant"][0] if passive and passive["status"] == "ok" else math.nan
+        realisable = [e for p, e in table.items() if p != ORACLE and e["status"] == "ok"]
+        all_ended = bool(realisable) and all(e["terminated"] == e["seeds"] for e in realisable)
+        out.append((cell, ratio, all_ended, bool(ratio >= DISCRIMINATION) and not all_ended))
+    return out
+
+
+def discrimination_markdown(summary: dict) -> str:
+    """The table of ``discrimination``, and a line naming the cells that do not discriminate."""
+    rows = discrimination(summary)
+    lines = ["| cell | passive / floor | every policy ended early | discriminates |", "|---|---|---|---|"]
+    lines += [f"| {cell} | {ratio:.3g} | {'yes' if ended else 'no'} | {'yes' if ok else '**no**'} |"
+              for cell, ratio, ended, ok in rows]
+    return "\n".join(lines) + "\n\n" + discrimination_line(summary)
+
+
+def discrimination_line(summary: dict) -> str:
+    rows = discrimination(summary)
+    weak = [f"{cell} ({ratio:.3g}{', all ended' if ended else ''})" for cell, ratio, ended, ok in rows if not ok]
+    return (f"{len(rows) - len(weak)} of {len(rows)} cells discriminate (passive >= {DISCRIMINATION}x the floor, "
+            f"not every policy ended early)" + (f"; not: {', '.join(weak)}" if weak else ""))
+
+
 def cell_markdown(cell: str, table: dict, figure: str | None) -> str:
     lines = [f"### {cell}", ""]
     header = ["policy", *[label for _, label, _ in COLUMNS], "cost / passive", "cost / clairvoyant", "ended early"]
@@ -192,6 +226,10 @@ def write_report(out_dir: "str | Path", title: str = "aarb-gym evaluation", prea
              "the best realisable one (the clairvoyant oracle excluded), and how many of its episodes left the "
              "lane or rolled past 10 deg (their cost holds the termination penalty).", "",
              summary_markdown(summary), "",
+             "## Does each cell discriminate?", "",
+             "The passive car's cost as a ratio to the floor (taken per seed, then averaged): near 1 a cell "
+             "cannot tell policies apart; so too where every policy leaves the lane.", "",
+             discrimination_markdown(summary), "",
              "## Cells", "",
              "Mean ± 95 % interval over the seeds (Student's t). Cost includes any early-termination penalty; "
              "the ratios are taken per seed (paired) and averaged. Bold: the best realisable policy.", ""]

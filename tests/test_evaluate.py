@@ -185,3 +185,27 @@ def test_a_trained_agent_drives_the_cells_it_was_trained_for(tmp_path):
     assert status[("zip", "setup1")]["status"] == "ok"  # a model file finds its run's config.yaml
     assert status[("agent", "setup2")]["status"] == "n/a" and "setup1/hands_off" in status[("agent", "setup2")]["error"]
     assert Cell("bump", "setup1", "hands_off", "design").label == "bump/setup1/hands_off/design"
+
+
+def test_discrimination_flags_cells_that_cannot_tell_policies_apart():
+    from agents.report import discrimination, discrimination_line, summarize
+
+    def row(policy, cell, seed, cost, terminated=False):
+        scenario, setup, driver, fidelity = cell.split("/")
+        return {"policy": policy, "scenario": scenario, "setup": setup, "driver": driver, "fidelity": fidelity,
+                "seed": seed, "status": "ok", "error": "", "cost": cost, "terminated": terminated,
+                **{key: 0.0 for key in ("peak_roll_deg", "rms_yaw_rate_error_degps", "peak_lateral_deviation_m",
+                                        "rms_steering_wheel_torque_nm", "roll_torque_energy_kn2m2s", "running_cost")}}
+    rows = []
+    for seed in (0, 1):
+        rows += [row("passive", "bump/setup1/in_loop/design", seed, 2.0), row("clairvoyant", "bump/setup1/in_loop/design", seed, 1.0),
+                 row("passive", "corner/setup1/in_loop/design", seed, 1.2), row("clairvoyant", "corner/setup1/in_loop/design", seed, 1.0),
+                 row("passive", "bank/setup1/hands_off/design", seed, 90.0, True),
+                 row("lqi", "bank/setup1/hands_off/design", seed, 80.0, True),
+                 row("clairvoyant", "bank/setup1/hands_off/design", seed, 1.0)]
+    flags = {cell: (ratio, ended, ok) for cell, ratio, ended, ok in discrimination(summarize(rows))}
+    assert flags["bump/setup1/in_loop/design"] == (pytest.approx(2.0), False, True)
+    assert flags["corner/setup1/in_loop/design"][2] is False  # 1.2 < 1.3
+    assert flags["bank/setup1/hands_off/design"][1:] == (True, False)  # every realisable policy ended early
+    line = discrimination_line(summarize(rows))
+    assert line.startswith("1 of 3 cells discriminate") and "corner/setup1/in_loop/design (1.2)" in line
