@@ -1,7 +1,7 @@
 # PPO on the mixed distribution, driver out of the loop.
 # Design fidelity here; an agent trained on design does not transfer to `full`/`nonlinear` (bump cost 727x
 # the floor on full). `--set env.kwargs.fidelity=full` (as aarb bench does) trains on the full linear model at
-# the same speed: best score 3.4 (seed 0) and 21.7 (seed 1) at 3 M steps, vs passive 34 on full.
+# the same speed: with the frictionless steering of earlier versions best score 3.4 (seed 0) and 21.7 (seed 1) at 3 M steps, vs passive 34 on full.
 env:
   id: AARB/Mixed-v0
   # normalize_floor: passive cost + 0.001 per second as the normaliser (see aarb_env/fleet.py)
@@ -37,7 +37,7 @@ total_timesteps: 3000000   # about 100 s here; still improving (seed 0: 44.9 at 
 eval:
   every_steps: 500000
   episodes: 1
-  # bank and corner hands off are beyond the bar's authority in this model (see README): not scored here
-  scenarios: [bump, double_bump, gust, rough_road]
+  # the benchmark's scenarios (the rack friction holds a hands-off wheel: bank and corner are within reach) and two more
+  scenarios: [bump, double_bump, bank, corner, gust, rough_road]
   baselines: [passive, lqr, lqi]
   figure_scenario: bump

@@ -35,7 +35,7 @@ total_timesteps: 3000000   # about 100 s here (budget and learning rate as ppo_m
 eval:
   every_steps: 500000
   episodes: 1
-  # bank and corner hands off are beyond the bar's authority in this model (see README): not scored here
-  scenarios: [bump, double_bump, gust, rough_road]
+  # the benchmark's scenarios (the rack friction holds a hands-off wheel: bank and corner are within reach) and two more
+  scenarios: [bump, double_bump, bank, corner, gust, rough_road]
   baselines: [passive, lqr, lqi, preview_lqr]
   figure_scenario: bump

@@ -1,6 +1,7 @@
 # PPO on the mixed distribution, lane-keeping driver in the loop.
 # Design fidelity here; trained on design it is 4-7x the floor on nonlinear bumps. `--set
-# env.kwargs.fidelity=nonlinear` (as aarb bench does; ~8 k env-steps/s): best score 1.28 at 0.75 M steps, and
+# env.kwargs.fidelity=nonlinear` (as aarb bench does; ~8 k env-steps/s): with the frictionless steering of
+# earlier versions best score 1.28 at 0.75 M steps, and
 # it transfers to design and full (1.3-1.5 on the bumps, LQI 1.9-4.0).
 env:
   id: AARB/Mixed-v0

@@ -1,5 +1,5 @@
 # SAC on the mixed distribution, driver out of the loop (same settings as sac_mixed_in_loop.yaml).
-# Measured (design fidelity, setup1, 8 envs, 2-core CPU alone: ~44 s for 40 k steps with 5 evaluations): best
+# Measured with the frictionless steering of earlier versions (design fidelity, setup1, 8 envs, 2-core CPU alone: ~44 s for 40 k steps with 5 evaluations): best
 # score 46.6 (seed 0, at 40 k) and 18.0 (seed 1, at 30 k) vs passive 63.8, LQR 8.2; the gust stays ~950 (passive
 # 257) in every run; learning_rate 1e-4: 48.3 (seed 0).
 env:
@@ -41,7 +41,7 @@ total_timesteps: 40000
 eval:
   every_steps: 10000
   episodes: 1
-  # bank and corner hands off are beyond the bar's authority in this model (see README): not scored here
-  scenarios: [bump, double_bump, gust, rough_road]
+  # the benchmark's scenarios (the rack friction holds a hands-off wheel: bank and corner are within reach) and two more
+  scenarios: [bump, double_bump, bank, corner, gust, rough_road]
   baselines: [passive, lqr, lqi]
   figure_scenario: bump

@@ -1,5 +1,5 @@
 # SAC on the mixed distribution, lane-keeping driver in the loop.
-# Measured (design fidelity, setup1, 8 envs, 2-core CPU alone: ~1 k env-steps/s, ~48 s for 40 k steps with
+# Measured with the frictionless steering of earlier versions (design fidelity, setup1, 8 envs, 2-core CPU alone: ~1 k env-steps/s, ~48 s for 40 k steps with
 # 5 evaluations): best score 1.38 (seed 0, at 20 k) and 1.37 (seed 1, at 30 k) vs passive 1.96, LQR 2.51;
 # with more steps the bump gains overgrow (4-50 by 60-80 k), so the best model is the one kept.
 env:
