@@ -11,7 +11,8 @@ object API (no pyplot state); ``format_report`` prints plain-text tables. ``anal
 4. DC gains roll torque -> roll and -> yaw rate [dB] (thesis 2.11).
 5. Bode plots of both, setup 1 and setup 2 overlaid (thesis fig. 2.14).
 6. The K&C sensitivity table (thesis 4.4, tables 4.1/4.2): steering-wheel torque and yaw rate after a
-   +-2000 N m roll-torque step at 100 km/h, steering wheel held at 0 deg.
+   +-2000 N m roll-torque step at 100 km/h, steering wheel held at 0 deg; bump steer and camber, and
+   static toe and camber through the tyres' load sensitivity; the thesis's figures with its "BS 0.1".
 
 SI units inside; dB and degrees only in the outputs, named so (``*_db``, ``*_deg``, ``*_deg_per_s``).
 """
@@ -28,7 +29,8 @@ import scipy.linalg
 
 from aarb_env import assembly, plant
 from aarb_env.driver import Driver
-from aarb_env.vehicle import KINEMATIC_SETUPS, KMH, VehicleParams, preset
+from aarb_env.tyres import LateralTyres
+from aarb_env.vehicle import KINEMATIC_SETUPS, KMH, WHEELS, VehicleParams, preset
 
 # --- thesis reference values ----------------------------------------------------------------------------
 
@@ -372,28 +374,114 @@ def plot_poles(summaries: list[PoleSummary], path: str) -> str:
 
 # --- 6. K&C sensitivity (thesis 4.4, tables 4.1/4.2) -------------------------------------------------
 
-def locked_wheel_system(params: VehicleParams, speed_mps: float, full: bool = False) -> control.StateSpace:
+THESIS_KC_BUMP_STEER_RAD_PER_M = 0.1
+""""BS 0.1" of tables 4.1/4.2: the base bump-steer gradient [rad/m] (front; see ``thesis_bump_steer``)."""
+THESIS_KC_STATIC_TOE_RAD = 0.01
+"""Base static toe of tables 4.1/4.2 [rad] (positive: toe-in, CarMaker's +r_z on the right wheel, 4.1)."""
+THESIS_KC_STATIC_CAMBER_RAD = 0.01
+"""Base static camber of tables 4.1/4.2 [rad] (taken as positive camber, top outward, thesis 2.1)."""
+BUMP_STEER_VARIANTS = ("preset_scaled", "uniform")
+"""How "BS 0.1" is put on our car (``thesis_bump_steer``)."""
+
+
+def front_load_sensitivity(params: VehicleParams, static_toe_rad: float,
+                           static_camber_rad: float) -> np.ndarray:
+    """dF_y,i/dF_z,i [N/N] per wheel (fl, fr, rl, rr) that static toe and camber of the front wheels add.
+
+    The thesis's K&C study varies the front axle only (4.1, l. 1037). Tyre law of ``aarb_env.tyres``:
+    F_y,i = C(F_z,i) (alpha_i + delta_s,i) + K_gamma,i (F_z,i / F_z0,i) (gamma_i + gamma_s,i), with the
+    magic formula's cornering-stiffness law C(F_z) (Bakker, Pacejka and Lidner 1989) and the camber
+    force proportional to the load. Static toe-in delta_s: delta_s,fl = -delta_s, delta_s,fr = +delta_s
+    (the left wheel steers right); static camber gamma_s, top outward: it pushes the left tyre to +y and
+    the right one to -y (gamma_s,fl = +gamma_s, gamma_s,fr = -gamma_s in our force sign). At the static
+    loads the static forces cancel left to right; to first order in alpha, gamma and dF_z the law is the
+    linear tyre plus g_i dF_z,i with g_i = C'(F_z0,i) delta_s,i + K_gamma,i gamma_s,i / F_z0,i (the
+    products C' dF_z alpha are second order). C' is the law's derivative at the static load, by central
+    differences on ``LateralTyres.cornering_stiffness`` (0.6 C_alpha / F_z0 with the default c2 = 2 F_z0)."""
+    tyres = LateralTyres(params)
+    load = tyres.static_load_n
+    step = 1e-4 * load
+    slope = (tyres.cornering_stiffness(load + step) - tyres.cornering_stiffness(load - step)) / (2.0 * step)
+    toe = np.array([-static_toe_rad, static_toe_rad, 0.0, 0.0])
+    camber = np.array([static_camber_rad, -static_camber_rad, 0.0, 0.0])
+    return slope * toe + np.array(params.kinematics.camber_stiffness_n_per_rad()) * camber / load
+
+
+def _close_tyre_loop(sys: control.StateSpace, params: VehicleParams, sensitivity: np.ndarray) -> control.StateSpace:
+    """``sys`` (built with tyre-force inputs) with those inputs closed by the linear tyre law plus the
+    load terms: F_y,i = C_i alpha_i + K_gamma,i gamma_i + g_i dF_z,i (eq. 2.3, 2.35; ``front_load_sensitivity``).
+    The slip, camber and load outputs do not depend on the tyre forces, so the loop is algebraic-free."""
+    inputs, outputs = list(sys.input_labels), list(sys.output_labels)
+    tyre = [inputs.index(name) for name in plant.TYRE_FORCE_INPUTS]
+    other = [i for i in range(len(inputs)) if i not in tyre]
+    rows = [outputs.index(f"{prefix}_{w}") for prefix in ("slip_angle", "camber", "wheel_load_change") for w in WHEELS]
+    if np.any(sys.D[np.ix_(rows, tyre)]):
+        raise ValueError("the tyre law's inputs depend on the tyre forces: an algebraic loop")
+    cornering = params.per_wheel("cornering_stiffness_front_n_per_rad", "cornering_stiffness_rear_n_per_rad")
+    law = np.hstack([np.diag(cornering), np.diag(params.kinematics.camber_stiffness_n_per_rad()),
+                     np.diag(sensitivity)])  # F = law @ [slip; camber; load change]
+    force_x, force_u = law @ sys.C[rows], law @ sys.D[rows][:, other]
+    B_f, D_f = sys.B[:, tyre], sys.D[:, tyre]
+    return control.ss(sys.A + B_f @ force_x, sys.B[:, other] + B_f @ force_u, sys.C + D_f @ force_x,
+                      sys.D[:, other] + D_f @ force_u, states=list(sys.state_labels),
+                      inputs=[inputs[i] for i in other], outputs=outputs, name=sys.name)
+
+
+def _toe_lift_row(sys: control.StateSpace, params: VehicleParams,
+                  static_toe_rad: float) -> tuple[np.ndarray, np.ndarray]:
+    """The kingpin moment [N m] that static toe adds through the kingpin inclination, as (C row, D row):
+    per wheel the lift moment is -F_z,i d sin(lambda) delta_i (Gillespie 1992, ch. 8, the lift moment of
+    the kingpin inclination, as in ``steering.kingpin_moment``, summed over the wheels on one rack); with delta_fl = -delta_s, delta_fr = +delta_s the static parts cancel and
+    d sin(lambda) delta_s (dF_z,fl - dF_z,fr) remains."""
+    outputs = list(sys.output_labels)
+    fl, fr = outputs.index("wheel_load_change_fl"), outputs.index("wheel_load_change_fr")
+    kc = params.kinematics
+    lever = kc.scrub_radius_m * math.sin(kc.kingpin_inclination_rad) * static_toe_rad
+    return lever * (sys.C[fl] - sys.C[fr]), lever * (sys.D[fl] - sys.D[fr])
+
+
+def locked_wheel_system(params: VehicleParams, speed_mps: float, full: bool = False, static_toe_rad: float = 0.0,
+                        static_camber_rad: float = 0.0) -> control.StateSpace:
     """The car with its steering wheel held at 0 rad, from ``roll_torque`` [N m] to
     ``steering_wheel_torque`` (the hand torque that holds it) [N m] and ``yaw_rate`` [rad/s].
 
     Built from ``assembly.vehicle_system`` with a hands-off driver, whose hand torque is the prescribed
     input: holding the wheel (angle = rate = 0, so acceleration = 0) fixes that input through the column
     equation, T_hand = -(a_row x + b_row T_arb) / b_hand. Lane states do not feed back and are dropped.
+    The wheel is held from rest, so the rack friction never deflects (T_f = 0).
+
+    Static toe-in and camber of the front wheels [rad] (thesis 4.4) enter as the linear perturbation of
+    the tyre law through the tyres' load sensitivity (``front_load_sensitivity``) and, for the toe, of
+    the kingpin moment through the kingpin inclination (``_toe_lift_row``). Neglected: the scrub-radius
+    change of static camber (R_wheel * gamma_s: the parameters have no wheel radius; about 3 mm at 0.01 rad
+    for a 0.3 m wheel, of the order of 1e-2 N m at the steering wheel) and the load dependence of the
+    pneumatic trail.
     """
     sys = assembly.vehicle_system(params, speed_mps, full, Driver(mode="hands_off"),
-                                  roll_moment_of_lateral_force=full)
+                                  roll_moment_of_lateral_force=full, linear_tyres=False)
+    sys = _close_tyre_loop(sys, params, front_load_sensitivity(params, static_toe_rad, static_camber_rad))
     states = list(sys.state_labels)
     car = [states.index(s) for s in (plant.FULL_STATES if full else plant.REDUCED_STATES)]
     torque = list(sys.input_labels).index("roll_torque")
     hand = list(sys.input_labels).index("prescribed_hand_torque")
     column = states.index("steering_wheel_rate")
     yaw = list(sys.output_labels).index("yaw_rate")
+    lift_x, lift_u = _toe_lift_row(sys, params, static_toe_rad)
+    to_column = 1.0 / (params.steering.ratio * params.steering.inertia_kgm2)  # steering.column_acceleration
+    a_row = sys.A[column, car] + to_column * lift_x[car]
+    b_row = sys.B[column, torque] + to_column * lift_u[torque]
     b_hand = sys.B[column, hand]
-    C = np.vstack([-sys.A[column, car] / b_hand, sys.C[yaw, car]])
-    D = np.array([[-sys.B[column, torque] / b_hand], [sys.D[yaw, torque]]])
+    C = np.vstack([-a_row / b_hand, sys.C[yaw, car]])
+    D = np.array([[-b_row / b_hand], [sys.D[yaw, torque]]])
     return control.ss(sys.A[np.ix_(car, car)], sys.B[car][:, [torque]], C, D,
                       states=[states[i] for i in car], inputs=["roll_torque"],
                       outputs=["steering_wheel_torque", "yaw_rate"], name="locked_steering_wheel")
+
+
+def unassisted_hold_torque_nm(params: VehicleParams, hold_torque_nm: float) -> float:
+    """The holding torque without the EPS assist, -M_kingpin / i_s [N m]: the wheel held at rest
+    (omega = 0, T_f = 0) makes ``steering.column_acceleration`` zero, (1 + k_assist) T_hand = -M_kingpin / i_s."""
+    return (1.0 + params.steering.assist_gain) * hold_torque_nm
 
 
 def step_values(sys: control.StateSpace, step: float, time_s: float) -> tuple[np.ndarray, np.ndarray]:
@@ -413,32 +501,68 @@ def kc_variant(params: VehicleParams, bump_steer_scale: float, bump_camber_scale
     return params.with_changes(kinematics=kinematics)
 
 
-def _axis_scales(axis: str) -> tuple[str, float]:
-    """("BS" | "BC" | other, scale) of a KC_AXES entry."""
+def thesis_bump_steer(params: VehicleParams, variant: str = "preset_scaled",
+                      front_rad_per_m: float = THESIS_KC_BUMP_STEER_RAD_PER_M) -> VehicleParams:
+    """The car with the thesis's "BS 0.1" [rad/m] (tables 4.1/4.2), signs as the preset's gradients.
+
+    ``preset_scaled``: the preset's four gradients times front_rad_per_m / |front gradient| (0.071 ->
+    0.1 front, 0.031 -> 0.044 rear). The tests use this one: only the lumped gradients C s + K cb are
+    identifiable from the published A.1/A.5, and scaling keeps their rear/front ratio, so the car stays
+    the one behind A.1 up to one factor on its roll steer. ``uniform``: all four at front_rad_per_m
+    (the rear tripled), a different car; reported beside it."""
+    gradients = params.kinematics.bump_steer_rad_per_m
+    if variant == "preset_scaled":
+        scale = front_rad_per_m / abs(gradients[0])
+        new = tuple(scale * g for g in gradients)
+    elif variant == "uniform":
+        new = tuple(math.copysign(front_rad_per_m, g) for g in gradients)
+    else:
+        raise ValueError(f"unknown bump-steer variant {variant!r}; allowed: {list(BUMP_STEER_VARIANTS)}")
+    return params.with_changes(kinematics=replace(params.kinematics, bump_steer_rad_per_m=new))
+
+
+@dataclass(frozen=True)
+class KcSetting:
+    """One simulated K&C combination: bump-steer and bump-camber scales of the car's gradients [-],
+    static toe-in and static camber of the front wheels [rad]."""
+
+    bump_steer_scale: float = 0.0
+    bump_camber_scale: float = 0.0
+    static_toe_rad: float = 0.0
+    static_camber_rad: float = 0.0
+
+
+_KC_LEVEL = {"BS": ("bump_steer_scale", 1.0), "BC": ("bump_camber_scale", 1.0),
+             "toe": ("static_toe_rad", THESIS_KC_STATIC_TOE_RAD),
+             "camber": ("static_camber_rad", THESIS_KC_STATIC_CAMBER_RAD)}
+"""Per K&C parameter: the KcSetting field and its base value (BS, BC: the car's own gradients)."""
+
+
+def _axis_level(axis: str) -> tuple[str, str, float]:
+    """(parameter, KcSetting field, value) of a KC_AXES entry: base or +30 %."""
     name, level = axis.split(" ")
-    return name, 1.0 if level == "base" else KC_SCALE
+    field_name, base = _KC_LEVEL[name]
+    return name, field_name, base * (1.0 if level == "base" else KC_SCALE)
 
 
-def _cell_scales(row: str, col: str) -> tuple[str, tuple[float, float] | None]:
-    """Status of a table cell and, for a value, the (bump steer, bump camber) scales to simulate.
-    Diagonal: that parameter alone (the other gradient zero); BS x BC: both."""
-    (p_row, s_row), (p_col, s_col) = _axis_scales(row), _axis_scales(col)
-    if p_row not in ("BS", "BC") or p_col not in ("BS", "BC"):
-        return "not modelled", None
+def _cell_setting(row: str, col: str) -> tuple[str, KcSetting | None]:
+    """Status of a table cell and the setting to simulate. Diagonal: that parameter alone (the others
+    zero); off-diagonal: the two together; a parameter paired with itself: "n/a"."""
+    (p_row, f_row, v_row), (p_col, f_col, v_col) = _axis_level(row), _axis_level(col)
     if row == col:
-        return "value", (s_row, 0.0) if p_row == "BS" else (0.0, s_row)
+        return "value", KcSetting(**{f_row: v_row})
     if p_row == p_col:
         return "n/a", None
-    bs, bc = (s_row, s_col) if p_row == "BS" else (s_col, s_row)
-    return "value", (bs, bc)
+    return "value", KcSetting(**{f_row: v_row, f_col: v_col})
 
 
 @dataclass(frozen=True)
 class KcTable:
     """Thesis tables 4.1/4.2 for our model: one roll-torque step, steering wheel held at 0 deg.
 
-    Values are the steady state of the linear locked-wheel system (``locked_wheel_system``); cells with
-    static toe or camber are None ("not modelled"), a parameter paired with itself is None ("n/a")."""
+    Values are the steady state of the linear locked-wheel system (``locked_wheel_system``); "BS" and
+    "BC" stand for the car's own gradients (base) and 1.3 x them, "toe" and "camber" for the thesis's
+    0.01 and 0.013 rad of static toe-in and camber at the front; a parameter paired with itself is None ("n/a")."""
 
     setup: str
     roll_torque_nm: float
@@ -448,7 +572,7 @@ class KcTable:
     steering_wheel_torque_nm: tuple[tuple[float | None, ...], ...]
     yaw_rate_deg_per_s: tuple[tuple[float | None, ...], ...]
     baseline_steering_wheel_torque_nm: float
-    """Neither bump steer nor bump camber (the caster moment of the front load difference remains)."""
+    """No K&C at all (the caster moment of the front load difference remains)."""
     baseline_yaw_rate_deg_per_s: float
     bump_steer_rad_per_m: tuple[float, float, float, float]
     """The base bump-steer gradients (fl, fr, rl, rr) [rad/m] that "BS base" stands for."""
@@ -465,37 +589,39 @@ class KcTable:
 
 def kc_table(params: VehicleParams, setup: str, roll_torque_nm: float = KC_STEP_NM,
              check_time_s: float = SETTLE_CHECK_TIME_S) -> KcTable:
-    """The K&C sensitivity table of thesis 4.4 at the parameters' speed."""
+    """The K&C sensitivity table of thesis 4.4 at the parameters' speed; "BS base" and "BC base" are
+    the parameters' gradients (``thesis_bump_steer`` puts the thesis's 0.1 on them)."""
     speed = params.speed_mps
-    cache: dict[tuple[float, float], tuple[float, float]] = {}
+    cache: dict[KcSetting, tuple[float, float]] = {}
     worst = 0.0
 
-    def measure(scales: tuple[float, float]) -> tuple[float, float]:
+    def measure(setting: KcSetting) -> tuple[float, float]:
         nonlocal worst
-        if scales not in cache:
-            sys = locked_wheel_system(kc_variant(params, *scales), speed)
+        if setting not in cache:
+            car = kc_variant(params, setting.bump_steer_scale, setting.bump_camber_scale)
+            sys = locked_wheel_system(car, speed, static_toe_rad=setting.static_toe_rad,
+                                      static_camber_rad=setting.static_camber_rad)
             y_inf, y_t = step_values(sys, roll_torque_nm, check_time_s)
             worst = max(worst, float(np.max(np.abs(y_t - y_inf) / np.maximum(np.abs(y_inf), 1e-9))))
-            cache[scales] = (float(y_inf[0]), math.degrees(float(y_inf[1])))
-        return cache[scales]
+            cache[setting] = (float(y_inf[0]), math.degrees(float(y_inf[1])))
+        return cache[setting]
 
     status, torque, yaw = [], [], []
     for row in KC_AXES:
         s_row, t_row, y_row = [], [], []
         for col in KC_AXES:
-            kind, scales = _cell_scales(row, col)
+            kind, setting = _cell_setting(row, col)
             s_row.append(kind)
-            t, y = measure(scales) if scales is not None else (None, None)
+            t, y = measure(setting) if setting is not None else (None, None)
             t_row.append(t)
             y_row.append(y)
         status.append(tuple(s_row))
         torque.append(tuple(t_row))
         yaw.append(tuple(y_row))
-    base_torque, base_yaw = measure((0.0, 0.0))
+    base_torque, base_yaw = measure(KcSetting())
     return KcTable(setup, float(roll_torque_nm), speed, KC_AXES, tuple(status), tuple(torque), tuple(yaw),
                    base_torque, base_yaw, params.kinematics.bump_steer_rad_per_m,
                    params.kinematics.bump_camber_rad_per_m, check_time_s, worst)
-
 
 @dataclass(frozen=True)
 class KcComparison:
@@ -554,6 +680,111 @@ def compare_kc(table: KcTable) -> KcComparison:
                         ours_t[2], th_t[2], ours_y[2], th_y[2], dominates(ours_t, ours_y), dominates(th_t, th_y))
 
 
+# --- the thesis's K&C numbers, one by one (thesis 4.4) --------------------------------------------------
+
+def _diagonal(table, axis: str):
+    return table[KC_AXES.index(axis)][KC_AXES.index(axis)]
+
+
+def thesis_kc_baseline() -> tuple[float, float]:
+    """(steering-wheel torque [N m], yaw rate [deg/s]) of the thesis's car with no front K&C, estimated
+    from tables 4.1/4.2: the static-camber cells (0.01, 0.013 rad) extrapolated linearly to 0 rad. The
+    thesis prints no such cell; camber barely acts there (0.1696 -> 0.1697 deg/s), so the estimate is
+    close to the camber cells themselves."""
+    def extrapolate(table):
+        base, plus = _diagonal(table, "camber base"), _diagonal(table, "camber +30%")
+        return base - (plus - base) / (KC_SCALE - 1.0)
+    return extrapolate(THESIS_KC_STEERING_WHEEL_TORQUE_NM), extrapolate(THESIS_KC_YAW_RATE_DEG_PER_S)
+
+
+def _same_sign(a: float, b: float) -> bool:
+    return math.copysign(1.0, a) == math.copysign(1.0, b)
+
+
+@dataclass(frozen=True)
+class KcSign:
+    """One K&C parameter alone at its base value (a diagonal cell of tables 4.1/4.2), ours against the
+    thesis's: the cell itself and its change from the car with no K&C (``thesis_kc_baseline``)."""
+
+    parameter: str
+    torque_nm: float
+    yaw_rate_deg_per_s: float
+    thesis_torque_nm: float
+    thesis_yaw_rate_deg_per_s: float
+    torque_change_nm: float
+    yaw_rate_change_deg_per_s: float
+    thesis_torque_change_nm: float
+    thesis_yaw_rate_change_deg_per_s: float
+
+    @property
+    def signs_agree(self) -> bool:
+        """The cells' signs agree in both tables (the pattern the thesis prints)."""
+        return (_same_sign(self.torque_nm, self.thesis_torque_nm)
+                and _same_sign(self.yaw_rate_deg_per_s, self.thesis_yaw_rate_deg_per_s))
+
+    @property
+    def change_signs_agree(self) -> bool:
+        """The changes from no K&C have the thesis's signs in both tables."""
+        return (_same_sign(self.torque_change_nm, self.thesis_torque_change_nm)
+                and _same_sign(self.yaw_rate_change_deg_per_s, self.thesis_yaw_rate_change_deg_per_s))
+
+
+@dataclass(frozen=True)
+class KcReproduction:
+    """The thesis's K&C figures (4.4, tables 4.1/4.2, +2000 N m at 100 km/h, wheel held) for one way of
+    putting "BS 0.1" on our car (``thesis_bump_steer``)."""
+
+    setup: str
+    variant: str
+    bump_steer_rad_per_m: tuple[float, float, float, float]
+    yaw_rate_deg_per_s: float
+    """BS 0.1 alone [deg/s] (thesis 2.2839)."""
+    yaw_rate_ratio: float
+    """BS 0.13 / BS 0.1, yaw rate [-] (thesis 2.8830 / 2.2839 = 1.262)."""
+    torque_ratio: float
+    """BS 0.13 / BS 0.1, steering-wheel torque [-] (thesis 17.0315 / 13.2024 = 1.290)."""
+    hold_torque_nm: float
+    """BS 0.1 alone: the hand torque that holds the wheel, with the EPS assist [N m]."""
+    unassisted_hold_torque_nm: float
+    """The same without the assist, -M_kingpin / i_s [N m]: the quantity comparable to the thesis's 13.2024."""
+    signs: tuple[KcSign, ...]
+    """Bump camber, static toe, static camber alone."""
+    table: KcTable = field(repr=False)
+
+    thesis_yaw_rate_deg_per_s: float = THESIS_KC_YAW_RATE_DEG_PER_S[0][0]
+    thesis_yaw_rate_ratio: float = THESIS_KC_YAW_RATE_DEG_PER_S[1][1] / THESIS_KC_YAW_RATE_DEG_PER_S[0][0]
+    thesis_torque_ratio: float = THESIS_KC_STEERING_WHEEL_TORQUE_NM[1][1] / THESIS_KC_STEERING_WHEEL_TORQUE_NM[0][0]
+    thesis_torque_nm: float = THESIS_KC_STEERING_WHEEL_TORQUE_NM[0][0]
+
+    @property
+    def remaining_torque_factor(self) -> float:
+        """Thesis's 13.2024 N m / our unassisted holding torque [-]."""
+        return self.thesis_torque_nm / self.unassisted_hold_torque_nm
+
+    def sign(self, parameter: str) -> KcSign:
+        return next(s for s in self.signs if s.parameter == parameter)
+
+
+def kc_reproduction(params: VehicleParams, setup: str, variant: str = "preset_scaled") -> KcReproduction:
+    """Tables 4.1/4.2 at +2000 N m for ``params`` with "BS 0.1" put on as ``variant``, and the numbers
+    the thesis quotes from them."""
+    table = kc_table(thesis_bump_steer(params, variant), setup, KC_STEP_NM)
+    torque, yaw = table.steering_wheel_torque_nm, table.yaw_rate_deg_per_s
+    thesis_torque0, thesis_yaw0 = thesis_kc_baseline()
+    signs = []
+    for name in ("BC", "toe", "camber"):
+        axis = f"{name} base"
+        ours_t, ours_y = _diagonal(torque, axis), _diagonal(yaw, axis)
+        th_t, th_y = _diagonal(THESIS_KC_STEERING_WHEEL_TORQUE_NM, axis), _diagonal(THESIS_KC_YAW_RATE_DEG_PER_S, axis)
+        signs.append(KcSign(name, ours_t, ours_y, th_t, th_y, ours_t - table.baseline_steering_wheel_torque_nm,
+                            ours_y - table.baseline_yaw_rate_deg_per_s, th_t - thesis_torque0, th_y - thesis_yaw0))
+    hold = _diagonal(torque, "BS base")
+    return KcReproduction(
+        setup, variant, table.bump_steer_rad_per_m, _diagonal(yaw, "BS base"),
+        _diagonal(yaw, "BS +30%") / _diagonal(yaw, "BS base"), _diagonal(torque, "BS +30%") / hold,
+        hold, unassisted_hold_torque_nm(params, hold), tuple(signs), table)
+
+
 # --- the whole report --------------------------------------------------------------------------------
 
 @dataclass(frozen=True)
@@ -573,6 +804,8 @@ class AnalysisReport:
     """+2000 N m and -2000 N m steps."""
     kc_comparison: KcComparison
     """For the +2000 N m table."""
+    kc_reproduction: tuple[KcReproduction, ...]
+    """The thesis's K&C figures with "BS 0.1" (one per ``BUMP_STEER_VARIANTS``), +2000 N m."""
     figures: dict[str, str] = field(default_factory=dict)
     """PNG paths by name (empty without ``out_dir``)."""
 
@@ -601,7 +834,7 @@ def analyze(vehicle: str = "sedan", setup: str = "setup1", speed_kmh: float = 10
         vehicle, setup, float(speed_kmh), poles,
         (controllability(reduced, "reduced (eq. 2.44)"), controllability(full, "full (eq. 2.41)")),
         hinf_norms(reduced), tuple(dc_gains(reduced_by_setup[s], s) for s in setups), bode, tables,
-        compare_kc(tables[0]), figures)
+        compare_kc(tables[0]), tuple(kc_reproduction(params, setup, v) for v in BUMP_STEER_VARIANTS), figures)
 
 
 # --- plain-text report ----------------------------------------------------------------------------------
@@ -675,21 +908,44 @@ def _format_bode(report: AnalysisReport) -> list[str]:
 
 
 def _format_kc_matrix(title: str, ours, thesis) -> list[str]:
-    block = KC_AXES[:4]
-    head = "".join(f"{a:>10}" for a in block)
-    lines = [f"  {title}", f"    {'ours':12}{head}    | {'thesis':10}{head}"]
-    for i, row in enumerate(block):
-        mine = "".join(_fmt(ours[i][j], 10) for j in range(4))
-        theirs = "".join(_fmt(thesis[i][j] if (i == j or (i < 2) != (j < 2)) else None, 10) for j in range(4))
-        lines.append(f"    {row:12}{mine}    | {row:10}{theirs}")
-    others = "".join(_fmt(thesis[i][i], 8) for i in range(4, 8))
-    lines.append(f"    {'toe/camber':12}{'not modelled (rows and columns)':>40}    | diagonal {', '.join(KC_AXES[4:])}:"
-                 f"{others}")
+    """Ours above the thesis's, all eight rows and columns."""
+    head = "".join(f"{a.replace(' base', '').replace(' +30%', '+'):>9}" for a in KC_AXES)
+    lines = [f"  {title}  (columns: {', '.join(KC_AXES)}; '+' = +30 %)"]
+    for label, table in (("ours", ours), ("thesis", thesis)):
+        lines.append(f"    {label:12}{head}")
+        for i, row in enumerate(KC_AXES):
+            cells = "".join(_fmt(None if (i != j and row.split()[0] == col.split()[0]) else table[i][j], 9)
+                            for j, col in enumerate(KC_AXES))
+            lines.append(f"    {row:12}{cells}")
     return lines
 
 
 def _gradients(values) -> str:
     return "(" + ", ".join(f"{v:+.4f}" for v in values) + ")"
+
+
+def _format_kc_reproduction(items: tuple[KcReproduction, ...]) -> list[str]:
+    lines = [f"  +2000 N m, {items[0].setup}, \"BS 0.1\" put on our car as (thesis_bump_steer):"]
+    for r in items:
+        lines += [
+            f"    {r.variant}: BS {_gradients(r.bump_steer_rad_per_m)} rad/m",
+            f"      yaw rate BS 0.1 alone {r.yaw_rate_deg_per_s:.4f} deg/s (thesis {r.thesis_yaw_rate_deg_per_s:.4f}, "
+            f"{100 * (r.yaw_rate_deg_per_s / r.thesis_yaw_rate_deg_per_s - 1):+.1f} %)",
+            f"      BS 0.13 / BS 0.1: yaw rate {r.yaw_rate_ratio:.3f} (thesis {r.thesis_yaw_rate_ratio:.3f}), "
+            f"torque {r.torque_ratio:.3f} (thesis {r.thesis_torque_ratio:.3f})",
+            f"      holding torque {r.hold_torque_nm:.4f} N m with the assist, {r.unassisted_hold_torque_nm:.4f} N m "
+            f"without (-M_kingpin / i_s); thesis {r.thesis_torque_nm:.4f} N m: a factor "
+            f"{r.remaining_torque_factor:.2f} remains"]
+    lines.append("    alone at base value: cell (change from no K&C)   ours torque [N m] yaw [deg/s] | thesis")
+    for s in items[0].signs:
+        verdict = lambda ok: "agree" if ok else "DIFFER"  # noqa: E731
+        lines.append(f"      {s.parameter:7} {s.torque_nm:+8.4f} ({s.torque_change_nm:+.4f}) "
+                     f"{s.yaw_rate_deg_per_s:+8.4f} ({s.yaw_rate_change_deg_per_s:+.4f}) | "
+                     f"{s.thesis_torque_nm:+8.4f} ({s.thesis_torque_change_nm:+.4f}) "
+                     f"{s.thesis_yaw_rate_deg_per_s:+8.4f} ({s.thesis_yaw_rate_change_deg_per_s:+.4f})  cell signs "
+                     f"{verdict(s.signs_agree)}, change signs {verdict(s.change_signs_agree)}")
+    lines.append("    (the thesis's no-K&C car estimated from its camber cells: thesis_kc_baseline)")
+    return lines
 
 
 def _format_kc(report: AnalysisReport) -> list[str]:
@@ -702,13 +958,13 @@ def _format_kc(report: AnalysisReport) -> list[str]:
                                    table.steering_wheel_torque_nm, THESIS_KC_STEERING_WHEEL_TORQUE_NM)
         lines += _format_kc_matrix("yaw rate [deg/s] (thesis table 4.2)",
                                    table.yaw_rate_deg_per_s, THESIS_KC_YAW_RATE_DEG_PER_S)
-        lines.append(f"    no BS, no BC: {table.baseline_steering_wheel_torque_nm:.4f} N m, "
+        lines.append(f"    no K&C: {table.baseline_steering_wheel_torque_nm:.4f} N m, "
                      f"{table.baseline_yaw_rate_deg_per_s:.4f} deg/s")
-    lines += ["  Static toe and camber are not modelled: in a linear model they cancel left to right and act",
-              "  only through load-dependent tyres. '-': a parameter paired with itself (n/a). Diagonal: that",
-              "  gradient alone (the other zero); off-diagonal: both. Base gradients (fl, fr, rl, rr) [rad/m]:",
-              f"  ours BS {_gradients(table.bump_steer_rad_per_m)}, BC {_gradients(table.bump_camber_rad_per_m)};"
-              " the thesis's 0.1."]
+    lines += ["  Static toe-in and camber (front, 0.01 and 0.013 rad) act through the tyres' load sensitivity",
+              "  (a linear perturbation, front_load_sensitivity). '-': a parameter paired with itself (n/a).",
+              "  Diagonal: that parameter alone (the others zero); off-diagonal: both. Base gradients",
+              f"  (fl, fr, rl, rr) [rad/m]: ours BS {_gradients(table.bump_steer_rad_per_m)}, BC "
+              f"{_gradients(table.bump_camber_rad_per_m)}; the thesis's 0.1."]
     c = report.kc_comparison
     lines += [
         f"  {'+2000 N m':24}{'ours':>10}{'thesis':>10}",
@@ -722,7 +978,7 @@ def _format_kc(report: AnalysisReport) -> list[str]:
         f"{c.bc_increase_yaw_rate_pct_thesis:10.1f}",
         f"  {c.sentence()}",
     ]
-    return lines
+    return lines + _format_kc_reproduction(report.kc_reproduction)
 
 
 def format_report(report: AnalysisReport) -> str:

@@ -59,7 +59,7 @@ def _train(args: argparse.Namespace) -> int:
 def _eval(args: argparse.Namespace) -> int:
     from agents.config import ConfigError
     from agents.evaluate import default_workers, evaluate, parse_policies, write_results
-    from agents.report import summarize, summary_markdown, write_report
+    from agents.report import discrimination_line, summarize, summary_markdown, write_report
     from agents.bench import DEFAULT_BENCHMARK
     from agents.suite import load_suite, parse_suite
 
@@ -85,7 +85,9 @@ def _eval(args: argparse.Namespace) -> int:
         return 130
     write_results(out_dir, suite, specs, rows, series, meta={"wall_time_s": time.perf_counter() - start})
     report = write_report(out_dir)
-    print(summary_markdown(summarize(rows)))
+    summary = summarize(rows)
+    print(summary_markdown(summary))
+    print(discrimination_line(summary))
     print(f"report: {report}")
     return 0
 
@@ -102,6 +104,12 @@ def _analyze(args: argparse.Namespace) -> int:
     report = analyze(args.vehicle, args.setup, args.speed_kmh, out_dir=args.out_dir)
     print(format_report(report))
     return 0
+
+
+def _reproduce(args: argparse.Namespace) -> int:
+    from agents.reproduce import main_args
+
+    return main_args(args)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -132,6 +140,24 @@ def build_parser() -> argparse.ArgumentParser:
     analyze.add_argument("--speed-kmh", type=float, default=100.0, help="forward speed [km/h] (default 100)")
     analyze.add_argument("--out-dir", default=None, help="write the Bode and pole plots (PNG) here")
     analyze.set_defaults(handler=_analyze)
+
+    reproduce = commands.add_parser(
+        "reproduce", help="recompute every quantitative claim of the thesis (ch. 2, 4, 5) and write reproduction.md",
+        description="Recompute every quantitative claim of the thesis's chapters 2, 4 and 5 on our model: the "
+                    "plant (A.1, poles, PBH, H-infinity norms, DC gains), the K&C tables 4.1/4.2, fig. 4.4 and "
+                    "the chapter-5 scenarios (passive vs LQR/LQI/H-infinity with the thesis's tunings, setups 1 "
+                    "and 2, in the loop and hands off). Writes reproduction.md (one row per claim: thesis value, "
+                    "ours, verdict and reason), reproduction.json and the PNG figures (about 35 s on 2 cores).",
+        epilog="example: aarb reproduce --out-dir runs/reproduce")
+    reproduce.add_argument("--out-dir", help="output directory (default runs/reproduce-<timestamp>)")
+    reproduce.add_argument("--cases", nargs="+", metavar="SECTION",
+                           help="chapter-5 cases to run, by thesis section (default all: 5.1.1 5.1.2 5.2.1 5.2.2 "
+                                "5.3.1 5.3.2); the plant, K&C and fig. 4.4 rows always run")
+    reproduce.add_argument("--fidelity", default="full",
+                           help="model of the simulations: full (default; 16 states with unsprung masses), design "
+                                "(the reduced 8-state model) or nonlinear (about 2 minutes)")
+    reproduce.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    reproduce.set_defaults(handler=_reproduce)
 
     train = commands.add_parser("train", help="train PPO or SAC from a YAML config (see configs/)",
                                 description="Train an agent; Ctrl-C saves a checkpoint, --resume continues it.")

@@ -81,9 +81,7 @@ def test_kc_table_layout(report):
         for j, col in enumerate(positive.axes):
             status = positive.status[i][j]
             value = positive.yaw_rate_deg_per_s[i][j]
-            if "toe" in row + col or "camber" in row + col:
-                assert status == "not modelled" and value is None
-            elif i != j and row.split()[0] == col.split()[0]:
+            if i != j and row.split()[0] == col.split()[0]:
                 assert status == "n/a" and value is None
             else:
                 assert status == "value" and value is not None
@@ -141,6 +139,6 @@ def test_format_report_mentions_every_section(report):
     for heading in ("1. Poles", "2. Controllability", "3. H-infinity norms", "4. DC gains", "5. Bode plots",
                     "6. K&C sensitivity"):
         assert heading in text
-    for phrase in ("stabilisable, not controllable", "7.9926e-04", "29.1711", "not modelled", "13.2024",
+    for phrase in ("stabilisable, not controllable", "7.9926e-04", "29.1711", "front_load_sensitivity", "13.2024",
                    report.kc_comparison.sentence(), report.figures["bode_roll"]):
         assert phrase in text
