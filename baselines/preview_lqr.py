@@ -59,9 +59,9 @@ All of this is linear in the stored previews: u = -K x - F[k'] . previews, with 
 of the episode's memory (k' < W - 1 while it fills; then a fixed FIR filter).
 
 Limits. The law is optimal for its design model, which knows no steering system. In the roll cost (driver
-in the loop) the model is right and the preview pays; hands off, the yaw and lateral response to a
-bump comes largely from the free steering wheel (kingpin moments), which the model lacks, so the preview
-of the design model's yaw disturbance helps less (0.5 s of preview: a shade worse than LQR on Bump). K from the DARE
+in the loop) the model is right and the preview pays; hands off, part of the yaw and lateral response to a
+bump comes from the steering system (kingpin moments against the rack friction), which the model lacks, so
+the preview of the design model's yaw disturbance helps less. K from the DARE
 at 100 Hz is up to ~17 % below LQR's continuous gain (the sampled-data optimum; they meet as dt -> 0).
 
 The policy is stateful: call ``reset()`` at an episode's start (``predict(..., episode_start=...)``
