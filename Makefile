@@ -21,7 +21,7 @@ $(STAMP): pyproject.toml
 test: $(STAMP)
 	$(BIN)/python -m pytest
 
-# The benchmark: train the agents, evaluate everything, write runs/bench-<timestamp>/report.md (~10 min).
+# The benchmark: train the agents, evaluate everything, write runs/bench-<timestamp>/report.md (~17 min on 2 cores).
 bench: $(STAMP)
 	$(BIN)/aarb bench
 
