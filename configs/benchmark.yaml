@@ -3,7 +3,8 @@
 # suite: where every policy is evaluated (aarb eval --suite configs/benchmark.yaml uses this section).
 # The thesis's fixed scenarios are deterministic; the seeds vary the sensor noise: white, 0.2 % of each
 # signal's nominal scale (0.002 deg/s of yaw rate, 1 mm of lateral deviation: a good sensor). The
-# high-gain hands-off LQR is sensitive to it (its bump cost doubles from 0 to 0.2 %, grows 150-fold at 2 %).
+# high-gain hands-off LQR is sensitive to it (with the frictionless steering of earlier versions its bump cost
+# doubled from 0 to 0.2 % and grew 150-fold at 2 %).
 suite:
   scenarios: [bump, double_bump, bank, corner]
   setups: [setup1, setup2]
@@ -15,8 +16,8 @@ suite:
 
 # agents: trained on the mixed distribution, one run per driver mode and setup (the setup flips the sign of
 # the bar's yaw authority); config paths are relative to this file. Training fidelity: agents trained on the
-# design model do not transfer (hands-off PPO: bump cost 727x the floor on `full`, 3580x on `nonlinear`, where
-# LQI stays at 28x), so PPO trains hands off on `full` (linear, as fast as design; 3 M steps) and in the loop on
+# design model did not transfer (frictionless steering; hands-off PPO: bump cost 727x the floor on `full`, 3580x
+# on `nonlinear`, where LQI stayed at 28x), so PPO trains hands off on `full` (linear, as fast as design; 3 M steps) and in the loop on
 # `nonlinear` (4x slower per step; 1 M steps suffice). SAC stays on design: on `nonlinear` it diverged within 10-20 k.
 agents:
   - {label: ppo, config: ppo_mixed_hands_off.yaml, total_timesteps: 3000000, setups: [setup1, setup2],
