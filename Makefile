@@ -7,7 +7,7 @@ TORCH_SPEC ?= torch==2.13.0
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: venv test bench bench-quick clean
+.PHONY: venv test wheel-check bench bench-quick clean
 
 venv: $(STAMP)
 
@@ -21,6 +21,10 @@ $(STAMP): pyproject.toml
 test: $(STAMP)
 	$(BIN)/python -m pytest
 
+# Build the sdist and wheel, install the wheel into a fresh venv and run aarb from outside the repository.
+wheel-check: $(STAMP)
+	TORCH_SPEC="$(TORCH_SPEC)" PYTHON="$(PYTHON)" bash .ci/wheel_check.sh
+
 # The benchmark: train the agents, evaluate everything, write runs/bench-<timestamp>/report.md (~17 min on 2 cores).
 bench: $(STAMP)
 	$(BIN)/aarb bench
@@ -29,4 +33,4 @@ bench-quick: $(STAMP)
 	$(BIN)/aarb bench --quick
 
 clean:
-	rm -rf $(VENV) build *.egg-info
+	rm -rf $(VENV) build dist *.egg-info

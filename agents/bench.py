@@ -31,10 +31,11 @@ from agents.config import ALGO_PARAMS, BASELINE_NAMES, ConfigError, parse, read_
 from agents.config import _Reader as Reader
 from agents.evaluate import (AgentRun, PolicySpec, evaluate, parse_policies, training_env_kwargs, write_atomic_bytes,
                              write_results)
+from agents.shipped import default_benchmark, resolve
 from agents.report import discrimination_line, summarize, summary_markdown, write_report
 from agents.suite import Suite, parse_suite
 
-DEFAULT_BENCHMARK = Path(__file__).resolve().parent.parent / "configs" / "benchmark.yaml"
+DEFAULT_BENCHMARK = default_benchmark()
 BENCH_KEYS = ("suite", "agents", "workers", "output_dir", "quick")
 AGENT_KEYS = ("label", "config", "total_timesteps", "setups", "set")
 
@@ -252,7 +253,8 @@ def run_benchmark(path: "str | Path" = DEFAULT_BENCHMARK, quick: bool = False, o
 
 def main_args(args) -> int:
     try:
-        run_benchmark(args.benchmark or DEFAULT_BENCHMARK, quick=args.quick, output_dir=args.output_dir,
+        benchmark = resolve(args.benchmark, "benchmark") if args.benchmark else DEFAULT_BENCHMARK
+        run_benchmark(benchmark, quick=args.quick, output_dir=args.output_dir,
                       resume=args.resume)
     except ConfigError as error:
         print(f"aarb bench: error: {error}", file=sys.stderr)

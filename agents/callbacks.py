@@ -27,7 +27,10 @@ from stable_baselines3.common.logger import HParam, TensorBoardOutputFormat
 from stable_baselines3.common.vec_env import VecNormalize
 from torch.utils.tensorboard import SummaryWriter
 
-import baselines
+from agents import check_baselines_package
+
+check_baselines_package()  # before the import below: a foreign package of that name fails clearly
+import baselines  # noqa: E402
 from aarb_env.env import AARBEnv
 from aarb_env.metrics import run_episode
 from aarb_env.registration import ENV_IDS

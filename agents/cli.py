@@ -13,6 +13,16 @@ import aarb_env
 from aarb_env.vehicle import KINEMATIC_SETUPS, KMH, VEHICLES
 
 
+def _configs(args: argparse.Namespace) -> int:
+    from agents.shipped import description, shipped_dir, shipped_names
+
+    print(f"shipped configs ({shipped_dir()}); use a name where a file is asked, e.g. aarb train ppo_bump")
+    width = max(len(name) for name in shipped_names())
+    for name in shipped_names():
+        print(f"  {name:<{width}}  {description(shipped_dir() / (name + '.yaml'))}")
+    return 0
+
+
 def _plant(args: argparse.Namespace) -> int:
     from aarb_env.plant import full_model, reduced_model, thesis_reference_model
     from aarb_env.vehicle import preset
@@ -47,7 +57,8 @@ def _train(args: argparse.Namespace) -> int:
         else:
             if args.config is None:
                 raise ConfigError("give a CONFIG file (or --resume RUN_DIR)")
-            train_file(args.config, args.set, progress_bar=None)
+            from agents.shipped import resolve
+            train_file(resolve(args.config), args.set, progress_bar=None)
     except (ConfigError, FileNotFoundError) as error:
         print(f"aarb train: error: {error}", file=sys.stderr)
         return 2
@@ -64,7 +75,8 @@ def _eval(args: argparse.Namespace) -> int:
     from agents.suite import load_suite, parse_suite
 
     try:
-        suite = load_suite(args.suite or DEFAULT_BENCHMARK)
+        from agents.shipped import resolve
+        suite = load_suite(resolve(args.suite, "suite") if args.suite else DEFAULT_BENCHMARK)
         flags = {key: getattr(args, key) for key in ("scenarios", "setups", "drivers", "fidelities", "policies")
                  if getattr(args, key)}
         if args.seeds is not None:
@@ -159,9 +171,13 @@ def build_parser() -> argparse.ArgumentParser:
     reproduce.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     reproduce.set_defaults(handler=_reproduce)
 
-    train = commands.add_parser("train", help="train PPO or SAC from a YAML config (see configs/)",
+    shipped = commands.add_parser("configs", help="list the shipped configs and benchmark files by name",
+                                  description="The configs shipped with aarb-gym: give a name where a file is asked.")
+    shipped.set_defaults(handler=_configs)
+
+    train = commands.add_parser("train", help="train PPO or SAC from a YAML config (a file or a shipped name)",
                                 description="Train an agent; Ctrl-C saves a checkpoint, --resume continues it.")
-    train.add_argument("config", nargs="?", help="the experiment's YAML file, e.g. configs/ppo_mixed_hands_off.yaml")
+    train.add_argument("config", nargs="?", help="the experiment's YAML file or a shipped config's name (aarb configs), e.g. ppo_mixed_hands_off")
     train.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE",
                        help="override a config value (parsed as YAML), e.g. --set algo.learning_rate=1e-4")
     train.add_argument("--resume", metavar="RUN_DIR", help="continue the run in RUN_DIR from its newest checkpoint")
@@ -171,8 +187,8 @@ def build_parser() -> argparse.ArgumentParser:
         description="Every policy on every cell (scenario x setup x driver x fidelity) on the same seeds. "
                     "Policies: baseline names, run directories or model files (LABEL=PATH[,PATH...] groups runs "
                     "trained for different setups / driver modes under one label).")
-    evaluation.add_argument("--suite", help="a suite YAML file (or a benchmark file: its 'suite' section); "
-                                            "default: configs/benchmark.yaml's suite)")
+    evaluation.add_argument("--suite", help="a suite YAML file or shipped name (or a benchmark file: its 'suite' "
+                                            "section); default: the shipped benchmark's suite")
     evaluation.add_argument("--policies", nargs="+", metavar="POLICY", help="overrides the suite's policies")
     evaluation.add_argument("--scenarios", nargs="+", metavar="SCENARIO")
     evaluation.add_argument("--setups", nargs="+", metavar="SETUP")
@@ -187,7 +203,7 @@ def build_parser() -> argparse.ArgumentParser:
         "bench", help="the benchmark: train PPO/SAC, evaluate them against every baseline, write the report",
         description="Train the benchmark's agents, evaluate them and the classical baselines on the thesis's "
                     "scenarios, and write runs/bench-<timestamp>/report.md (about 17 minutes on 2 cores).")
-    bench.add_argument("benchmark", nargs="?", help="a benchmark YAML file (default: configs/benchmark.yaml)")
+    bench.add_argument("benchmark", nargs="?", help="a benchmark YAML file or shipped name (default: benchmark)")
     bench.add_argument("--quick", action="store_true", help="tiny budgets and fewer cells: a smoke test of ~1 minute")
     bench.add_argument("--output-dir", help="where the bench-<timestamp> directory goes (default: runs)")
     bench.add_argument("--resume", metavar="BENCH_DIR", help="finish an interrupted benchmark")
@@ -196,6 +212,13 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    from agents import check_baselines_package
+
+    try:
+        check_baselines_package()
+    except ImportError as error:
+        print(f"aarb: error: {error}", file=sys.stderr)
+        return 2
     parser = build_parser()
     args = parser.parse_args(argv)
     if args.command is None:

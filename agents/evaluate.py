@@ -41,7 +41,10 @@ import yaml
 from threadpoolctl import threadpool_limits
 
 import aarb_env  # noqa: F401
-import baselines
+from agents import check_baselines_package
+
+check_baselines_package()  # before the import below: a foreign package of that name fails clearly
+import baselines  # noqa: E402
 from aarb_env.config import DEFAULT_OBSERVATION
 from aarb_env.env import AARBEnv
 from aarb_env.metrics import KPIS, run_episode, run_episodes

@@ -130,12 +130,14 @@ every realisable policy ends every episode early."""
 
 
 def discrimination(summary: dict) -> list[tuple[str, float, bool, bool]]:
-    """Per cell: (cell, passive cost / floor, whether every realisable policy ended every episode early,
-    whether the cell discriminates)."""
+    """Per cell with both the passive car and the floor: (cell, passive cost / floor, whether every realisable
+    policy ended every episode early, whether the cell discriminates)."""
     out = []
     for cell, table in summary.items():
-        passive = table.get(REFERENCE)
-        ratio = passive["ratio_clairvoyant"][0] if passive and passive["status"] == "ok" else math.nan
+        passive, oracle = table.get(REFERENCE), table.get(ORACLE)
+        if not (passive and oracle and passive["status"] == oracle["status"] == "ok"):
+            continue  # a suite without both cannot say
+        ratio = passive["ratio_clairvoyant"][0]
         realisable = [e for p, e in table.items() if p != ORACLE and e["status"] == "ok"]
         all_ended = bool(realisable) and all(e["terminated"] == e["seeds"] for e in realisable)
         out.append((cell, ratio, all_ended, bool(ratio >= DISCRIMINATION) and not all_ended))
@@ -153,6 +155,8 @@ def discrimination_markdown(summary: dict) -> str:
 
 def discrimination_line(summary: dict) -> str:
     rows = discrimination(summary)
+    if not rows:
+        return f"discrimination not assessed: no cell has both {REFERENCE} and {ORACLE}"
     weak = [f"{cell} ({ratio:.3g}{', all ended' if ended else ''})" for cell, ratio, ended, ok in rows if not ok]
     return (f"{len(rows) - len(weak)} of {len(rows)} cells discriminate (passive >= {DISCRIMINATION}x the floor, "
             f"not every policy ended early)" + (f"; not: {', '.join(weak)}" if weak else ""))

@@ -1,0 +1,51 @@
+"""The experiment configs and benchmark suites shipped with aarb-gym: the repository's ``configs/`` folder,
+installed as the package ``aarb_configs`` (pyproject.toml) and found by name, so that ``aarb train
+ppo_mixed_in_loop`` and ``aarb bench`` work from a wheel as from a clone."""
+
+from __future__ import annotations
+
+from importlib.resources import files
+from pathlib import Path
+
+from agents.config import ConfigError
+
+SUFFIX = ".yaml"
+
+
+def shipped_dir() -> Path:
+    """The folder of the shipped YAML files (a real directory: wheels install unpacked; an editable install
+    maps the package onto the clone's configs/)."""
+    return Path(str(files("aarb_configs")))
+
+
+def shipped_names() -> list[str]:
+    """The shipped files' names without the .yaml suffix, sorted."""
+    return sorted(p.stem for p in shipped_dir().iterdir() if p.suffix == SUFFIX)
+
+
+def resolve(name_or_path: "str | Path", what: str = "config") -> Path:
+    """A file path that exists wins; otherwise a shipped file by name (``ppo_bump`` or ``ppo_bump.yaml``);
+    otherwise ConfigError naming what was given and the shipped names."""
+    path = Path(name_or_path)
+    if path.is_file():
+        return path
+    name = path.name[:-len(SUFFIX)] if path.name.endswith(SUFFIX) else path.name
+    if path.parent == Path(".") and name in shipped_names():
+        return shipped_dir() / f"{name}{SUFFIX}"
+    raise ConfigError(f"{name_or_path}: no such {what} file, and no shipped {what} of that name; "
+                      f"shipped: {shipped_names()} (`aarb configs`)")
+
+
+def description(path: "str | Path") -> str:
+    """A shipped file's one-line description: the text of its first comment line."""
+    for line in Path(path).read_text().splitlines():
+        if line.startswith("#"):
+            return line.lstrip("# ").strip()
+        if line.strip():
+            break
+    return ""
+
+
+def default_benchmark() -> Path:
+    """The shipped benchmark: what ``aarb bench`` and ``aarb eval`` use by default."""
+    return shipped_dir() / f"benchmark{SUFFIX}"
