@@ -146,7 +146,8 @@ def _build(params: VehicleParams, speed: float, full: bool, roll_moment_of_later
     body_force = G.T @ corner_force  # generalised forces on (z, pitch, roll), eqs. 2.6-2.8
     if roll_moment_of_lateral_force:
         # The tyres' lateral force acts at the roll axis, a height h under the CoG: roll moment h*sum(F_y);
-        # and gravity's overturning moment m*g*h*roll (Rajamani 2005, sec. 3.? roll dynamics).
+        # and gravity's overturning moment m*g*h*roll (the roll-plane model of Rajamani 2005, Vehicle
+        # Dynamics and Control).
         h = params.roll_arm_m
         body_force = body_force + Lin(
             np.vstack([np.zeros((2, len(states))), h * force_y.X + m * GRAVITY_MPS2 * h * sig("roll").X]),

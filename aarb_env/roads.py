@@ -43,12 +43,6 @@ ISO8608_GD_N0_M3 = {c: 16e-6 * 4.0**i for i, c in enumerate("ABCDEFGH")}
 """G_d(n0) [m^3] per class: the geometric mean of each class, 16e-6 (A), 64e-6 (B), ... x4 per class."""
 
 
-def iso8608_psd_m3(n_cycles_per_m: np.ndarray, road_class: str) -> np.ndarray:
-    """ISO 8608 displacement PSD G_d(n) = G_d(n0) (n/n0)^-2 [m^3] at spatial frequencies n [cycles/m]."""
-    n = np.asarray(n_cycles_per_m, dtype=float)
-    return ISO8608_GD_N0_M3[road_class] * (n / ISO8608_N0_CYCLES_PER_M) ** -ISO8608_WAVINESS
-
-
 def iso8608_variance_m2(road_class: str, n_low, n_high):
     """Height variance [m^2] in the band [n_low, n_high] cycles/m: the integral of G_d (w = 2).
 

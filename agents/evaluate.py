@@ -92,16 +92,31 @@ def training_env_kwargs(config: dict) -> dict:
 
 def _training_config(path: Path) -> dict:
     """The env options a model trained with: its run directory's config.yaml (next to the model or up to
-    two levels above it); a bare model file without one is taken as trained on AARB/Mixed-v0's defaults."""
+    two levels above it), validated as a training config. Without one the env it trained in is unknown."""
+    from agents.config import ConfigError, parse
+
     folder = path if path.is_dir() else path.parent
     for candidate in (folder, folder.parent, folder.parent.parent):
         config = candidate / "config.yaml"
         if config.is_file():
             try:
-                return training_env_kwargs(yaml.safe_load(config.read_text()) or {})
-            except (yaml.YAMLError, AttributeError, KeyError) as error:
-                raise ValueError(f"{config}: unreadable training config ({error})") from None
-    return dict(ENV_IDS["AARB/Mixed-v0"])
+                data = yaml.safe_load(config.read_text()) or {}
+                parse(data, str(config))
+                return training_env_kwargs(data)
+            except (yaml.YAMLError, AttributeError, KeyError, ConfigError) as error:
+                raise ValueError(f"{config}: not a valid training config ({error})") from None
+    raise ValueError(f"{path}: no config.yaml next to the model or up to two levels above it, so the env it "
+                     "trained in is unknown (aarb train writes one into every run directory)")
+
+
+def _check_loadable(path: Path) -> None:
+    """Load the model once, so that a corrupt file or a run without a model fails before any cell runs."""
+    from agents.policy import AgentPolicy
+
+    try:
+        AgentPolicy.load(path)
+    except (FileNotFoundError, ValueError) as error:
+        raise ValueError(f"{path}: cannot be loaded: {error}") from None
 
 
 def parse_policy(text: str) -> PolicySpec:
@@ -118,6 +133,7 @@ def parse_policy(text: str) -> PolicySpec:
         if path.is_file() and path.suffix != ".zip":
             raise ValueError(f"policy {text!r}: {str(path)!r} is not a model file (.zip) or a run directory")
         runs.append(AgentRun(path, _training_config(path)))
+        _check_loadable(path)
     if label is None:
         label = runs[0].path.stem if runs[0].path.is_file() else runs[0].path.name
     if not label or label in baselines.POLICIES:

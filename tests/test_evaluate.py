@@ -186,6 +186,30 @@ def test_a_trained_agent_drives_the_cells_it_was_trained_for(tmp_path):
     assert status[("agent", "setup2")]["status"] == "n/a" and "setup1/hands_off" in status[("agent", "setup2")]["error"]
     assert Cell("bump", "setup1", "hands_off", "design").label == "bump/setup1/hands_off/design"
 
+    # bad trained policies fail before any cell runs, naming the file and why, and leave no output behind
+    corrupt = run_dir / "corrupt.zip"
+    corrupt.write_bytes(b"not a model archive")
+    no_model = tmp_path / "empty_run"
+    no_model.mkdir()
+    (no_model / "config.yaml").write_text((run_dir / "config.yaml").read_text())
+    invalid = tmp_path / "invalid_run"
+    (invalid / "final").mkdir(parents=True)
+    (invalid / "final" / "model.zip").write_bytes((run_dir / "final" / "model.zip").read_bytes())
+    (invalid / "config.yaml").write_text("algo: {name: dqn}\n")
+    bare = tmp_path / "elsewhere" / "deep" / "down" / "model.zip"
+    bare.parent.mkdir(parents=True)
+    bare.write_bytes((run_dir / "final" / "model.zip").read_bytes())
+    for policy, message in ((corrupt, r"corrupt\.zip: cannot be loaded: .*not a loadable PPO or SAC model"),
+                            (no_model, r"empty_run: cannot be loaded: .*no model found"),
+                            (invalid, r"invalid_run/config\.yaml: not a valid training config"),
+                            (bare, r"model\.zip: no config\.yaml next to the model")):
+        with pytest.raises(ValueError, match=message):
+            parse_policies([f"x={policy}"])
+    out = tmp_path / "eval"
+    from agents import cli
+    assert cli.main(["eval", "--policies", f"x={corrupt}", "--scenarios", "bump", "--out-dir", str(out)]) == 2
+    assert not out.exists()
+
 
 def test_discrimination_flags_cells_that_cannot_tell_policies_apart():
     from agents.report import discrimination, discrimination_line, summarize
