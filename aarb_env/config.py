@@ -3,16 +3,14 @@ vector env, so that both accept exactly the same options with the same errors)."
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field, fields
 
 from aarb_env.driver import DRIVER_MODES
 from aarb_env.rewards import make_weights
 from aarb_env.scenarios import SCENARIOS
 from aarb_env.simulator import FIDELITIES
+from aarb_env.units import DEG
 from aarb_env.vehicle import KINEMATIC_SETUPS, VEHICLES
-
-DEG = math.pi / 180.0
 
 OBSERVATION_SCALES: dict[str, float] = {
     "z": 0.01, "z_dot": 0.1, "pitch": 0.005, "pitch_rate": 0.05, "roll": 1.0 * DEG, "roll_rate": 10.0 * DEG,

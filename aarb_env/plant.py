@@ -27,9 +27,8 @@ import control
 import numpy as np
 
 from aarb_env.linear import Lin, Signals, without_roundoff
+from aarb_env.units import GRAVITY_MPS2
 from aarb_env.vehicle import WHEELS, VehicleParams
-
-GRAVITY_MPS2 = 9.81
 
 BODY_STATES = ("z", "z_dot", "pitch", "pitch_rate", "roll", "roll_rate")
 LATERAL_STATES = ("v_y", "yaw_rate")

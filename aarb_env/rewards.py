@@ -19,7 +19,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-DEG = math.pi / 180.0
+from aarb_env.units import DEG
 
 
 @dataclass(frozen=True)

@@ -28,6 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from aarb_env.units import GRAVITY_MPS2
 from aarb_env.vehicle import check_range
 
 SIDES = ("left", "right")
@@ -425,7 +426,7 @@ def wheel_road(profile, x_front_m: np.ndarray, speed_mps, wheelbase_m: float, tr
     return heights, rates
 
 
-def lateral_gravity(heights_m: np.ndarray, track_m: float, g: float = 9.81) -> np.ndarray:
+def lateral_gravity(heights_m: np.ndarray, track_m: float, g: float = GRAVITY_MPS2) -> np.ndarray:
     """Gravity's component along the car's +y axis [m/s^2], shape (n,), from the road's cross slope.
 
     s = mean over both axles of (z_left - z_right)/track [-], heights_m shape (n, 4) in the order

@@ -15,9 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from aarb_env.units import GRAVITY_MPS2
 from aarb_env.vehicle import VehicleParams, check_range
-
-GRAVITY_MPS2 = 9.81
 
 
 @dataclass(frozen=True)

@@ -15,8 +15,9 @@ import math
 import numbers
 from dataclasses import dataclass, field, fields, replace
 
+from aarb_env.units import KMH
+
 WHEELS = ("fl", "fr", "rl", "rr")
-KMH = 1.0 / 3.6  # m/s per km/h
 
 
 def check_range(owner: str, name: str, value: float, low: float, high: float,

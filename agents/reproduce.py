@@ -49,6 +49,7 @@ from aarb_env.config import EnvConfig
 from aarb_env.scenarios import Scenario
 from aarb_env.simulator import Simulator
 from aarb_env.steering import vertical_load_lever_m
+from aarb_env.units import DEG
 from aarb_env.vehicle import KINEMATIC_SETUPS, preset
 from agents.evaluate import write_atomic_bytes
 from baselines.base import Policy
@@ -71,7 +72,6 @@ KC_STEP_NM = analysis.KC_STEP_NM
 CONSTANT_TORQUE_START_S = 1.0
 """Fig. 4.4e/f analogue: the constant bar torque starts here [s] (zero before)."""
 CONSTANT_TORQUE_DURATION_S = 8.0
-DEG = math.pi / 180.0
 SIGNALS = ("time", "roll", "yaw_rate", "yaw_rate_ref", "lateral_deviation", "lateral_acceleration",
            "steering_wheel_torque", "steering_wheel_angle", "front_steer_angle", "roll_torque",
            "steering_friction_torque")
@@ -467,7 +467,7 @@ def fig44_rows(runs: dict, fidelity: str, nonlinear: dict) -> list[Row]:
     slid = {key: {n: float(v[-1]) for n, v in trace.items()} for key, trace in nonlinear.items()}
 
     def nonlinear_note(signal, unit_factor, unit):
-        return (f"nonlinear fidelity, where the rack friction slides at its Coulomb level: +2000 N m -> "
+        return ("nonlinear fidelity, where the rack friction slides at its Coulomb level: +2000 N m -> "
                 + ", ".join(f"s{s[-1]} {slid[s, KC_STEP_NM][signal] / unit_factor:+.4g} {unit}" for s in SETUPS))
 
     expected = {"setup1": 1.0, "setup2": -1.0}  # thesis: with the torque in setup 1, against it in setup 2

@@ -107,9 +107,8 @@ from threadpoolctl import threadpool_limits
 from aarb_env import plant as plant_models
 from aarb_env.config import OBSERVATION_SCALES
 from aarb_env.plant import REDUCED_STATES
+from aarb_env.units import DEG
 from baselines.base import Policy, design_model
-
-DEG = np.pi / 180.0
 
 THESIS_WP: dict[tuple[str, str, str], tuple[str, float, float]] = {
     ("in_loop", "setup1", "roll"): ("roll", 1e6, 0.01),  # table 3.3.1
