@@ -20,7 +20,7 @@ steering-wheel target); its arm acts without delay inside the continuous model.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Sequence
 
 import numpy as np
@@ -132,6 +132,7 @@ class Simulator:
                                   np.ascontiguousarray(B[:, self._tyre_slice].T))
         self._static_loads = static_wheel_loads(params)
         self._lanes_from_passive_path = True
+        self._unit_passive_paths: dict = {}
         self._allocate(1)
 
     # --- model -------------------------------------------------------------------------------------------
@@ -217,22 +218,39 @@ class Simulator:
         """Hands off, a scenario's prescribed hand torque defines the lane: the path of the passive car (this
         fidelity, zero bar torque, flat road) under that torque (thesis 5.3.2: the driver-out-of-the-loop
         corner is driven with 1 N m of steering torque). Its yaw rate [rad/s] at every control step, one
-        array per scenario (None where the lane is the scenario's own)."""
+        array per scenario (None where the lane is the scenario's own).
+
+        The linear fidelities' path is linear in the torque: it is computed once per torque profile for
+        1 N m and scaled (cached; ``mixed`` draws the amplitude per episode). The nonlinear one's is not
+        (the friction breaks away): it is simulated for each episode."""
         wanted = [i for i, s in enumerate(scenarios) if not self.driver.in_loop and s.hand_torque is not None]
         out = [None] * len(scenarios)
         if not wanted or not self._lanes_from_passive_path:
             return out
-        helper = Simulator(self.params, self.fidelity, self.driver, self.dt, self.substeps, num_cars=len(wanted))
+        if self.fidelity == "nonlinear":
+            paths = self._simulate_passive([scenarios[i].hand_torque for i in wanted], [steps[i] for i in wanted])
+            for i, path in zip(wanted, paths):
+                out[i] = path
+            return out
+        for i in wanted:
+            torque = scenarios[i].hand_torque
+            unit = replace(torque, torque_nm=1.0)
+            key = (unit, steps[i])
+            if key not in self._unit_passive_paths:
+                self._unit_passive_paths[key] = self._simulate_passive([unit], [steps[i]])[0]
+            out[i] = torque.torque_nm * self._unit_passive_paths[key]
+        return out
+
+    def _simulate_passive(self, hand_torques: list, steps: list[int]) -> list[np.ndarray]:
+        """Yaw rate [rad/s] per control step of the passive car hands off under each hand-torque profile."""
+        helper = Simulator(self.params, self.fidelity, self.driver, self.dt, self.substeps, num_cars=len(hand_torques))
         helper._lanes_from_passive_path = False  # its lane is irrelevant: hands off, nothing steers by it
-        helper.reset([Scenario(f"{scenarios[i].name}/passive", hand_torque=scenarios[i].hand_torque,
-                               duration_s=scenarios[i].duration_s) for i in wanted])
-        yaw_rate = np.zeros((len(wanted), max(steps[i] for i in wanted) + 1))
+        helper.reset([Scenario("passive", hand_torque=t, duration_s=n * self.dt) for t, n in zip(hand_torques, steps)])
+        yaw_rate = np.zeros((len(hand_torques), max(steps) + 1))
         for k in range(yaw_rate.shape[1]):
             yaw_rate[:, k] = helper.signal("yaw_rate")
-            helper.step(np.zeros(len(wanted)))
-        for row, i in enumerate(wanted):
-            out[i] = yaw_rate[row, :steps[i] + 1]
-        return out
+            helper.step(np.zeros(len(hand_torques)))
+        return [yaw_rate[row, :n + 1] for row, n in enumerate(steps)]
 
     def _grow(self, steps: int) -> None:
         extra = steps + 1 - self._forcing.shape[1]

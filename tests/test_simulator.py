@@ -222,3 +222,18 @@ def test_bad_step_and_signal_inputs():
         Driver(reaction_delay_s=-1.0)
     with pytest.raises(ValueError, match="negative|speed"):
         preset().with_changes(speed_mps=-3.0)
+
+
+@pytest.mark.parametrize("fidelity", FIDELITIES)
+def test_hands_off_lane_is_the_passive_path_under_the_hand_torque(fidelity):
+    """The lane of a hands-off scenario with a prescribed hand torque is the passive car's own path (scaled
+    by yaw_rate_scale): with scale 1 the passive car keeps its heading on the lane. On the linear fidelities the
+    cached 1 N m path, scaled, equals a simulation of the torque itself."""
+    from aarb_env.scenarios import HandTorque
+    scenario = Scenario("corner", hand_torque=HandTorque(torque_nm=-0.7), duration_s=6.0)
+    sim = Simulator(preset(), fidelity=fidelity, driver="hands_off")
+    heading = run(sim, scenario, names=("heading",))[:, 0, 0]
+    simulated = sim._simulate_passive([scenario.hand_torque], [600])[0]
+    turned = np.abs(simulated).sum() * sim.dt  # rad: the heading the lane turns through
+    assert turned > 1e-4 and np.abs(heading).max() < 1e-3 * turned  # within the substeps' interpolation
+    np.testing.assert_allclose(sim.passive_yaw_rate(0), simulated, rtol=0, atol=1e-12 * np.abs(simulated).max())
