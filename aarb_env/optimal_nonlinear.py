@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from aarb_env.fleet import LANE_LIMIT_M, ROLL_LIMIT_RAD
 from aarb_env.optimal import EpisodeLQ, riccati_backward
 from aarb_env.rewards import TERMS
 from aarb_env.simulator import Simulator
@@ -33,8 +34,6 @@ RELATIVE_TOLERANCE = 5e-3
 """Stop when an iteration improves the episode cost by less than this fraction."""
 FD_STEP = 1e-7
 """Forward-difference step, relative to (1 + |value|) of each perturbed variable."""
-ROLL_LIMIT_RAD = np.deg2rad(10.0)
-LANE_LIMIT_M = 1.5
 
 
 class EpisodeILQR:
@@ -54,7 +53,7 @@ class EpisodeILQR:
         self._lab.reset([fleet.scenarios[car]] * self._lab.num_cars,
                         passive_yaw_rates=[sim.passive_yaw_rate(car)] * self._lab.num_cars)
         self._cost_rows(fleet)
-        twin_xi = self._twin_index(twin)
+        twin_xi = self._twin_index()
         xi, u, cost, ended = self._rollout(lambda k, x: np.array([twin.torque(k, x[0, twin_xi])]), 1)
         self.u_bar, self.xi_bar, self.gain = u[0], xi[0], np.zeros((self.num_steps, 1, self.m))
         self.cost_from_rest, self.ended = float(cost[0]), bool(ended[0])
@@ -101,7 +100,7 @@ class EpisodeILQR:
                     self.s0[:, i] -= e["yaw_rate_ref"][1:K + 1]
         self._g, self._c, self._curvature = g, c, e["curvature_ahead"]
 
-    def _twin_index(self, twin: EpisodeLQ) -> np.ndarray:
+    def _twin_index(self) -> np.ndarray:
         """Where the twin's augmented state [z, buffer, previous] sits in ours."""
         return np.concatenate([np.arange(self.n), self.n + 1 + np.arange(self.d), [self.m - 1]])
 
