@@ -31,13 +31,13 @@ class EpisodeLQ:
     def __init__(self, fleet, car: int = 0, planner=None):
         sim = planner if planner is not None else fleet.sim
         e = sim.episode(car)
-        self.num_steps = e["num_steps"]
-        n = e["Phi"].shape[0]
-        d = e["delay_steps"] if e["driver_in_loop"] else 0
-        g, c = e["driver_gain"], e["driver_curvature_gain"]
+        self.num_steps = e.num_steps
+        n = e.linear.Phi.shape[0]
+        d = e.delay_steps if e.driver_in_loop else 0
+        g, c = e.driver_gain, e.driver_curvature_gain
         m = n + d + 1
         self.n, self.d, self.m = n, d, m
-        Phi, Gamma = e["Phi"], e["Gamma"]
+        Phi, Gamma = e.linear.Phi, e.linear.Gamma
 
         # --- transition xi[k+1] = A xi[k] + B u[k] + f[k] ---
         A = np.zeros((m, m))
@@ -48,31 +48,31 @@ class EpisodeLQ:
             A[:n, n] = Gamma[:, 1]  # the oldest pending target is applied now
             A[n:n + d - 1, n + 1:n + d] = np.eye(d - 1)  # the buffer shifts
             A[n + d - 1, :n] = g  # the newest target joins
-        elif e["driver_in_loop"]:
+        elif e.driver_in_loop:
             A[:n, :n] += np.outer(Gamma[:, 1], g)  # no delay: the target acts at once
         B[m - 1, 0] = 1.0  # previous torque
         K_steps = self.num_steps
-        kappa = e["curvature_ahead"]
+        kappa = e.curvature_ahead
         f = np.zeros((K_steps + 1, m))
-        f[:, :n] = e["forcing"]
+        f[:, :n] = e.linear.forcing
         if d > 0:
             f[:, n + d - 1] = c * kappa
-        elif e["driver_in_loop"]:
+        elif e.driver_in_loop:
             f[:, :n] += np.outer(kappa, Gamma[:, 1] * c)
 
         # --- step cost: s[k] = H xi[k] + G u[k] + h[k] per term, cost = dt * sum w/n^2 s^2 ---
-        M = e["output_map"]  # outputs = M @ [z, torque, target, exogenous]
+        M = e.output_map  # outputs = M @ [z, torque, target, exogenous]
         m_z, m_u, m_a, m_w = M[:, :n], M[:, n], M[:, n + 1], M[:, n + 2:]
         L = np.zeros((M.shape[0], m))  # outputs after the step, from xi[k+1]
-        L[:, :n] = m_z + (np.outer(m_a, g) if (d == 0 and e["driver_in_loop"]) else 0.0)
+        L[:, :n] = m_z + (np.outer(m_a, g) if (d == 0 and e.driver_in_loop) else 0.0)
         if d > 0:
             L[:, n] = m_a
-        out_const = e["exogenous"] @ m_w.T  # (K+1, outputs), at the time of the outputs
-        if d == 0 and e["driver_in_loop"]:
+        out_const = e.exogenous @ m_w.T  # (K+1, outputs), at the time of the outputs
+        if d == 0 and e.driver_in_loop:
             out_const += np.outer(kappa, m_a * c)
         index = {name: i for i, name in enumerate(sim.output_names)}
         rows_H, rows_G, rows_h, weights = [], [], [], []
-        for name, weight, scale in zip(fleet._term_names, fleet._term_weights, fleet._term_scales):
+        for name, weight, scale in zip(fleet.cost.names, fleet.cost.weights, fleet.cost.scales):
             weights.append(fleet.dt * weight / scale ** 2)
             if name == "roll_torque":
                 H_i, G_i, h_i = np.zeros(m), 1.0, np.zeros(K_steps)
@@ -84,7 +84,7 @@ class EpisodeLQ:
                 G_i = float(L[row] @ B[:, 0] + m_u[row])
                 h_i = f[:K_steps] @ L[row] + out_const[1:K_steps + 1, row]
                 if name == "yaw_rate_error":
-                    h_i = h_i - e["yaw_rate_ref"][1:K_steps + 1]
+                    h_i = h_i - e.yaw_rate_ref[1:K_steps + 1]
             rows_H.append(H_i)
             rows_G.append(G_i)
             rows_h.append(h_i)

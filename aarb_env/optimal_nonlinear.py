@@ -22,10 +22,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from aarb_env.fleet import LANE_LIMIT_M, ROLL_LIMIT_RAD
 from aarb_env.optimal import EpisodeLQ, riccati_backward
 from aarb_env.rewards import TERMS
 from aarb_env.simulator import Simulator
+from aarb_env.termination import LANE_LIMIT_M, ROLL_LIMIT_RAD
 
 STEP_SIZES = (1.0, 0.5, 0.25, 0.1)
 """Line-search step sizes alpha, rolled out together."""
@@ -70,15 +70,15 @@ class EpisodeILQR:
     def _cost_rows(self, fleet) -> None:
         """s_k = L_next xi[k+1] + L_now xi[k] + L_u u[k] + s0[k] per priced term, and the weights."""
         e = self._lab.episode(0)
-        M, n, d, K = e["output_map"], self.n, self.d, self.num_steps
+        M, n, d, K = e.output_map, self.n, self.d, self.num_steps
         index = {name: i for i, name in enumerate(self._lab.output_names)}
-        g, c = e["driver_gain"], e["driver_curvature_gain"]
+        g, c = e.driver_gain, e.driver_curvature_gain
         exo_cols = slice(n + 2, n + 2 + len(self._lab.exo_names))
         tyre_cols = slice(n + 2 + len(self._lab.exo_names), M.shape[1])
-        names = fleet._term_names
+        names = fleet.cost.names
         self.L_next, self.L_now = np.zeros((len(names), self.m)), np.zeros((len(names), self.m))
         self.L_u, self.s0 = np.zeros(len(names)), np.zeros((K, len(names)))
-        self.W = np.array([fleet.dt * w / s ** 2 for w, s in zip(fleet._term_weights, fleet._term_scales)])
+        self.W = np.array([fleet.dt * w / s ** 2 for w, s in zip(fleet.cost.weights, fleet.cost.scales)])
         for i, name in enumerate(names):
             if name == "roll_torque":
                 self.L_next[i, n] = 1.0
@@ -94,11 +94,11 @@ class EpisodeILQR:
                     self.L_next[i, n + 1] = row[n + 1]
                 elif self._lab.driver.in_loop:
                     self.L_next[i, :n] += row[n + 1] * g
-                    self.s0[:, i] += row[n + 1] * c * e["curvature_ahead"][1:K + 1]
-                self.s0[:, i] += e["exogenous"][1:K + 1] @ row[exo_cols]
+                    self.s0[:, i] += row[n + 1] * c * e.curvature_ahead[1:K + 1]
+                self.s0[:, i] += e.exogenous[1:K + 1] @ row[exo_cols]
                 if name == "yaw_rate_error":
-                    self.s0[:, i] -= e["yaw_rate_ref"][1:K + 1]
-        self._g, self._c, self._curvature = g, c, e["curvature_ahead"]
+                    self.s0[:, i] -= e.yaw_rate_ref[1:K + 1]
+        self._g, self._c, self._curvature = g, c, e.curvature_ahead
 
     def _twin_index(self) -> np.ndarray:
         """Where the twin's augmented state [z, buffer, previous] sits in ours."""

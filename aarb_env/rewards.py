@@ -19,6 +19,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
+from aarb_env.termination import LANE_LIMIT_M, ROLL_LIMIT_RAD
 from aarb_env.units import DEG
 
 
@@ -73,3 +76,47 @@ def make_weights(reward: "str | dict[str, float]") -> dict[str, float]:
 def quadratic_weights(weights: dict[str, float]) -> dict[str, float]:
     """Weight per squared SI signal, w_i / n_i^2 (per second): the Q and R entries of the same cost."""
     return {name: w / TERMS[name].scale ** 2 for name, w in weights.items()}
+
+
+TERM_BOUNDS = {
+    "steering_wheel_torque": 10.0, "roll": ROLL_LIMIT_RAD, "yaw_rate_error": 10.0 * DEG,
+    "lateral_deviation": LANE_LIMIT_M, "heading": 5.0 * DEG, "roll_torque": 1.0, "roll_torque_rate": 2.0,
+}
+"""Magnitudes that bound r_min, the worst step reward: SI units, except roll_torque as a fraction of the
+maximum torque and roll_torque_rate as full swings (2 x max torque) per control period."""
+
+DERIVED = ("yaw_rate_error", "roll_torque_rate")
+"""Priced signals the simulator does not output: yaw_rate - yaw_rate_ref, and the commanded torque's rate."""
+
+
+class CostModel:
+    """The running cost of a step, dt * sum_i w_i (s_i / n_i)^2, per car, and the price of ending early.
+
+    ``names``, ``weights`` and ``scales`` list the priced terms in order (what the clairvoyant optimum
+    minimises too). An early termination is priced r_min / (1 - gamma), r_min the worst step reward
+    (every term at its ``TERM_BOUNDS``), so that ending an episode never pays."""
+
+    def __init__(self, weights: dict[str, float], dt: float, max_torque_nm: float, gamma: float):
+        self.dt = dt
+        self.names = tuple(weights)
+        self.weights = np.array([weights[n] for n in self.names])
+        self.scales = np.array([TERMS[n].scale for n in self.names])
+        self.signals = tuple(TERMS[n].signal for n in self.names if n not in DERIVED)
+        """The simulator signals the cost reads."""
+        bounds = dict(TERM_BOUNDS, roll_torque=TERM_BOUNDS["roll_torque"] * max_torque_nm,
+                      roll_torque_rate=TERM_BOUNDS["roll_torque_rate"] * max_torque_nm / dt)
+        self.r_min = -dt * float(np.sum(self.weights * (np.array([bounds[n] for n in self.names]) / self.scales) ** 2))
+        self.termination_penalty = self.r_min / (1.0 - gamma)
+
+    def term_costs(self, signal) -> np.ndarray:
+        """Each term's cost (N, terms) from ``signal(name)``, the priced signal's values (N,) in SI units."""
+        terms = np.stack([signal(TERMS[n].signal) for n in self.names], axis=1)
+        return self.dt * self.weights * (terms / self.scales) ** 2
+
+    def step_cost(self, signal, diverged: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(cost (N,), term costs (N, terms), diverged (N,)) of a step: a car whose state or cost is not
+        finite has diverged, and its step costs -r_min."""
+        term_cost = self.term_costs(signal)
+        cost = term_cost.sum(axis=1)
+        diverged = diverged | ~np.isfinite(cost)
+        return np.where(diverged, -self.r_min, cost), term_cost, diverged

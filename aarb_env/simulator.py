@@ -9,10 +9,8 @@ Fidelities (one code path for one car or many):
   lag, rate limit and saturation.
 All include the steering system, the driver and the lane kinematics (``aarb_env.assembly``).
 
-Linear fidelities step exactly: zero-order hold of the commands over the control period (matrix
-exponential), and the exogenous road, gravity and wind inputs folded at reset into one forcing array
-(exact for inputs held over each physics substep). A step is then one small matrix-vector product per car.
-The nonlinear fidelity integrates with fixed-step RK4 at the physics substep.
+Linear fidelities step exactly (zero-order hold), the nonlinear one with fixed-step RK4 at the physics
+substep: ``aarb_env.steppers`` holds one stepper per fidelity.
 
 The driver's path layer runs at the control rate, ``reaction_delay_s`` late (a delay line of its
 steering-wheel target); its arm acts without delay inside the continuous model.
@@ -24,14 +22,14 @@ from dataclasses import dataclass, replace
 from typing import Sequence
 
 import numpy as np
-import scipy.linalg
 
 from aarb_env import assembly
 from aarb_env.driver import Driver, make_driver
-from aarb_env.plant import TYRE_FORCE_INPUTS, UNITS
+from aarb_env.linear import Signals
+from aarb_env.plant import UNITS
 from aarb_env.scenarios import Scenario, exogenous_signals
-from aarb_env.steering import dahl_correction
-from aarb_env.tyres import LateralTyres, static_wheel_loads
+from aarb_env.steppers import STEPPERS, LinearTransition
+from aarb_env.tyres import static_wheel_loads
 from aarb_env.vehicle import WHEELS, VehicleParams
 
 FIDELITIES = ("design", "full", "nonlinear")
@@ -45,25 +43,36 @@ class SimulationError(ValueError):
     """Bad input to the simulator (names the value and what is allowed)."""
 
 
-@dataclass
-class _Model:
-    """One car's discretised model."""
-
-    system: object  # the continuous control.StateSpace
-    Phi: np.ndarray  # (n, n) state transition over the control period
-    Gamma: np.ndarray  # (n, 2) ZOH input matrix of CONTROL_INPUTS over the control period
-    forcing_map: np.ndarray  # (substeps * n_exo, n): Phi_h^(s-1-j) Gamma_h,exo for substep j, to fold a period at once
-    driver_gain: np.ndarray  # (n,) the path layer's target angle from the state
-    driver_curvature_gain: float  # target angle per preview curvature [rad m]
+FIDELITY_MODELS = {
+    "design": {"full": False, "roll_moment_of_lateral_force": False, "linear_tyres": True},
+    "full": {"full": True, "roll_moment_of_lateral_force": True, "linear_tyres": True},
+    "nonlinear": {"full": True, "roll_moment_of_lateral_force": True, "linear_tyres": False},
+}
+"""What each fidelity assembles (``assembly.vehicle_system``); ``steppers.STEPPERS`` says how it steps."""
 
 
-def _zoh(A: np.ndarray, B: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
-    """Exact zero-order-hold discretisation (Van Loan's block matrix exponential)."""
-    n, m = B.shape
-    block = np.zeros((n + m, n + m))
-    block[:n, :n], block[:n, n:] = A, B
-    expm = scipy.linalg.expm(block * dt)
-    return expm[:n, :n], expm[:n, n:]
+@dataclass(frozen=True)
+class Episode:
+    """One car's loaded episode, what the clairvoyant optimum plans with: outputs at step k are
+    y = output_map @ [z, torque, target, exogenous[k] (, tyre forces)], the driver's path layer gives
+    target = driver_gain @ z + driver_curvature_gain * curvature_ahead[k], ``delay_steps`` periods late."""
+
+    num_steps: int
+    exogenous: np.ndarray
+    """(K + 1, n_exo) the exogenous inputs at each control step (``Simulator.exo_names``)."""
+    yaw_rate_ref: np.ndarray
+    """(K + 1,) the yaw-rate reference [rad/s]."""
+    curvature_ahead: np.ndarray
+    """(K + 1,) the lane curvature at the driver's preview point [1/m]."""
+    output_map: np.ndarray
+    driver_gain: np.ndarray
+    """(n,) the path layer's target angle per state [rad per state unit]."""
+    driver_curvature_gain: float
+    """Target angle per previewed curvature [rad m]."""
+    delay_steps: int
+    driver_in_loop: bool
+    linear: "LinearTransition | None"
+    """The episode as a linear discrete system (linear fidelities; None on ``nonlinear``)."""
 
 
 class Simulator:
@@ -88,13 +97,17 @@ class Simulator:
         self.h = self.dt / self.substeps
         self.speed_mps = params.speed_mps
         self.delay_steps = int(round(self.driver.reaction_delay_s / self.dt)) if self.driver.in_loop else 0
-        self.model = self._discretise(params)
-        sys = self.model.system
+        model = FIDELITY_MODELS[fidelity]
+        sys = assembly.vehicle_system(params, params.speed_mps, model["full"], self.driver,
+                                      roll_moment_of_lateral_force=model["roll_moment_of_lateral_force"],
+                                      linear_tyres=model["linear_tyres"])
+        self.system = sys
+        """The assembled continuous system (``assembly.vehicle_system``)."""
         self.state_names = tuple(sys.state_labels)
         self.output_names = tuple(sys.output_labels)
-        self.exo_names = assembly.exogenous_inputs(fidelity != "design")
-        self._exo_slice = slice(len(assembly.CONTROL_INPUTS), len(assembly.CONTROL_INPUTS) + len(self.exo_names))
-        self._C, self._D = sys.C, sys.D
+        self.exo_names = assembly.exogenous_inputs(model["full"])
+        self.stepper = STEPPERS[fidelity](sys, params, self.dt, self.substeps, len(self.exo_names))
+        self.driver_gain, self.driver_curvature_gain = self._path_layer(params)
         self._output_index = {name: i for i, name in enumerate(self.output_names)}
         self._plans: dict = {}
         self.units = {**{n: UNITS.get(n, "") for n in self.output_names}, "steering_wheel_angle": "rad",
@@ -102,64 +115,30 @@ class Simulator:
                       "heading": "rad", "steering_wheel_torque": "N m", "road_wheel_angle": "rad",
                       "front_steer_angle": "rad", "kingpin_moment": "N m",
                       "roll_torque": "N m", "roll_torque_command": "N m", "yaw_rate_ref": "rad/s", "time": "s",
-                      **{f"wheel_load_{w}": "N" for w in WHEELS}}
+                      **{f"wheel_load_{w}": "N" for w in WHEELS},
+                      **{name: UNITS.get(name, "") for name in self.exo_names},
+                      "prescribed_hand_torque": "N m", "lane_curvature": "1/m"}
         self.signal_names = self.output_names + EXTRA_SIGNALS + self.exo_names
         self._signal_index = {name: i for i, name in enumerate(self.signal_names)}
         # outputs = [state, roll_torque, driver_target, exogenous (, tyre forces)] @ _output_map.T
-        self._output_map = np.hstack([self._C, self._D])
+        self._output_map = np.hstack([sys.C, sys.D])
         self._load_change_rows = [self._output_index[f"wheel_load_change_{w}"] for w in WHEELS]
         self._cars = np.arange(num_cars)
-        self._all_columns = np.arange(len(self.signal_names))
         self._snapshot = None
-        self.units.update({name: UNITS.get(name, "") for name in self.exo_names})
-        self.units.update(prescribed_hand_torque="N m", lane_curvature="1/m")
-        if fidelity == "nonlinear":
-            self.tyres = LateralTyres(params)
-            self._tyre_slice = slice(sys.ninputs - len(TYRE_FORCE_INPUTS), sys.ninputs)
-            rows = lambda prefix: [self._output_index[f"{prefix}_{w}"] for w in WHEELS]  # noqa: E731
-            self._slip_rows, self._camber_rows = rows("slip_angle"), rows("camber")
-            self._load_rows = rows("wheel_load_change")
-            tyre_rows = self._slip_rows + self._camber_rows + self._load_rows
-            self._tyre_map_state = np.ascontiguousarray(self._C[tyre_rows].T)
-            self._tyre_map_torque = self._D[tyre_rows, 0]
-            self._tyre_map_target = self._D[tyre_rows, 1]
-            self._tyre_map_exo = np.ascontiguousarray(self._D[tyre_rows][:, self._exo_slice].T)
-            B = sys.B
-            self._rate_index = self.state_names.index("steering_wheel_rate")
-            self._friction_index = self.state_names.index("steering_friction_torque")
-            self._rk4_matrices = (np.ascontiguousarray(sys.A.T), B[:, 0], B[:, 1],
-                                  np.ascontiguousarray(B[:, self._exo_slice].T),
-                                  np.ascontiguousarray(B[:, self._tyre_slice].T))
         self._static_loads = static_wheel_loads(params)
         self._lanes_from_passive_path = True
         self._unit_passive_paths: dict = {}
         self._allocate(1)
 
-    # --- model -------------------------------------------------------------------------------------------
-
-    def _discretise(self, params: VehicleParams) -> _Model:
-        full, nonlinear = self.fidelity != "design", self.fidelity == "nonlinear"
-        sys = assembly.vehicle_system(params, params.speed_mps, full, self.driver,
-                                      roll_moment_of_lateral_force=full, linear_tyres=not nonlinear)
-        A, B = sys.A, sys.B
-        n_ctrl, n_exo = len(assembly.CONTROL_INPUTS), len(assembly.exogenous_inputs(full))
-        Phi, Gamma = _zoh(A, B[:, :n_ctrl], self.dt)
-        Phi_h, Gamma_h = _zoh(A, B[:, n_ctrl:n_ctrl + n_exo], self.h)
-        terms = [Gamma_h]
-        for _ in range(self.substeps - 1):
-            terms.append(Phi_h @ terms[-1])
-        substep_terms = np.stack(terms[::-1])  # term j multiplies the input held over substep j
-        # The path layer: target = driver_gain @ state + curvature_gain * curvature ahead.
-        names = list(sys.state_labels)
-        driver_gain, curvature_gain = np.zeros(len(names)), 0.0
-        if self.driver.in_loop:
-            from aarb_env.linear import Signals
-            sig = Signals(tuple(names) + ("curvature_ahead",), ())
-            target = self.driver.target_angle(params, params.speed_mps, sig("lateral_deviation"), sig("heading"),
-                                              sig("curvature_ahead"))
-            driver_gain, curvature_gain = target.X[0, :-1], float(target.X[0, -1])
-        forcing_map = np.ascontiguousarray(substep_terms.transpose(0, 2, 1).reshape(-1, substep_terms.shape[1]))
-        return _Model(sys, Phi, Gamma, forcing_map, driver_gain, curvature_gain)
+    def _path_layer(self, params: VehicleParams) -> tuple[np.ndarray, float]:
+        """The driver's path layer as gains: target = driver_gain @ state + curvature_gain * curvature ahead."""
+        names = self.state_names
+        if not self.driver.in_loop:
+            return np.zeros(len(names)), 0.0
+        sig = Signals(names + ("curvature_ahead",), ())
+        target = self.driver.target_angle(params, params.speed_mps, sig("lateral_deviation"), sig("heading"),
+                                          sig("curvature_ahead"))
+        return target.X[0, :-1], float(target.X[0, -1])
 
     # --- episodes ----------------------------------------------------------------------------------------
 
@@ -171,13 +150,11 @@ class Simulator:
         self.diverged = np.zeros(N, dtype=bool)
         self.roll_torque = np.zeros(N)
         self.roll_torque_command = np.zeros(N)
-        self._forcing = np.zeros((N, steps + 1, n))
+        self.stepper.allocate(N, steps)
         self._exo = np.zeros((N, steps + 1, len(self.exo_names)))
         self._yaw_rate_ref = np.zeros((N, steps + 1))
         self._curvature_ahead = np.zeros((N, steps + 1))
         self._delay_line = np.zeros((N, max(self.delay_steps, 1)))
-        if self.fidelity == "nonlinear":
-            self._exo_fine = np.zeros((N, steps + 1, self.substeps, len(self.exo_names)))
         self.scenarios: list[Scenario | None] = [None] * N
         self._passive_yaw_rate: list[np.ndarray | None] = [None] * N
 
@@ -197,7 +174,7 @@ class Simulator:
             if not isinstance(scenario, Scenario):
                 raise SimulationError(f"expected a Scenario, got {type(scenario).__name__}")
         steps = [int(round(s.duration_s / self.dt)) for s in scenarios]
-        if max(steps) + 1 > self._forcing.shape[1]:
+        if max(steps) + 1 > self.capacity:
             if len(cars) != self.num_cars and any(s is not None for s in self.scenarios):
                 self._grow(max(steps))
             else:
@@ -227,7 +204,7 @@ class Simulator:
         out = [None] * len(scenarios)
         if not wanted or not self._lanes_from_passive_path:
             return out
-        if self.fidelity == "nonlinear":
+        if not self.stepper.linear:
             paths = self._simulate_passive([scenarios[i].hand_torque for i in wanted], [steps[i] for i in wanted])
             for i, path in zip(wanted, paths):
                 out[i] = path
@@ -253,15 +230,14 @@ class Simulator:
         return [yaw_rate[row, :n + 1] for row, n in enumerate(steps)]
 
     def _grow(self, steps: int) -> None:
-        extra = steps + 1 - self._forcing.shape[1]
+        extra = steps + 1 - self.capacity
         pad = lambda a: np.concatenate([a, np.zeros(a.shape[:1] + (extra,) + a.shape[2:])], axis=1)  # noqa: E731
-        self._forcing, self._exo = pad(self._forcing), pad(self._exo)
+        self.stepper.grow(pad)
+        self._exo = pad(self._exo)
         self._yaw_rate_ref, self._curvature_ahead = pad(self._yaw_rate_ref), pad(self._curvature_ahead)
-        if self.fidelity == "nonlinear":
-            self._exo_fine = pad(self._exo_fine)
 
     def _load_episode(self, car: int, scenario: Scenario, n_steps: int, passive_yaw_rate: np.ndarray | None) -> None:
-        p, model, speed = self.params, self.model, self.speed_mps
+        p, speed = self.params, self.speed_mps
         t_fine = np.arange((n_steps + 1) * self.substeps) * self.h
         signals = exogenous_signals(scenario, p, speed, t_fine)
         x_cog = speed * t_fine - p.cog_to_front_axle_m
@@ -281,15 +257,11 @@ class Simulator:
         exo_fine = np.stack([signals[name] for name in self.exo_names], axis=-1).reshape(
             n_steps + 1, self.substeps, len(self.exo_names))
         end = n_steps + 1
-        self._forcing[car] = 0.0
-        self._forcing[car, :end] = exo_fine.reshape(end, -1) @ model.forcing_map
+        self.stepper.load(car, exo_fine)
         self._exo[car] = 0.0
         self._exo[car, :end] = exo_fine[:, 0]
         self._yaw_rate_ref[car, :end] = yaw_rate_ref[::self.substeps]
         self._curvature_ahead[car, :end] = ahead[::self.substeps]
-        if self.fidelity == "nonlinear":
-            self._exo_fine[car] = 0.0
-            self._exo_fine[car, :end] = exo_fine
         self.state[car] = 0.0
         self.step_index[car], self.num_steps[car] = 0, n_steps
         self.diverged[car] = False
@@ -300,18 +272,15 @@ class Simulator:
 
     # --- stepping ----------------------------------------------------------------------------------------
 
-    def episode(self, car: int) -> dict:
-        """One car's episode as a linear discrete system (linear fidelities; for the clairvoyant optimum):
-        z[k+1] = Phi z[k] + Gamma [torque[k], target[k]] + forcing[k], outputs at step k
-        y = output_map @ [z, torque, target, exogenous[k]], the driver's target as in ``driver_buffer``."""
+    def episode(self, car: int) -> Episode:
+        """One car's loaded episode (see ``Episode``)."""
         n_steps = int(self.num_steps[car])
-        return {
-            "Phi": self.model.Phi, "Gamma": self.model.Gamma, "forcing": self._forcing[car, :n_steps + 1],
-            "exogenous": self._exo[car, :n_steps + 1], "yaw_rate_ref": self._yaw_rate_ref[car, :n_steps + 1],
-            "curvature_ahead": self._curvature_ahead[car, :n_steps + 1], "driver_gain": self.model.driver_gain,
-            "driver_curvature_gain": self.model.driver_curvature_gain, "delay_steps": self.delay_steps,
-            "output_map": self._output_map, "num_steps": n_steps, "driver_in_loop": self.driver.in_loop,
-        }
+        return Episode(
+            num_steps=n_steps, exogenous=self._exo[car, :n_steps + 1],
+            yaw_rate_ref=self._yaw_rate_ref[car, :n_steps + 1], curvature_ahead=self._curvature_ahead[car, :n_steps + 1],
+            output_map=self._output_map, driver_gain=self.driver_gain, driver_curvature_gain=self.driver_curvature_gain,
+            delay_steps=self.delay_steps, driver_in_loop=self.driver.in_loop,
+            linear=self.stepper.transition_of(car, n_steps))
 
     def driver_buffer(self, car: int) -> np.ndarray:
         """The driver's pending targets, oldest first: entry 0 is applied at this step, the newest
@@ -325,11 +294,7 @@ class Simulator:
     @property
     def capacity(self) -> int:
         """Number of control steps (plus one) the episode arrays hold."""
-        return self._forcing.shape[1]
-
-    @property
-    def time_s(self) -> np.ndarray:
-        return self.step_index * self.dt
+        return self._exo.shape[1]
 
     @property
     def time_up(self) -> np.ndarray:
@@ -343,17 +308,12 @@ class Simulator:
             raise SimulationError(f"roll_torque_nm must have shape ({self.num_cars},), got {np.shape(roll_torque_nm)}")
         if not np.all(np.isfinite(command)):
             raise SimulationError(f"roll_torque_nm must be finite, got {command.tolist()}")
-        k = np.minimum(self.step_index, self._forcing.shape[1] - 1)
-        cars = np.arange(self.num_cars)
+        k = np.minimum(self.step_index, self.capacity - 1)
         target = self._driver_target(k)
         self.roll_torque_command = command
         with np.errstate(invalid="ignore", over="ignore"):  # divergence is reported below, not warned
-            if self.fidelity == "nonlinear":
-                self._step_nonlinear(command, target, k)
-            else:
-                self.roll_torque = command
-                controls = np.stack([command, target], axis=1)
-                self.state = self.state @ self.model.Phi.T + controls @ self.model.Gamma.T + self._forcing[cars, k]
+            self.state, self.roll_torque = self.stepper.advance(self.state, self.roll_torque, command, target, k,
+                                                                self._cars)
         self.step_index = self.step_index + 1
         self._snapshot = None
         with np.errstate(invalid="ignore", over="ignore"):
@@ -365,7 +325,7 @@ class Simulator:
         if not self.driver.in_loop:
             return np.zeros(self.num_cars)
         cars = np.arange(self.num_cars)
-        now = self.state @ self.model.driver_gain + self.model.driver_curvature_gain * self._curvature_ahead[cars, k]
+        now = self.state @ self.driver_gain + self.driver_curvature_gain * self._curvature_ahead[cars, k]
         if self.delay_steps == 0:
             return now
         slot = k % self.delay_steps
@@ -373,50 +333,13 @@ class Simulator:
         self._delay_line[cars, slot] = now
         return late
 
-    def _step_nonlinear(self, command: np.ndarray, target: np.ndarray, k: np.ndarray) -> None:
-        self.state, self.roll_torque = self.transition(self.state, self.roll_torque, command, target, k)
-
     def transition(self, z: np.ndarray, torque: np.ndarray, command: np.ndarray, target: np.ndarray,
                    k: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """One control period of the nonlinear fidelity from given states, a pure function: the state z
-        (N, n) and applied bar torque [N m] (N,) after the period under the commanded torque [N m] and the
-        driver's target angle [rad] held over it, with each car's exogenous inputs of step k (N,). RK4 at
-        the physics substep over the plant, the magic-formula tyres, the Dahl friction and the actuator."""
-        a = self.params.actuator
-        A_T, B_torque, B_target, B_exo_T, B_tyre_T = self._rk4_matrices
-        limited = np.clip(command, -a.max_roll_torque_nm, a.max_roll_torque_nm)
-        rate_per_s, max_rate = 2 * np.pi * a.bandwidth_hz, a.max_roll_torque_rate_nm_per_s
-        rate, friction = self._rate_index, self._friction_index
-        cars = np.arange(len(z))
-
-        def derivative(z, torque, held, tyre_held):
-            forces = self._tyre_forces_from(z, torque, tyre_held)
-            z_dot = z @ A_T + torque[:, None] * B_torque + held + forces @ B_tyre_T
-            z_dot[:, friction] += dahl_correction(self.params, z[:, rate], z[:, friction])  # sliding rack friction
-            return z_dot, np.clip(rate_per_s * (limited - torque), -max_rate, max_rate)
-
-        h = self.h
-        for j in range(self.substeps):
-            exo = self._exo_fine[cars, k, j]
-            held = exo @ B_exo_T + target[:, None] * B_target  # inputs held over the substep
-            tyre_held = target[:, None] * self._tyre_map_target + exo @ self._tyre_map_exo
-            k1 = derivative(z, torque, held, tyre_held)
-            k2 = derivative(z + 0.5 * h * k1[0], torque + 0.5 * h * k1[1], held, tyre_held)
-            k3 = derivative(z + 0.5 * h * k2[0], torque + 0.5 * h * k2[1], held, tyre_held)
-            k4 = derivative(z + h * k3[0], torque + h * k3[1], held, tyre_held)
-            z = z + h / 6 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0])
-            torque = torque + h / 6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
-        return z, torque
-
-    def _tyre_forces_from(self, z: np.ndarray, torque: np.ndarray, held: np.ndarray) -> np.ndarray:
-        """Magic-formula lateral forces [N], (N, 4), from the slip, camber and load-change outputs (which do
-        not depend on the tyre forces themselves); ``held`` is the part from the driver target and road."""
-        v = z @ self._tyre_map_state + torque[:, None] * self._tyre_map_torque + held  # (N, 12)
-        return self.tyres.force(v[:, 0:4], v[:, 4:8], self._static_loads + v[:, 8:12])
-
-    def _tyre_forces(self, z: np.ndarray, controls: np.ndarray, exo: np.ndarray) -> np.ndarray:
-        held = controls[:, 1:2] * self._tyre_map_target + exo @ self._tyre_map_exo
-        return self._tyre_forces_from(z, controls[:, 0], held)
+        """One control period of the nonlinear fidelity from given states, a pure function
+        (``NonlinearStepper.transition``): state z (N, n) and applied bar torque [N m] (N,) after the period."""
+        if self.stepper.linear:
+            raise SimulationError(f"transition() is the nonlinear fidelity's; this simulator is {self.fidelity!r}")
+        return self.stepper.transition(z, torque, command, target, k)
 
     # --- signals -----------------------------------------------------------------------------------------
 
@@ -426,7 +349,7 @@ class Simulator:
             return np.zeros(self.num_cars)
         cars = np.arange(self.num_cars)
         if self.delay_steps == 0:
-            return self.state @ self.model.driver_gain + self.model.driver_curvature_gain * self._curvature_ahead[cars, k]
+            return self.state @ self.driver_gain + self.driver_curvature_gain * self._curvature_ahead[cars, k]
         return self._delay_line[cars, k % self.delay_steps]
 
     def snapshot(self) -> np.ndarray:
@@ -469,9 +392,8 @@ class Simulator:
         k = np.minimum(self.step_index, self.capacity - 1)
         target = self._current_target(k)
         exo = self._exo[self._cars, k]
-        parts = [self.state, self.roll_torque[:, None], target[:, None], exo]
-        if self.fidelity == "nonlinear":
-            parts.append(self._tyre_forces(self.state, np.stack([self.roll_torque, target], axis=1), exo))
+        parts = [self.state, self.roll_torque[:, None], target[:, None], exo,
+                 *self.stepper.output_parts(self.state, self.roll_torque, target, exo)]
         y = np.concatenate(parts, axis=1) @ plan["map"]
         if plan["only_outputs"]:
             return y

@@ -1,0 +1,144 @@
+"""Where each car's episodes come from: the vehicle (randomised if asked), the scenario drawn from the
+car's own generator, and the episode's normaliser (the passive car's cost, for ``mixed``)."""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass, replace
+from typing import Callable
+
+import numpy as np
+
+from aarb_env.config import EnvConfig
+from aarb_env.driver import Driver
+from aarb_env.scenarios import Scenario, make_scenario
+from aarb_env.simulator import Simulator
+from aarb_env.units import KMH
+from aarb_env.vehicle import VehicleParams, preset
+
+PHYSICS_STEP_S = 0.001
+"""The physics substep the control period is divided into (about) [s]."""
+
+REFERENCE_BLOCK = 8
+"""Episodes drawn ahead per car when rewards are normalised by the passive car's cost (fewer for
+large fleets: about a thousand episodes are priced per batch)."""
+
+
+def vehicle_for(config: EnvConfig, rng: np.random.Generator | None = None) -> VehicleParams:
+    """The episode's vehicle: the preset at the configured speed and torque, randomised if asked."""
+    params = preset(config.vehicle, config.setup)
+    speed_kmh, max_torque = config.speed_kmh, config.max_roll_torque or params.actuator.max_roll_torque_nm
+    changes = {}
+    r = config.randomize
+    if rng is not None and r:
+        draw = {key: float(rng.uniform(*bounds)) for key, bounds in sorted(r.items())}
+        if "mass_scale" in draw:
+            changes["mass_kg"] = params.mass_kg * draw["mass_scale"]
+        speed_kmh = draw.get("speed_kmh", speed_kmh)
+        max_torque = draw.get("max_roll_torque_nm", max_torque)
+        steering = {}
+        if "steering_friction_nm" in draw:
+            steering["friction_torque_nm"] = draw["steering_friction_nm"]
+        if "eps_assist_gain" in draw:
+            steering["assist_gain"] = draw["eps_assist_gain"]
+        if steering:
+            changes["steering"] = replace(params.steering, **steering)
+        if "bump_steer_scale" in draw:
+            kc = params.kinematics
+            changes["kinematics"] = replace(
+                kc, bump_steer_rad_per_m=tuple(draw["bump_steer_scale"] * s for s in kc.bump_steer_rad_per_m))
+    changes["speed_mps"] = speed_kmh * KMH
+    changes["actuator"] = replace(params.actuator, max_roll_torque_nm=max_torque)
+    return params.with_changes(**changes)
+
+
+def simulator_for(config: EnvConfig, params: VehicleParams, num_cars: int, fidelity: str | None = None) -> Simulator:
+    """The simulator of the configured driver and timing (physics substeps of about 1 ms)."""
+    dt = 1.0 / config.control_hz
+    return Simulator(params, fidelity=fidelity or config.fidelity,
+                     driver=Driver(config.driver, reaction_delay_s=config.driver_delay_s), control_period_s=dt,
+                     substeps=max(1, int(round(dt / PHYSICS_STEP_S))), num_cars=num_cars)
+
+
+@dataclass(frozen=True)
+class EpisodeDraw:
+    """One episode of a car: its vehicle, scenario and normaliser (1 where rewards are not normalised)."""
+
+    params: VehicleParams
+    scenario: Scenario
+    reference_cost: float
+    generator: np.random.Generator
+    """The episode's own generator (what it was drawn from): a scenario chosen at reset is drawn from it."""
+
+
+class EpisodeSource:
+    """Episodes per car. Episode j of a car is drawn from the j-th generator spawned from its generator
+    (vehicle first, then scenario), so draws ahead of time change nothing; ``price(scenarios, params)``
+    gives the normalisers (the passive car's cost) of episodes drawn ahead in blocks."""
+
+    def __init__(self, config: EnvConfig, num_cars: int, params: VehicleParams,
+                 price: Callable[[list, VehicleParams], np.ndarray]):
+        self.config, self.num_cars, self.params, self._price = config, num_cars, params, price
+        self.randomized = bool(config.randomize)
+        self._rngs: list[np.random.Generator | None] = [None] * num_cars
+        self._queues = [deque() for _ in range(num_cars)]
+
+    def next(self, cars: list[int], rngs: list[np.random.Generator], scenario=None) -> list[EpisodeDraw]:
+        """The next episode of each car (a new generator restarts its sequence). ``scenario`` (a name of
+        ``SCENARIOS`` or a ``Scenario``) replaces the drawn scenario of these episodes; the vehicle and the
+        later episodes stay as they were."""
+        for car, rng in zip(cars, rngs):
+            if self._rngs[car] is not rng:
+                self._rngs[car] = rng
+                self._queues[car].clear()
+        draws = [self._next(car) for car in cars]
+        if scenario is not None:
+            draws = [self._with_scenario(draw, scenario) for draw in draws]
+        return draws
+
+    def _draw(self, car: int) -> EpisodeDraw:
+        child = self._rngs[car].spawn(1)[0]
+        params = vehicle_for(self.config, child) if self.randomized else self.params
+        return EpisodeDraw(params, make_scenario(self.config.scenario, child), 1.0, child)
+
+    def _next(self, car: int) -> EpisodeDraw:
+        if not self.config.normalized:
+            return self._draw(car)
+        if not self._queues[car]:
+            self._refill()
+        return self._queues[car].popleft()
+
+    def _with_scenario(self, draw: EpisodeDraw, scenario) -> EpisodeDraw:
+        if not isinstance(scenario, Scenario):
+            scenario = make_scenario(scenario, draw.generator.spawn(1)[0])
+        cost = self._normaliser([scenario], draw.params)[0] if self.config.normalized else 1.0
+        return replace(draw, scenario=scenario, reference_cost=float(cost))
+
+    def _normaliser(self, scenarios: list[Scenario], params: VehicleParams) -> np.ndarray:
+        """The passive cost plus ``normalize_floor`` times the duration (see ``_refill``)."""
+        return self._price(scenarios, params) + self.config.normalize_floor * np.array([s.duration_s for s in scenarios])
+
+    def _refill(self) -> None:
+        """Draw the next episodes of every car ahead (REFERENCE_BLOCK each) and price them all with one
+        batched passive run: the normaliser costs a fraction of a step per episode, not an episode.
+
+        The normaliser of an episode is its passive cost plus ``normalize_floor`` times its duration.
+        Why the floor: the passive cost spans six decades over ``mixed`` (in the loop: ~3e-4 for a small
+        bump, ~10 for a bank or a corner), so dividing by it alone amplifies the easy episodes' cost - and
+        with it the torque and torque-rate price of the exploration noise, which does not shrink with the
+        road - hundreds of times: the noise of those episodes then dominates the policy gradient. A floor
+        of about the cost of a modest constant torque bounds that amplification and leaves the episodes
+        whose passive cost is large (what there is to gain) normalised as before. It changes the training
+        signal only: ``info["cost"]`` stays the raw quadratic cost."""
+        block = 1 if self.randomized else max(1, min(REFERENCE_BLOCK, 1024 // self.num_cars))
+        drawn = []
+        for car in range(self.num_cars):
+            if self._rngs[car] is None:
+                continue
+            while len(self._queues[car]) + sum(1 for c, _ in drawn if c == car) < block:
+                drawn.append((car, self._draw(car)))
+        for params in {id(d.params): d.params for _, d in drawn}.values():
+            group = [(car, d) for car, d in drawn if d.params is params]
+            costs = self._normaliser([d.scenario for _, d in group], params)
+            for (car, d), cost in zip(group, costs):
+                self._queues[car].append(replace(d, reference_cost=float(cost)))

@@ -1,0 +1,85 @@
+"""What a policy observes: named signals in nominal scales, the road preview ahead, and sensor noise."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from aarb_env import roads
+from aarb_env.config import OBSERVATION_BOUND, OBSERVATION_SCALES, PREVIEW_POINTS, PREVIEW_SCALE_M, EnvConfig
+
+DERIVED = ("yaw_rate_error", "yaw_rate_error_integral", "previous_action", "roll_torque_rate")
+"""Observable entries the simulator does not output: the fleet computes them."""
+
+
+def preview_names(config: EnvConfig) -> tuple[str, ...]:
+    """Names of the road-preview entries that follow the configured observation (none without preview)."""
+    if config.preview_s <= 0:
+        return ()
+    return tuple(f"preview_{side}_{j}" for side in roads.SIDES for j in range(PREVIEW_POINTS))
+
+
+def observation_names(config: EnvConfig) -> tuple[str, ...]:
+    """The names of the observation's entries, in order."""
+    return tuple(config.observation) + preview_names(config)
+
+
+class ObservationModel:
+    """The observation of N cars: signals by name divided by their nominal scale, clipped to
+    +-OBSERVATION_BOUND; then PREVIEW_POINTS road heights per side ahead of the front axle (``preview_s``);
+    Gaussian noise of ``sensor_noise`` nominal scales, drawn from each car's generator (``add_noise``)."""
+
+    def __init__(self, config: EnvConfig, num_cars: int, dt: float):
+        self.config, self.num_cars, self.dt = config, num_cars, dt
+        self.names = observation_names(config)
+        self.scales = np.array([OBSERVATION_SCALES[n] for n in config.observation]
+                               + [PREVIEW_SCALE_M] * (len(self.names) - len(config.observation)))
+        """Nominal scale of each entry in its SI unit: physical value = observation * scale."""
+        self.signals = tuple(n for n in config.observation if n not in DERIVED)
+        """The simulator signals it reads."""
+        self._inverse_scales = 1.0 / self.scales
+        self._preview = np.zeros((num_cars, 1, 2 * PREVIEW_POINTS))
+        self._n_signals = len(config.observation)
+
+    def bind(self, columns: dict[str, int]) -> None:
+        """Where each observed signal sits in the rows that ``observe`` is given."""
+        observed = self.config.observation
+        self._from_signals = [i for i, n in enumerate(observed) if n in columns]
+        self._signal_columns = [columns[observed[i]] for i in self._from_signals]
+        self._derived = [(i, n) for i, n in enumerate(observed) if n not in columns]
+
+    def load_preview(self, cars, scenarios, speed_mps: float, track_m: float, steps: int) -> None:
+        """The road heights ahead [m] at every control step of each car's new episode."""
+        if self.config.preview_s <= 0:
+            return
+        if self._preview.shape[1] < steps:
+            grown = np.zeros((self.num_cars, steps, 2 * PREVIEW_POINTS))
+            grown[:, :self._preview.shape[1]] = self._preview
+            self._preview = grown
+        distances = speed_mps * self.config.preview_s * np.arange(1, PREVIEW_POINTS + 1) / PREVIEW_POINTS
+        x_front = speed_mps * self.dt * np.arange(steps)
+        for car, scenario in zip(cars, scenarios):
+            heights = roads.preview(scenario.road, x_front, distances, track_m)  # (steps, 2, P)
+            self._preview[car] = heights.reshape(steps, 2 * PREVIEW_POINTS)
+
+    def observe(self, y: np.ndarray, derived: dict[str, np.ndarray], step_index: np.ndarray) -> np.ndarray:
+        """(N, len(names)) float64 from the signal rows ``y`` (columns as bound), the derived entries by
+        name, and each car's step (for the preview)."""
+        obs = np.empty((self.num_cars, len(self.names)))
+        obs[:, self._from_signals] = y[:, self._signal_columns]
+        for position, name in self._derived:
+            obs[:, position] = derived[name]
+        if self.config.preview_s > 0:
+            k = np.minimum(step_index, self._preview.shape[1] - 1)
+            obs[:, self._n_signals:] = self._preview[np.arange(self.num_cars), k]
+        obs *= self._inverse_scales
+        np.clip(obs, -OBSERVATION_BOUND, OBSERVATION_BOUND, out=obs)
+        if not np.isfinite(obs.sum()):
+            np.nan_to_num(obs, nan=0.0, copy=False)
+        return obs
+
+    def add_noise(self, obs: np.ndarray, rngs: list[np.random.Generator]) -> np.ndarray:
+        """``obs`` (one row per generator) with the sensor noise added."""
+        if self.config.sensor_noise <= 0 or len(rngs) == 0:
+            return obs
+        noise = np.stack([rng.standard_normal(obs.shape[1]) for rng in rngs])
+        return obs + self.config.sensor_noise * noise

@@ -1,0 +1,183 @@
+"""How a fidelity advances its cars over one control period: one stepper per kind of plant.
+
+``LinearStepper`` (``design``, ``full``): exact zero-order hold of the commands over the control period
+(matrix exponential, Van Loan), with the exogenous road, gravity and wind inputs folded at reset into one
+forcing array per control step (exact for inputs held over each physics substep). A step is then one
+small matrix-vector product per car.
+
+``NonlinearStepper`` (``nonlinear``): fixed-step RK4 at the physics substep over the plant, the
+magic-formula tyres fed by the wheel loads (eqs. 2.2, 2.4), the rack friction's full Dahl law and the
+actuator's first-order lag, rate limit and saturation.
+
+Both hold the per-car episode arrays they need (``allocate``, ``grow``, ``load``) and add what the
+outputs need beyond the state, torque, target and exogenous inputs (``output_parts``: the tyre forces).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+
+from aarb_env.plant import TYRE_FORCE_INPUTS
+from aarb_env.steering import dahl_correction
+from aarb_env.tyres import LateralTyres, static_wheel_loads
+from aarb_env.vehicle import WHEELS, VehicleParams
+
+N_CONTROL = 2
+"""Control inputs held over a period: bar torque [N m], driver's target angle [rad] (``assembly.CONTROL_INPUTS``)."""
+
+
+def zoh(A: np.ndarray, B: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """Exact zero-order-hold discretisation (Van Loan's block matrix exponential)."""
+    n, m = B.shape
+    block = np.zeros((n + m, n + m))
+    block[:n, :n], block[:n, n:] = A, B
+    expm = scipy.linalg.expm(block * dt)
+    return expm[:n, :n], expm[:n, n:]
+
+
+@dataclass(frozen=True)
+class LinearTransition:
+    """One car's episode as a linear discrete system:
+    z[k+1] = Phi z[k] + Gamma [torque[k], target[k]] + forcing[k]."""
+
+    Phi: np.ndarray
+    """(n, n) state transition over the control period."""
+    Gamma: np.ndarray
+    """(n, 2) ZOH input matrix of the control inputs over the control period."""
+    forcing: np.ndarray
+    """(K + 1, n) the exogenous inputs of each control step, folded over its substeps."""
+
+
+class LinearStepper:
+    """Exact stepping of a linear fidelity (see the module doc)."""
+
+    linear = True
+    """The response is linear in the inputs (a hands-off lane can be scaled from a unit torque's)."""
+
+    def __init__(self, system, params: VehicleParams, dt: float, substeps: int, n_exo: int):
+        A, B = system.A, system.B
+        self.Phi, self.Gamma = zoh(A, B[:, :N_CONTROL], dt)
+        Phi_h, Gamma_h = zoh(A, B[:, N_CONTROL:N_CONTROL + n_exo], dt / substeps)
+        terms = [Gamma_h]
+        for _ in range(substeps - 1):
+            terms.append(Phi_h @ terms[-1])
+        substep_terms = np.stack(terms[::-1])  # term j multiplies the input held over substep j
+        self._forcing_map = np.ascontiguousarray(substep_terms.transpose(0, 2, 1).reshape(-1, A.shape[0]))
+        """(substeps * n_exo, n): Phi_h^(s-1-j) Gamma_h,exo for substep j, to fold a period at once."""
+        self._forcing = np.zeros((1, 1, A.shape[0]))
+
+    def allocate(self, num_cars: int, steps: int) -> None:
+        self._forcing = np.zeros((num_cars, steps + 1, self.Phi.shape[0]))
+
+    def grow(self, pad) -> None:
+        self._forcing = pad(self._forcing)
+
+    def load(self, car: int, exo_fine: np.ndarray) -> None:
+        """One car's exogenous inputs per control step and substep, (K + 1, substeps, n_exo)."""
+        end = exo_fine.shape[0]
+        self._forcing[car] = 0.0
+        self._forcing[car, :end] = exo_fine.reshape(end, -1) @ self._forcing_map
+
+    def advance(self, state, torque, command, target, k, cars):
+        """(state, applied torque) after the period: the torque is the command, held."""
+        controls = np.stack([command, target], axis=1)
+        return state @ self.Phi.T + controls @ self.Gamma.T + self._forcing[cars, k], command
+
+    def output_parts(self, state, torque, target, exo) -> list:
+        return []
+
+    def transition_of(self, car: int, num_steps: int) -> LinearTransition:
+        return LinearTransition(self.Phi, self.Gamma, self._forcing[car, :num_steps + 1])
+
+
+class NonlinearStepper:
+    """RK4 stepping of the nonlinear fidelity (see the module doc)."""
+
+    linear = False
+
+    def __init__(self, system, params: VehicleParams, dt: float, substeps: int, n_exo: int):
+        self.params, self.substeps, self.h = params, substeps, dt / substeps
+        self.tyres = LateralTyres(params)
+        C, D, B = system.C, system.D, system.B
+        outputs, states = list(system.output_labels), list(system.state_labels)
+        exo = slice(N_CONTROL, N_CONTROL + n_exo)
+        tyre_inputs = slice(system.ninputs - len(TYRE_FORCE_INPUTS), system.ninputs)
+        tyre_rows = [outputs.index(f"{prefix}_{w}") for prefix in ("slip_angle", "camber", "wheel_load_change")
+                     for w in WHEELS]
+        self._tyre_map_state = np.ascontiguousarray(C[tyre_rows].T)
+        self._tyre_map_torque = D[tyre_rows, 0]
+        self._tyre_map_target = D[tyre_rows, 1]
+        self._tyre_map_exo = np.ascontiguousarray(D[tyre_rows][:, exo].T)
+        self._rate_index = states.index("steering_wheel_rate")
+        self._friction_index = states.index("steering_friction_torque")
+        self._A_T, self._B_torque, self._B_target = np.ascontiguousarray(system.A.T), B[:, 0], B[:, 1]
+        self._B_exo_T, self._B_tyre_T = np.ascontiguousarray(B[:, exo].T), np.ascontiguousarray(B[:, tyre_inputs].T)
+        self._static_loads = static_wheel_loads(params)
+        self._n_exo = n_exo
+        self._exo_fine = np.zeros((1, 1, substeps, n_exo))
+
+    def allocate(self, num_cars: int, steps: int) -> None:
+        self._exo_fine = np.zeros((num_cars, steps + 1, self.substeps, self._n_exo))
+
+    def grow(self, pad) -> None:
+        self._exo_fine = pad(self._exo_fine)
+
+    def load(self, car: int, exo_fine: np.ndarray) -> None:
+        self._exo_fine[car] = 0.0
+        self._exo_fine[car, :exo_fine.shape[0]] = exo_fine
+
+    def advance(self, state, torque, command, target, k, cars):
+        return self.transition(state, torque, command, target, k)
+
+    def transition(self, z: np.ndarray, torque: np.ndarray, command: np.ndarray, target: np.ndarray,
+                   k: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """One control period from given states, a pure function: the state z (N, n) and applied bar
+        torque [N m] (N,) after the period under the commanded torque [N m] and the driver's target angle
+        [rad] held over it, with each car's exogenous inputs of step k (N,)."""
+        a = self.params.actuator
+        A_T, B_torque, B_target, B_exo_T, B_tyre_T = (self._A_T, self._B_torque, self._B_target, self._B_exo_T,
+                                                      self._B_tyre_T)
+        limited = np.clip(command, -a.max_roll_torque_nm, a.max_roll_torque_nm)
+        rate_per_s, max_rate = 2 * np.pi * a.bandwidth_hz, a.max_roll_torque_rate_nm_per_s
+        rate, friction = self._rate_index, self._friction_index
+        cars = np.arange(len(z))
+
+        def derivative(z, torque, held, tyre_held):
+            forces = self._tyre_forces_from(z, torque, tyre_held)
+            z_dot = z @ A_T + torque[:, None] * B_torque + held + forces @ B_tyre_T
+            z_dot[:, friction] += dahl_correction(self.params, z[:, rate], z[:, friction])  # sliding rack friction
+            return z_dot, np.clip(rate_per_s * (limited - torque), -max_rate, max_rate)  # actuator lag and rate
+
+        h = self.h
+        for j in range(self.substeps):
+            exo = self._exo_fine[cars, k, j]
+            held = exo @ B_exo_T + target[:, None] * B_target  # inputs held over the substep
+            tyre_held = target[:, None] * self._tyre_map_target + exo @ self._tyre_map_exo
+            k1 = derivative(z, torque, held, tyre_held)
+            k2 = derivative(z + 0.5 * h * k1[0], torque + 0.5 * h * k1[1], held, tyre_held)
+            k3 = derivative(z + 0.5 * h * k2[0], torque + 0.5 * h * k2[1], held, tyre_held)
+            k4 = derivative(z + h * k3[0], torque + h * k3[1], held, tyre_held)
+            z = z + h / 6 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0])
+            torque = torque + h / 6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
+        return z, torque
+
+    def _tyre_forces_from(self, z: np.ndarray, torque: np.ndarray, held: np.ndarray) -> np.ndarray:
+        """Magic-formula lateral forces [N], (N, 4), from the slip, camber and load-change outputs (which do
+        not depend on the tyre forces themselves); ``held`` is the part from the driver target and road."""
+        v = z @ self._tyre_map_state + torque[:, None] * self._tyre_map_torque + held  # (N, 12)
+        return self.tyres.force(v[:, 0:4], v[:, 4:8], self._static_loads + v[:, 8:12])
+
+    def output_parts(self, state, torque, target, exo) -> list:
+        """The tyre forces, the model's last inputs."""
+        held = target[:, None] * self._tyre_map_target + exo @ self._tyre_map_exo
+        return [self._tyre_forces_from(state, torque, held)]
+
+    def transition_of(self, car: int, num_steps: int) -> None:
+        return None
+
+
+STEPPERS = {"design": LinearStepper, "full": LinearStepper, "nonlinear": NonlinearStepper}
+"""The stepper of each fidelity."""
