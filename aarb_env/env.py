@@ -38,7 +38,10 @@ import numpy as np
 from gymnasium import spaces
 
 from aarb_env.config import OBSERVATION_BOUND, make_config
+from aarb_env.episodes import scenario_option
+from aarb_env.design import DesignSpec, design_spec
 from aarb_env.fleet import Fleet
+from aarb_env.oracle import Oracle
 
 HISTORY_SIGNALS = {
     "time_s": "time", "roll_rad": "roll", "yaw_rate_radps": "yaw_rate", "yaw_rate_ref_radps": "yaw_rate_ref",
@@ -69,6 +72,7 @@ class AARBEnv(gym.Env):
         self.action_space = spaces.Box(-1.0, 1.0, (1,), np.float32)
         self._history: dict[str, list] | None = None
         self._renderer = None
+        self._oracle = None
 
     @property
     def observation_names(self) -> tuple[str, ...]:
@@ -81,15 +85,32 @@ class AARBEnv(gym.Env):
 
     @property
     def dt(self) -> float:
+        """Control period [s]."""
         return self.fleet.dt
 
+    @property
+    def design_spec(self) -> DesignSpec:
+        """What a controller of this env is designed from (``aarb_env.design``)."""
+        return design_spec(self.fleet)
+
+    @property
+    def oracle(self) -> Oracle:
+        """The clairvoyant's hook: the whole episode and the exact state (``aarb_env.oracle``)."""
+        if self._oracle is None:
+            self._oracle = Oracle(self.fleet)
+        return self._oracle
+
     def reset(self, *, seed: int | None = None, options: dict | None = None):
+        """``options={"scenario": name or Scenario}`` drives that scenario this episode (the vehicle and
+        the later episodes stay those of the seed)."""
         super().reset(seed=seed)
-        self.fleet.reset_cars([0], [self.np_random])
+        self.fleet.reset_cars([0], [self.np_random], scenario_option(options))
         obs = self.fleet.add_noise(self.fleet.observe(), [self.np_random])
         self._history = {key: [] for key in HISTORY_SIGNALS} if self.render_mode else None
         self._record()
-        info = {"scenario": self.fleet.scenarios[0].name, "reference_cost": float(self.fleet.reference_cost[0])}
+        scenario = self.fleet.scenarios[0]
+        info = {"scenario": scenario.name, "duration_s": scenario.duration_s,
+                "reference_cost": float(self.fleet.reference_cost[0])}
         return obs[0].astype(np.float32), info
 
     def step(self, action):

@@ -11,7 +11,7 @@ import numpy as np
 
 from aarb_env.config import EnvConfig
 from aarb_env.driver import Driver
-from aarb_env.scenarios import Scenario, make_scenario
+from aarb_env.scenarios import SCENARIOS, Scenario, make_scenario
 from aarb_env.simulator import Simulator
 from aarb_env.units import KMH
 from aarb_env.vehicle import VehicleParams, preset
@@ -85,15 +85,16 @@ class EpisodeSource:
 
     def next(self, cars: list[int], rngs: list[np.random.Generator], scenario=None) -> list[EpisodeDraw]:
         """The next episode of each car (a new generator restarts its sequence). ``scenario`` (a name of
-        ``SCENARIOS`` or a ``Scenario``) replaces the drawn scenario of these episodes; the vehicle and the
-        later episodes stay as they were."""
+        ``SCENARIOS`` or a ``Scenario``, or a list of them, one per car) replaces the drawn scenario of these
+        episodes; the vehicle and the later episodes stay as they were."""
         for car, rng in zip(cars, rngs):
             if self._rngs[car] is not rng:
                 self._rngs[car] = rng
                 self._queues[car].clear()
         draws = [self._next(car) for car in cars]
         if scenario is not None:
-            draws = [self._with_scenario(draw, scenario) for draw in draws]
+            chosen = scenario if isinstance(scenario, (list, tuple)) else [scenario] * len(draws)
+            draws = [self._with_scenario(draw, s) for draw, s in zip(draws, chosen)]
         return draws
 
     def _draw(self, car: int) -> EpisodeDraw:
@@ -142,3 +143,23 @@ class EpisodeSource:
             costs = self._normaliser([d.scenario for _, d in group], params)
             for (car, d), cost in zip(group, costs):
                 self._queues[car].append(replace(d, reference_cost=float(cost)))
+
+
+RESET_OPTIONS = ("scenario",)
+"""What ``reset(options=...)`` accepts: ``{"scenario": name or Scenario}`` drives that scenario this episode."""
+
+
+def scenario_option(options: dict | None, num_cars: int = 1):
+    """The scenario chosen by ``reset(options=...)`` (None: the config's); a vector env may give one per car."""
+    if not options:
+        return None
+    if not isinstance(options, dict) or set(options) - set(RESET_OPTIONS):
+        raise ValueError(f"reset(options={options!r}); allowed keys: {list(RESET_OPTIONS)}")
+    scenario = options.get("scenario")
+    chosen = scenario if isinstance(scenario, (list, tuple)) else [scenario]
+    if isinstance(scenario, (list, tuple)) and len(scenario) != num_cars:
+        raise ValueError(f"reset(options={{'scenario': [...]}}) got {len(scenario)} scenarios for {num_cars} cars")
+    for s in chosen:
+        if not isinstance(s, Scenario) and s not in SCENARIOS:
+            raise ValueError(f"reset(options={{'scenario': {s!r}}}); allowed: a Scenario or one of {list(SCENARIOS)}")
+    return scenario

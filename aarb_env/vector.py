@@ -17,7 +17,10 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from aarb_env.config import OBSERVATION_BOUND, make_config
+from aarb_env.episodes import scenario_option
+from aarb_env.design import DesignSpec, design_spec
 from aarb_env.fleet import Fleet
+from aarb_env.oracle import Oracle
 
 
 class AARBVectorEnv(VectorEnv):
@@ -45,6 +48,7 @@ class AARBVectorEnv(VectorEnv):
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self._rngs: list[np.random.Generator] | None = None
         self._autoreset = np.zeros(self.num_envs, dtype=bool)
+        self._oracle = None
 
     @property
     def observation_names(self) -> tuple[str, ...]:
@@ -54,7 +58,27 @@ class AARBVectorEnv(VectorEnv):
     def observation_scales(self) -> np.ndarray:
         return self.fleet.observation_scales.copy()
 
+    @property
+    def dt(self) -> float:
+        """Control period [s]."""
+        return self.fleet.dt
+
+    @property
+    def design_spec(self) -> DesignSpec:
+        """What a controller of these cars is designed from (``aarb_env.design``)."""
+        return design_spec(self.fleet)
+
+    @property
+    def oracle(self) -> Oracle:
+        """The clairvoyant's hook: each car's whole episode and exact state (``aarb_env.oracle``)."""
+        if self._oracle is None:
+            self._oracle = Oracle(self.fleet)
+        return self._oracle
+
     def reset(self, *, seed: "int | list[int | None] | None" = None, options: dict | None = None):
+        """``options={"scenario": name or Scenario, or a list of them, one per car}`` drives that scenario
+        this episode; the episodes after an autoreset are the config's again."""
+        scenario = scenario_option(options, self.num_envs)
         if seed is None or isinstance(seed, (int, np.integer)):
             seeds = [None if seed is None else int(seed) + i for i in range(self.num_envs)]
         else:
@@ -63,7 +87,7 @@ class AARBVectorEnv(VectorEnv):
                 raise ValueError(f"reset(seed=...) got {len(seeds)} seeds for {self.num_envs} envs")
         self._rngs = [seeding.np_random(s)[0] for s in seeds]
         cars = list(range(self.num_envs))
-        self.fleet.reset_cars(cars, self._rngs)
+        self.fleet.reset_cars(cars, self._rngs, scenario)
         self._autoreset[:] = False
         obs = self.fleet.add_noise(self.fleet.observe(), self._rngs)
         return obs.astype(np.float32), {"reference_cost": self.fleet.reference_cost.copy()}

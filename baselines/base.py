@@ -1,5 +1,6 @@
-"""The one interface shared by classical controllers and learned agents, and what every design reads
-from the env: its design (reduced) model, its reward weights, its observation map.
+"""The one interface shared by classical controllers and learned agents. A controller is designed from
+the env's ``DesignSpec`` (``aarb_env.design``: options, vehicle, control period, torque limit, cost weights,
+observation map, design model): ``Policy(env)`` reads ``env.unwrapped.design_spec``, ``Policy(spec)`` takes one.
 
 ``predict(obs, state=None, episode_start=None, deterministic=True) -> (action, state)`` is the
 stable-baselines3 signature; ``obs`` is one observation (d,) or a batch (N, d); the action is the
@@ -11,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from aarb_env import plant as plant_models
-from aarb_env.fleet import Fleet
+from aarb_env.design import DesignSpec
 
 
 class Policy:
@@ -19,16 +20,14 @@ class Policy:
 
     name = "policy"
 
-    def __init__(self, env):
-        self.env = env.unwrapped if hasattr(env, "unwrapped") else env
-        fleet: Fleet = self.env.fleet
-        self.fleet = fleet
-        self.config = fleet.config
-        self.params = fleet.params
-        self.dt = fleet.dt
-        self.max_torque_nm = float(fleet.max_torque[0])
-        self.observation_names = tuple(fleet.observation_names)
-        self.observation_scales = np.asarray(fleet.observation_scales, dtype=float)
+    def __init__(self, env: "DesignSpec | object"):
+        spec = env if isinstance(env, DesignSpec) else getattr(getattr(env, "unwrapped", env), "design_spec", None)
+        if not isinstance(spec, DesignSpec):
+            raise TypeError(f"{self.name}: expected an AARB env or a DesignSpec, got {type(env).__name__}")
+        self.spec = spec
+        self.config, self.params, self.dt = spec.config, spec.params, spec.dt
+        self.max_torque_nm = spec.max_torque_nm
+        self.observation_names, self.observation_scales = spec.observation_names, spec.observation_scales
 
     def reset(self) -> None:
         """Forget any internal state (call at the start of an episode)."""
@@ -60,10 +59,8 @@ class Policy:
 
 
 def design_model(policy: Policy):
-    """The env's design model: the reduced roll-yaw plant (thesis eq. 2.44) at the env's speed, with the
-    steer inputs held at zero (the design model knows no steering system). (A, B_torque) in SI."""
-    sys = plant_models.reduced_model(policy.params, policy.params.speed_mps)
-    return sys.A, sys.B[:, [sys.input_labels.index("roll_torque")]]
+    """The env's design model (``DesignSpec.design_model``): (A, B_torque) in SI."""
+    return policy.spec.design_model()
 
 
 def with_lane(A: np.ndarray, B: np.ndarray, speed_mps: float) -> tuple[np.ndarray, np.ndarray]:

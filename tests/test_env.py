@@ -16,6 +16,8 @@ from aarb_env.env import AARBEnv
 IDS = sorted(aarb_env.ENV_IDS)
 
 
+@pytest.mark.integration
+@pytest.mark.slow
 @pytest.mark.parametrize("fidelity", ["design", "full", "nonlinear"])
 @pytest.mark.parametrize("driver", ["hands_off", "in_loop"])
 @pytest.mark.parametrize("env_id", IDS)
@@ -75,7 +77,7 @@ def test_terminated_is_physical_and_truncated_is_time_up():
         if terminated or truncated:
             break
     assert terminated and not truncated and abs(info["signals"]["lateral_deviation"]) > 1.5
-    assert reward < env.unwrapped.fleet.termination_penalty / 2  # priced as r_min / (1 - gamma)
+    assert info["termination_penalty"] < 0 and reward < info["termination_penalty"] / 2  # r_min / (1 - gamma)
     assert steps * env.unwrapped.dt < 10.0
 
 
@@ -137,9 +139,9 @@ def test_domain_randomisation_draws_from_the_env_generator():
     speeds = set()
     for seed in (1, 2, 3):
         env.reset(seed=seed)
-        speeds.add(round(env.unwrapped.fleet.params.speed_mps, 6))
+        speeds.add(round(env.unwrapped.design_spec.params.speed_mps, 6))
     env.reset(seed=1)
-    again = round(env.unwrapped.fleet.params.speed_mps, 6)
+    again = round(env.unwrapped.design_spec.params.speed_mps, 6)
     assert len(speeds) == 3 and again in speeds
     assert all(80 / 3.6 <= s <= 120 / 3.6 for s in speeds)
 
@@ -150,7 +152,7 @@ def test_steering_friction_and_assist_can_be_randomised():
     drawn = set()
     for seed in (1, 2):
         env.reset(seed=seed)
-        steering = env.unwrapped.fleet.params.steering
+        steering = env.unwrapped.design_spec.params.steering
         assert 1.0 <= steering.friction_torque_nm <= 3.0 and 1.0 <= steering.assist_gain <= 2.0
         drawn.add((steering.friction_torque_nm, steering.assist_gain))
         env.step(np.zeros(1))
@@ -181,6 +183,7 @@ def test_render_returns_an_rgb_frame():
     assert frame.dtype == np.uint8 and frame.ndim == 3 and frame.shape[2] == 3
 
 
+@pytest.mark.integration
 def test_registration_works_in_a_spawned_subprocess(tmp_path):
     """SubprocVecEnv with spawn starts fresh interpreters: the 'module:ID' form must register on its own."""
     script = tmp_path / "spawned.py"
@@ -205,7 +208,7 @@ def test_normalize_floor_adds_a_budget_per_second_to_the_passive_cost():
     floored = gym.make("AARB/Mixed-v0", driver="in_loop", normalize_floor=0.001)
     _, info = passive.reset(seed=5)
     _, info_floored = floored.reset(seed=5)
-    duration = floored.unwrapped.fleet.scenarios[0].duration_s
+    duration = info_floored["duration_s"]
     assert info_floored["reference_cost"] == pytest.approx(info["reference_cost"] + 0.001 * duration, rel=1e-12)
     action = np.array([0.2], dtype=np.float32)
     _, reward, _, _, step_info = passive.step(action)
@@ -214,3 +217,32 @@ def test_normalize_floor_adds_a_budget_per_second_to_the_passive_cost():
     assert reward_floored == pytest.approx(-step_info["cost"] / info_floored["reference_cost"], rel=1e-9)
     with pytest.raises(ValueError, match=r"normalize_floor=-1 is out of range"):
         gym.make("AARB/Mixed-v0", normalize_floor=-1)
+
+
+def test_reset_options_choose_the_scenario_as_its_own_id_would():
+    chosen = gym.make("AARB/Crown-v0")  # driver in the loop, like Bank-v0
+    own = gym.make("AARB/Bank-v0")
+    obs, info = chosen.reset(seed=4, options={"scenario": "bank"})
+    obs_own, info_own = own.reset(seed=4)
+    assert info["scenario"] == info_own["scenario"] == "bank" and np.array_equal(obs, obs_own)
+    action = np.array([0.3], dtype=np.float32)
+    for _ in range(50):
+        step, step_own = chosen.step(action), own.step(action)
+        assert step[1] == step_own[1] and np.array_equal(step[0], step_own[0])
+    assert chosen.reset(seed=4)[1]["scenario"] == "crown"  # the option holds for one episode
+    with pytest.raises(ValueError, match=r"allowed keys: \['scenario'\]"):
+        chosen.reset(options={"road": "bank"})
+    with pytest.raises(ValueError, match=r"'scenario': 'banked'.*one of \['bump'"):
+        chosen.reset(options={"scenario": "banked"})
+
+
+def test_a_chosen_scenario_on_mixed_is_priced_and_leaves_the_later_episodes_alone():
+    env = gym.make("AARB/Mixed-v0")
+    _, first = env.reset(seed=2)
+    _, second = env.reset()
+    _, chosen = env.reset(seed=2, options={"scenario": "corner"})
+    _, after = env.reset()
+    passive = gym.make("AARB/Corner-v0", normalize=True)
+    assert chosen["scenario"] == "corner"
+    assert chosen["reference_cost"] == pytest.approx(passive.reset(seed=2)[1]["reference_cost"], rel=1e-12)
+    assert (after["scenario"], after["reference_cost"]) == (second["scenario"], second["reference_cost"])

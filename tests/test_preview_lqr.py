@@ -1,7 +1,7 @@
 """Preview LQR (baselines.preview_lqr): its gains, its road memory, its reduction to LQR on a flat road,
 its errors, and that the preview pays on the bump scenarios."""
 
-from types import SimpleNamespace
+from dataclasses import replace
 
 import gymnasium as gym
 import numpy as np
@@ -123,20 +123,22 @@ def test_a_fleet_gives_each_car_its_scalar_actions_and_resets_cars_one_by_one():
             a, _ = policy.predict(o)
             assert a[0] == actions[k][car]
             o, *_ = env.step(a)
-    fleet_policy.predict(obs, episode_start=np.array([False, True]))
-    assert fleet_policy._age.tolist() == [120, 0]
+    # an episode start forgets car 1's road memory only: its action is a fresh policy's, car 0's is not
+    restarted, _ = fleet_policy.predict(obs, episode_start=np.array([False, True]))
+    fresh = PreviewLQR(gym.make("AARB/RoughRoad-v0", preview_s=0.5))
+    fresh.reset()
+    assert restarted[1, 0] == fresh.predict(obs[1])[0][0]
+    assert restarted[0, 0] != fresh.predict(obs[0])[0][0]
 
 
 def test_needs_the_preview():
     with pytest.raises(ValueError, match="preview_s > 0"):
         PreviewLQR(gym.make("AARB/Bump-v0"))
     env = gym.make("AARB/Bump-v0", preview_s=1.0).unwrapped
-    fleet = env.fleet
-    names = tuple(n for n in fleet.observation_names if n != "preview_right_9")
-    stub = SimpleNamespace(fleet=SimpleNamespace(
-        config=fleet.config, params=fleet.params, dt=fleet.dt, max_torque=fleet.max_torque,
-        observation_names=names, observation_scales=fleet.observation_scales[:len(names)]))
+    spec = env.design_spec
+    names = tuple(n for n in spec.observation_names if n != "preview_right_9")
+    without_one = replace(spec, observation_names=names, observation_scales=spec.observation_scales[:len(names)])
     with pytest.raises(ValueError, match=r"preview_right_9.*preview_s > 0"):
-        PreviewLQR(stub)
+        PreviewLQR(without_one)
     with pytest.raises(ValueError, match="road_hold"):
         PreviewLQR(env, road_hold="cubic")

@@ -22,6 +22,7 @@ def test_make_vec_returns_the_native_vector_env():
     ("AARB/DoubleBump-v0", {"fidelity": "nonlinear", "sensor_noise": 0.02}),
     ("AARB/Bank-v0", {"driver": "hands_off", "preview_s": 0.5}),  # terminations mid-run
 ])
+@pytest.mark.slow
 def test_vector_env_matches_scalar_envs_across_autoresets(env_id, kwargs):
     n, steps = 3, 1300  # longer than an episode: every car autoresets at least once
     rng = np.random.default_rng(0)
@@ -57,3 +58,13 @@ def test_vector_env_rejects_what_it_cannot_do():
     envs.reset(seed=0)
     with pytest.raises(ValueError, match="action must be finite"):
         envs.step(np.array([[0.0], [np.inf]], dtype=np.float32))
+
+
+def test_reset_options_choose_a_scenario_per_car():
+    envs = gym.make_vec("AARB/Bump-v0", num_envs=2, vectorization_mode="vector_entry_point")
+    obs, _ = envs.reset(seed=0, options={"scenario": ["bank", "crown"]})
+    for car, name in enumerate(("bank", "crown")):
+        own, _ = gym.make("AARB/Bump-v0").reset(seed=car, options={"scenario": name})
+        assert np.array_equal(obs[car], own)
+    with pytest.raises(ValueError, match="got 1 scenarios for 2 cars"):
+        envs.reset(options={"scenario": ["bank"]})
