@@ -53,11 +53,6 @@ def iso8608_variance_m2(road_class: str, n_low, n_high):
 
 # --- validation ---------------------------------------------------------------------------------------
 
-def _check_range(owner: str, name: str, value, low: float, high: float, low_open: bool = False) -> None:
-    """``vehicle.check_range`` with a closed lower bound by default."""
-    check_range(owner, name, value, low, high, low_open=low_open)
-
-
 def _check_choice(owner: str, name: str, value, allowed: tuple) -> None:
     if not isinstance(value, str) or value not in allowed:
         raise ValueError(f"{owner}.{name} = {value!r} is not allowed; allowed one of {list(allowed)}")
@@ -120,9 +115,9 @@ class Bump:
     """Wheel track that crosses it: "left", "right" or "both"."""
 
     def __post_init__(self) -> None:
-        _check_range("Bump", "height_m", self.height_m, -0.2, 0.2)
-        _check_range("Bump", "length_m", self.length_m, 0.0, 100.0, low_open=True)
-        _check_range("Bump", "position_m", self.position_m, 0.0, 1e5)
+        check_range("Bump", "height_m", self.height_m, -0.2, 0.2, low_open=False)
+        check_range("Bump", "length_m", self.length_m, 0.0, 100.0)
+        check_range("Bump", "position_m", self.position_m, 0.0, 1e5, low_open=False)
         _check_choice("Bump", "side", self.side, SIDES + ("both",))
 
     def profile(self, x_m: np.ndarray, track_m: float):
@@ -154,10 +149,10 @@ class DoubleBump:
     """Wheel track that crosses the first bump: "left" or "right"; the other crosses the second."""
 
     def __post_init__(self) -> None:
-        _check_range("DoubleBump", "height_m", self.height_m, -0.2, 0.2)
-        _check_range("DoubleBump", "length_m", self.length_m, 0.0, 100.0, low_open=True)
-        _check_range("DoubleBump", "first_position_m", self.first_position_m, 0.0, 1e5)
-        _check_range("DoubleBump", "spacing_m", self.spacing_m, 0.0, 1e5, low_open=True)
+        check_range("DoubleBump", "height_m", self.height_m, -0.2, 0.2, low_open=False)
+        check_range("DoubleBump", "length_m", self.length_m, 0.0, 100.0)
+        check_range("DoubleBump", "first_position_m", self.first_position_m, 0.0, 1e5, low_open=False)
+        check_range("DoubleBump", "spacing_m", self.spacing_m, 0.0, 1e5)
         _check_choice("DoubleBump", "first_side", self.first_side, SIDES)
 
     def bumps(self) -> tuple[Bump, Bump]:
@@ -187,9 +182,9 @@ class _CrossSlope:
 
     def _validate(self) -> None:
         owner = type(self).__name__
-        _check_range(owner, "slope", self.slope, 0.0, 0.3)
-        _check_range(owner, "start_m", self.start_m, 0.0, 1e5)
-        _check_range(owner, "transition_m", self.transition_m, 0.0, 1e4, low_open=True)
+        check_range(owner, "slope", self.slope, 0.0, 0.3, low_open=False)
+        check_range(owner, "start_m", self.start_m, 0.0, 1e5, low_open=False)
+        check_range(owner, "transition_m", self.transition_m, 0.0, 1e4)
         _check_choice(owner, "high_side", self.high_side, SIDES)
 
     def cross_slope(self, x_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -299,8 +294,8 @@ class RoughRoad:
         _check_choice("RoughRoad", "road_class", self.road_class, tuple(ISO8608_GD_N0_M3))
         if not isinstance(self.seed, numbers.Integral) or isinstance(self.seed, bool) or self.seed < 0:
             raise ValueError(f"RoughRoad.seed = {self.seed!r} is out of range; allowed integers [0, inf)")
-        _check_range("RoughRoad", "length_m", self.length_m, 100.0, 1e5)
-        _check_range("RoughRoad", "coherence_length_m", self.coherence_length_m, 0.0, 1e3, low_open=True)
+        check_range("RoughRoad", "length_m", self.length_m, 100.0, 1e5, low_open=False)
+        check_range("RoughRoad", "coherence_length_m", self.coherence_length_m, 0.0, 1e3)
 
     def coherence(self, n_cycles_per_m: np.ndarray, track_m: float) -> np.ndarray:
         """Left/right coherence [-] at spatial frequencies n [cycles/m] for tracks track_m apart."""
@@ -412,8 +407,8 @@ def wheel_road(profile, x_front_m: np.ndarray, speed_mps, wheelbase_m: float, tr
     x = _x(x_front_m)
     if x.ndim != 1:
         raise ValueError(f"x_front_m must have shape (n,), got {x.shape}")
-    _check_range("wheel_road", "wheelbase_m", wheelbase_m, 0.0, 10.0, low_open=True)
-    _check_range("wheel_road", "track_m", track_m, 0.0, 5.0, low_open=True)
+    check_range("wheel_road", "wheelbase_m", wheelbase_m, 0.0, 10.0)
+    check_range("wheel_road", "track_m", track_m, 0.0, 5.0)
     speed = np.asarray(speed_mps, dtype=float)
     if speed.ndim > 1 or (speed.ndim == 1 and speed.shape != x.shape) or not np.all(np.isfinite(speed)) \
             or np.any(speed < 0.0):
@@ -473,10 +468,10 @@ class Gust:
     """Direction the gust pushes the car: "left" (+y) or "right"."""
 
     def __post_init__(self) -> None:
-        _check_range("Gust", "peak_force_n", self.peak_force_n, 0.0, 1e5)
-        _check_range("Gust", "start_s", self.start_s, 0.0, 1e5)
-        _check_range("Gust", "duration_s", self.duration_s, 0.0, 1e3, low_open=True)
-        _check_range("Gust", "yaw_arm_m", self.yaw_arm_m, -3.0, 3.0)
+        check_range("Gust", "peak_force_n", self.peak_force_n, 0.0, 1e5, low_open=False)
+        check_range("Gust", "start_s", self.start_s, 0.0, 1e5, low_open=False)
+        check_range("Gust", "duration_s", self.duration_s, 0.0, 1e3)
+        check_range("Gust", "yaw_arm_m", self.yaw_arm_m, -3.0, 3.0, low_open=False)
         _check_choice("Gust", "direction", self.direction, SIDES)
 
     def forces(self, t_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

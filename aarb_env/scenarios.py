@@ -175,36 +175,106 @@ def _corner(rng) -> Scenario:
                     duration_s=10.0)
 
 
+@dataclass(frozen=True)
+class Uniform:
+    """A parameter drawn uniformly from [low, high] in its unit."""
+
+    low: float
+    high: float
+    unit: str
+
+    def draw(self, rng: np.random.Generator) -> float:
+        return float(rng.uniform(self.low, self.high))
+
+    def __str__(self) -> str:
+        return f"uniform [{self.low:g}, {self.high:g}] {self.unit}".rstrip()
+
+
+@dataclass(frozen=True)
+class Choice:
+    """A parameter drawn with equal chances from its options."""
+
+    options: tuple
+
+    def draw(self, rng: np.random.Generator):
+        return str(rng.choice(self.options))
+
+    def __str__(self) -> str:
+        return "one of " + ", ".join(self.options)
+
+
+@dataclass(frozen=True)
+class Seed:
+    """A random road's seed, uniform over [0, 2^31)."""
+
+    def draw(self, rng: np.random.Generator) -> int:
+        return int(rng.integers(2**31))
+
+    def __str__(self) -> str:
+        return "random seed"
+
+
+@dataclass(frozen=True)
+class MixedKind:
+    """One kind of ``mixed`` episode: its parameters (drawn in this order) and the scenario they build."""
+
+    parameters: dict
+    build: Callable[[dict], Scenario]
+
+
+def _signed_corner(p: dict) -> Scenario:
+    sign = 1.0 if p["direction"] == "left" else -1.0
+    return Scenario("mixed/corner", curve=Curve(radius_m=p["radius_m"], direction=p["direction"]),
+                    hand_torque=HandTorque(torque_nm=sign * p["hand_torque_nm"]), yaw_rate_scale=p["yaw_rate_scale"],
+                    duration_s=10.0)
+
+
+_SIDE = Choice(roads.SIDES)
+_BANK = {"slope": Uniform(0.01, 0.06, ""), "start_m": Uniform(20.0, 80.0, "m"),
+         "transition_m": Uniform(10.0, 40.0, "m"), "high_side": _SIDE}
+
+MIXED_KINDS: dict[str, MixedKind] = {
+    "bump": MixedKind(
+        {"height_m": Uniform(0.02, 0.08, "m"), "length_m": Uniform(0.5, 3.0, "m"),
+         "position_m": Uniform(15.0, 60.0, "m"), "side": _SIDE},
+        lambda p: Scenario("mixed/bump", road=roads.Bump(**p), duration_s=6.0)),
+    "double_bump": MixedKind(
+        {"height_m": Uniform(0.02, 0.08, "m"), "first_position_m": Uniform(15.0, 40.0, "m"),
+         "spacing_m": Uniform(10.0, 60.0, "m"), "first_side": _SIDE},
+        lambda p: Scenario("mixed/double_bump", road=roads.DoubleBump(**p), duration_s=7.0)),
+    "bank": MixedKind(_BANK, lambda p: Scenario("mixed/bank", road=roads.Bank(**p), duration_s=10.0)),
+    "crown": MixedKind(_BANK, lambda p: Scenario("mixed/crown", road=roads.Bank(**p), duration_s=10.0)),
+    "rough_road": MixedKind(
+        {"road_class": Choice(("A", "B", "C", "D")), "seed": Seed()},
+        lambda p: Scenario("mixed/rough_road", road=FadeIn(roads.RoughRoad(**p, length_m=400.0)), duration_s=10.0)),
+    "gust": MixedKind(
+        {"peak_force_n": Uniform(500.0, 2500.0, "N"), "start_s": Uniform(1.0, 3.0, "s"),
+         "duration_s": Uniform(0.5, 2.0, "s"), "direction": _SIDE},
+        lambda p: Scenario("mixed/gust", gust=roads.Gust(**p), duration_s=7.0)),
+    "corner": MixedKind(
+        {"direction": _SIDE, "radius_m": Uniform(300.0, 1500.0, "m"), "hand_torque_nm": Uniform(0.5, 1.5, "N m"),
+         "yaw_rate_scale": Uniform(1.0, 1.2, "")},
+        _signed_corner),
+}
+"""The training distribution ``mixed``: a kind with equal chances, then its parameters. A ``crown`` episode is
+a bank of either side (its slope from the bank's range). A corner's hand torque (hands off) turns the car
+into the curve's direction."""
+
+
 def _mixed(rng: np.random.Generator | None) -> Scenario:
-    """One of the other scenarios with random parameters: the training distribution."""
+    """One of the other scenarios with random parameters (``MIXED_KINDS``): the training distribution."""
     rng = np.random.default_rng(0) if rng is None else rng
-    kind = rng.choice(["bump", "double_bump", "bank", "crown", "rough_road", "gust", "corner"])
-    side = lambda: str(rng.choice(roads.SIDES))  # noqa: E731
-    if kind == "bump":
-        road = roads.Bump(height_m=float(rng.uniform(0.02, 0.08)), length_m=float(rng.uniform(0.5, 3.0)),
-                          position_m=float(rng.uniform(15.0, 60.0)), side=side())
-        return Scenario("mixed/bump", road=road, duration_s=6.0)
-    if kind == "double_bump":
-        road = roads.DoubleBump(height_m=float(rng.uniform(0.02, 0.08)), first_position_m=float(rng.uniform(15, 40)),
-                                spacing_m=float(rng.uniform(10.0, 60.0)), first_side=side())
-        return Scenario("mixed/double_bump", road=road, duration_s=7.0)
-    if kind in ("bank", "crown"):
-        road = roads.Bank(slope=float(rng.uniform(0.01, 0.06)), start_m=float(rng.uniform(20.0, 80.0)),
-                          transition_m=float(rng.uniform(10.0, 40.0)), high_side=side())
-        return Scenario(f"mixed/{kind}", road=road, duration_s=10.0)
-    if kind == "rough_road":
-        road = FadeIn(roads.RoughRoad(road_class=str(rng.choice(list("ABCD"))), seed=int(rng.integers(2**31)),
-                                      length_m=400.0))
-        return Scenario("mixed/rough_road", road=road, duration_s=10.0)
-    if kind == "gust":
-        gust = roads.Gust(peak_force_n=float(rng.uniform(500.0, 2500.0)), start_s=float(rng.uniform(1.0, 3.0)),
-                          duration_s=float(rng.uniform(0.5, 2.0)), direction=side())
-        return Scenario("mixed/gust", gust=gust, duration_s=7.0)
-    direction = side()
-    sign = 1.0 if direction == "left" else -1.0
-    return Scenario("mixed/corner", curve=Curve(radius_m=float(rng.uniform(300.0, 1500.0)), direction=direction),
-                    hand_torque=HandTorque(torque_nm=sign * float(rng.uniform(0.5, 1.5))),
-                    yaw_rate_scale=float(rng.uniform(1.0, 1.2)), duration_s=10.0)
+    kind = MIXED_KINDS[str(rng.choice(list(MIXED_KINDS)))]
+    return kind.build({name: parameter.draw(rng) for name, parameter in kind.parameters.items()})
+
+
+def mixed_table() -> str:
+    """``MIXED_KINDS`` as a text table: kind, parameter, distribution."""
+    lines = [f"{'kind':<12} {'parameter':<18} distribution"]
+    for kind, spec in MIXED_KINDS.items():
+        for i, (name, parameter) in enumerate(spec.parameters.items()):
+            lines.append(f"{kind if i == 0 else '':<12} {name:<18} {parameter}")
+    return "\n".join(lines)
 
 
 SCENARIOS: dict[str, Callable[[np.random.Generator | None], Scenario]] = {

@@ -74,3 +74,18 @@ def with_lane(A: np.ndarray, B: np.ndarray, speed_mps: float) -> tuple[np.ndarra
     A2[n, n + 1] = speed_mps
     A2[n + 1, states.index("yaw_rate")] = 1.0
     return A2, np.vstack([B, np.zeros((2, B.shape[1]))])
+
+
+WEIGHTINGS = ("roll", "yaw_rate")
+"""What a thesis tuning weights in the loop (thesis 3.3): body roll or the yaw-rate error."""
+
+
+def thesis_tuning(table: dict, driver: str, setup: str, weighting: str, what: str):
+    """The thesis's tuning for a driver mode, kinematic setup and weighting from ``table`` (keyed by those
+    three); driver out of the loop, the thesis tunes for the yaw rate only."""
+    if weighting not in WEIGHTINGS:
+        raise ValueError(f"weighting={weighting!r}; allowed: {list(WEIGHTINGS)}")
+    key = (driver, setup, "yaw_rate" if driver == "hands_off" else weighting)
+    if key not in table:
+        raise ValueError(f"the thesis has no {what} tuning for {key}; known: {sorted(table)}")
+    return table[key]

@@ -108,7 +108,7 @@ from aarb_env import plant as plant_models
 from aarb_env.config import OBSERVATION_SCALES
 from aarb_env.plant import REDUCED_STATES
 from aarb_env.units import DEG
-from baselines.base import Policy, design_model
+from baselines.base import Policy, design_model, thesis_tuning
 
 THESIS_WP: dict[tuple[str, str, str], tuple[str, float, float]] = {
     ("in_loop", "setup1", "roll"): ("roll", 1e6, 0.01),  # table 3.3.1
@@ -120,7 +120,7 @@ THESIS_WP: dict[tuple[str, str, str], tuple[str, float, float]] = {
 }
 """The thesis's W_p: (weighted state, gain k, pole a) of k/(s+a); every other state is weighted by 1."""
 
-TUNINGS, WEIGHTINGS = ("thesis",), ("roll", "yaw_rate")
+TUNINGS = ("thesis",)
 
 W_IM = 0.3
 """Input multiplicative uncertainty (30 %)."""
@@ -150,12 +150,7 @@ def makeweight(dc: float, crossover_radps: float, hf: float) -> control.Transfer
 
 def thesis_performance_weight(driver: str, setup: str, weighting: str) -> tuple[str, float, float]:
     """(weighted state, k, a) of the thesis's W_p; driver out of the loop: yaw-rate weighting only."""
-    if weighting not in WEIGHTINGS:
-        raise ValueError(f"weighting={weighting!r}; allowed: {list(WEIGHTINGS)}")
-    key = (driver, setup, "yaw_rate" if driver == "hands_off" else weighting)
-    if key not in THESIS_WP:
-        raise ValueError(f"the thesis has no H-infinity tuning for {key}; known: {sorted(THESIS_WP)}")
-    return THESIS_WP[key]
+    return thesis_tuning(THESIS_WP, driver, setup, weighting, "H-infinity")
 
 
 def generalised_plant(policy: Policy, weighted_state: str, k: float, a: float) -> control.StateSpace:

@@ -16,7 +16,7 @@ import numpy as np
 
 from aarb_env.plant import REDUCED_STATES
 from aarb_env.rewards import quadratic_weights
-from baselines.base import Policy, design_model, with_lane
+from baselines.base import Policy, design_model, thesis_tuning, with_lane
 
 # Thesis 3.3: Q diagonals over (z, z_dot, pitch, pitch_rate, roll, roll_rate, v_y, yaw_rate[, integral]).
 _ONES = [1.0] * 8
@@ -29,17 +29,12 @@ THESIS_TUNING = {
     ("hands_off", "setup2", "yaw_rate"): {"lqr": _ONES[:7] + [2e6], "lqi": _ONES[:7] + [5e4, 5e4]},
 }
 THESIS_R = 0.001
-TUNINGS, WEIGHTINGS = ("reward", "thesis"), ("roll", "yaw_rate")
+TUNINGS = ("reward", "thesis")
 
 
 def thesis_weights(driver: str, setup: str, weighting: str, kind: str) -> np.ndarray:
-    """The thesis's Q diagonal for a driver mode, setup and weighting (hands off: yaw-rate weighting only)."""
-    if weighting not in WEIGHTINGS:
-        raise ValueError(f"weighting={weighting!r}; allowed: {list(WEIGHTINGS)}")
-    key = (driver, setup, "yaw_rate" if driver == "hands_off" else weighting)
-    if key not in THESIS_TUNING:
-        raise ValueError(f"the thesis has no tuning for {key}; known: {sorted(THESIS_TUNING)}")
-    return np.array(THESIS_TUNING[key][kind])
+    """The thesis's Q diagonal of ``kind`` ("lqr" or "lqi") for a driver mode, setup and weighting."""
+    return np.array(thesis_tuning(THESIS_TUNING, driver, setup, weighting, "LQR/LQI")[kind])
 
 
 def check_tuning(tuning: str) -> None:

@@ -228,3 +228,22 @@ def test_gust_force_and_moment(direction, sign):
     assert np.all(force[(t <= 2.0) | (t >= 3.0)] == 0.0)
     assert np.all(sign * force >= 0.0)
     np.testing.assert_allclose(np.trapezoid(force, t), sign * 750.0, rtol=1e-6)  # impulse = peak * T / 2
+
+
+def test_the_mixed_distribution_is_its_table():
+    """Every drawn episode's parameters lie in the ranges ``aarb scenarios`` prints, and every kind occurs."""
+    from aarb_env.scenarios import MIXED_KINDS, Uniform, make_scenario, mixed_table
+
+    rng = np.random.default_rng(11)
+    seen = set()
+    for _ in range(200):
+        scenario = make_scenario("mixed", rng)
+        kind = scenario.name.split("/")[1]
+        seen.add(kind)
+        part = {"gust": scenario.gust, "corner": scenario.curve}.get(kind, scenario.road)
+        for name, parameter in MIXED_KINDS[kind].parameters.items():
+            if isinstance(parameter, Uniform) and hasattr(part, name):
+                assert parameter.low <= getattr(part, name) <= parameter.high, (kind, name)
+    assert seen == set(MIXED_KINDS)
+    table = mixed_table()
+    assert "bump" in table and "uniform [0.02, 0.08] m" in table
