@@ -39,9 +39,8 @@ from gymnasium import spaces
 
 from aarb_env.config import OBSERVATION_BOUND, make_config
 from aarb_env.episodes import scenario_option
-from aarb_env.design import DesignSpec, design_spec
 from aarb_env.fleet import Fleet
-from aarb_env.oracle import Oracle
+from aarb_env.views import FleetViews
 
 HISTORY_SIGNALS = {
     "time_s": "time", "roll_rad": "roll", "yaw_rate_radps": "yaw_rate", "yaw_rate_ref_radps": "yaw_rate_ref",
@@ -56,7 +55,7 @@ def _scalar_info(info: dict, car: int = 0) -> dict:
             for key, value in info.items()}
 
 
-class AARBEnv(gym.Env):
+class AARBEnv(FleetViews, gym.Env):
     """One car; see the module docstring. Build it with ``gymnasium.make("AARB/<Scenario>-v0", **kwargs)``."""
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 25}
@@ -72,33 +71,6 @@ class AARBEnv(gym.Env):
         self.action_space = spaces.Box(-1.0, 1.0, (1,), np.float32)
         self._history: dict[str, list] | None = None
         self._renderer = None
-        self._oracle = None
-
-    @property
-    def observation_names(self) -> tuple[str, ...]:
-        return self.fleet.observation_names
-
-    @property
-    def observation_scales(self) -> np.ndarray:
-        """Nominal scale of each observation entry in its SI unit: physical value = obs * scale."""
-        return self.fleet.observation_scales.copy()
-
-    @property
-    def dt(self) -> float:
-        """Control period [s]."""
-        return self.fleet.dt
-
-    @property
-    def design_spec(self) -> DesignSpec:
-        """What a controller of this env is designed from (``aarb_env.design``)."""
-        return design_spec(self.fleet)
-
-    @property
-    def oracle(self) -> Oracle:
-        """The clairvoyant's hook: the whole episode and the exact state (``aarb_env.oracle``)."""
-        if self._oracle is None:
-            self._oracle = Oracle(self.fleet)
-        return self._oracle
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         """``options={"scenario": name or Scenario}`` drives that scenario this episode (the vehicle and

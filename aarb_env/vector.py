@@ -18,12 +18,11 @@ from gymnasium.vector.utils import batch_space
 
 from aarb_env.config import OBSERVATION_BOUND, make_config
 from aarb_env.episodes import scenario_option
-from aarb_env.design import DesignSpec, design_spec
 from aarb_env.fleet import Fleet
-from aarb_env.oracle import Oracle
+from aarb_env.views import FleetViews
 
 
-class AARBVectorEnv(VectorEnv):
+class AARBVectorEnv(FleetViews, VectorEnv):
     """``num_envs`` cars; the options are those of ``AARBEnv`` (except ``randomize``)."""
 
     metadata = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
@@ -48,32 +47,6 @@ class AARBVectorEnv(VectorEnv):
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self._rngs: list[np.random.Generator] | None = None
         self._autoreset = np.zeros(self.num_envs, dtype=bool)
-        self._oracle = None
-
-    @property
-    def observation_names(self) -> tuple[str, ...]:
-        return self.fleet.observation_names
-
-    @property
-    def observation_scales(self) -> np.ndarray:
-        return self.fleet.observation_scales.copy()
-
-    @property
-    def dt(self) -> float:
-        """Control period [s]."""
-        return self.fleet.dt
-
-    @property
-    def design_spec(self) -> DesignSpec:
-        """What a controller of these cars is designed from (``aarb_env.design``)."""
-        return design_spec(self.fleet)
-
-    @property
-    def oracle(self) -> Oracle:
-        """The clairvoyant's hook: each car's whole episode and exact state (``aarb_env.oracle``)."""
-        if self._oracle is None:
-            self._oracle = Oracle(self.fleet)
-        return self._oracle
 
     def reset(self, *, seed: "int | list[int | None] | None" = None, options: dict | None = None):
         """``options={"scenario": name or Scenario, or a list of them, one per car}`` drives that scenario
