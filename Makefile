@@ -7,7 +7,7 @@ TORCH_SPEC ?= torch==2.13.0
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: venv test wheel-check bench bench-quick clean
+.PHONY: venv test test-fast wheel-check bench bench-quick clean
 
 venv: $(STAMP)
 
@@ -20,6 +20,10 @@ $(STAMP): pyproject.toml
 
 test: $(STAMP)
 	$(BIN)/python -m pytest
+
+# The unit tier (under a minute): everything not marked slow or integration (markers in pyproject.toml).
+test-fast: $(STAMP)
+	$(BIN)/python -m pytest -m "not slow and not integration"
 
 # Build the sdist and wheel, install the wheel into a fresh venv and run aarb from outside the repository.
 wheel-check: $(STAMP)

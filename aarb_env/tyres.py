@@ -1,6 +1,7 @@
 """Tyre lateral force: Pacejka's magic formula with load-dependent stiffness (thesis eqs. 2.2-2.5).
 
-The linear models use F_y = C_alpha * alpha + K_gamma * gamma (eq. 2.3 with the camber thrust of eq. 2.35).
+The linear models use F_y = C_alpha * alpha + K_gamma * gamma (eq. 2.3 with the camber thrust of eq. 2.35),
+with alpha the plant's slip output, steer minus velocity angle: minus the thesis's alpha, hence eq. 2.3's sign.
 The nonlinear fidelity replaces it by the magic formula (eq. 2.2) with peak D = mu * F_z and a cornering
 stiffness B*C*D that grows with the wheel load. The thesis's eq. 2.4 makes it proportional to the load;
 real tyres are degressive, and we use the magic formula's own law (Bakker, Pacejka and Lidner 1989,

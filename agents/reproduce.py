@@ -454,7 +454,7 @@ def constant_torque_runs(fidelity: str) -> dict[tuple[str, float], dict[str, np.
             names = ("time", "steering_wheel_angle", "front_steer_angle", "yaw_rate", "steering_friction_torque")
             trace = []
             while not sim.time_up[0]:
-                on = sim.time_s[0] >= CONSTANT_TORQUE_START_S - 1e-9
+                on = sim.signal("time")[0] >= CONSTANT_TORQUE_START_S - 1e-9
                 sim.step(np.array([torque if on else 0.0]))
                 trace.append(sim.signals(names)[0].copy())
             out[setup, torque] = dict(zip(names, np.array(trace).T))

@@ -1,6 +1,8 @@
 """The plant analysis against the thesis (2.9, 2.11, 3.2, 4.4) and against the assembled model."""
 
 import math
+import os
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -8,6 +10,10 @@ import pytest
 from aarb_env import analysis, assembly, plant
 from aarb_env.driver import Driver
 from aarb_env.vehicle import preset
+
+THESIS_TXT = Path(os.environ.get("AARB_THESIS_TXT", Path(__file__).resolve().parents[2] / "shared" / "thesis"
+                                  / "000_04770ffa29ff0750.txt"))
+"""The thesis's text: the project's shared folder beside the clone, or AARB_THESIS_TXT."""
 
 
 @pytest.fixture(scope="module")
@@ -87,12 +93,41 @@ def test_kc_table_layout(report):
                 assert status == "value" and value is not None
     assert positive.value("yaw_rate_deg_per_s", "BS base", "BC base") == pytest.approx(
         positive.value("yaw_rate_deg_per_s", "BC base", "BS base"))  # symmetric, as the thesis's
-    assert analysis.THESIS_KC_YAW_RATE_DEG_PER_S[0][0] == 2.2839  # spot checks of the copied tables
-    assert analysis.THESIS_KC_STEERING_WHEEL_TORQUE_NM[3][3] == 0.7046
-    assert positive.max_change_after_check_time < 1e-3  # settled by 3 s
-    # linear model: the -2000 N m table is the +2000 N m table negated
-    np.testing.assert_allclose(np.array(negative.yaw_rate_deg_per_s, dtype=float),
-                               -np.array(positive.yaw_rate_deg_per_s, dtype=float))
+
+
+def _thesis_table(lines: list[str], header: str) -> list[list[float]]:
+    start = next(i for i, line in enumerate(lines) if line.startswith(header + "\t"))
+    return [[float(x) for x in lines[start + 1 + r].split("\t")[1:]] for r in range(8)]
+
+
+def test_copied_kc_tables_are_the_thesis_tables():
+    """Tables 4.1 and 4.2 as printed in the thesis text (l. 1097-1117), every entry."""
+    if not THESIS_TXT.exists():
+        pytest.skip(f"thesis text not found at {THESIS_TXT} (set AARB_THESIS_TXT)")
+    lines = THESIS_TXT.read_text().splitlines()
+    assert _thesis_table(lines, "SteerTq") == [list(row) for row in analysis.THESIS_KC_STEERING_WHEEL_TORQUE_NM]
+    assert _thesis_table(lines, "YawRate") == [list(row) for row in analysis.THESIS_KC_YAW_RATE_DEG_PER_S]
+
+
+def test_kc_cells_are_settled_by_the_check_time(report):
+    """The table's cells are steady states, and a step from rest is there by 3 s: each parameter alone,
+    integrated here with an adaptive Runge-Kutta scheme (scipy's RK45), is within 1e-3 of its cell at 3 s."""
+    from scipy.integrate import solve_ivp
+    params = preset("sedan", "setup1")
+    table = report.kc_tables[0]
+    cases = {"BS base": (analysis.kc_variant(params, 1.0, 0.0), {}),
+             "BC base": (analysis.kc_variant(params, 0.0, 1.0), {}),
+             "toe base": (analysis.kc_variant(params, 0.0, 0.0), {"static_toe_rad": 0.01}),
+             "camber base": (analysis.kc_variant(params, 0.0, 0.0), {"static_camber_rad": 0.01})}
+    for axis, (car, static) in cases.items():
+        sys = analysis.locked_wheel_system(car, car.speed_mps, **static)
+        u = np.zeros(sys.ninputs)
+        u[0] = 2000.0
+        run = solve_ivp(lambda t, x: sys.A @ x + sys.B @ u, (0.0, 3.0), np.zeros(sys.nstates), method="RK45",
+                        rtol=1e-9, atol=1e-12)
+        torque, yaw_rate = sys.C @ run.y[:, -1] + sys.D @ u
+        assert torque == pytest.approx(table.value("steering_wheel_torque_nm", axis, axis), rel=1e-3), axis
+        assert np.degrees(yaw_rate) == pytest.approx(table.value("yaw_rate_deg_per_s", axis, axis), rel=1e-3), axis
 
 
 def test_bump_steer_dominates_and_grows_with_30_percent(report):

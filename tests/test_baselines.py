@@ -20,6 +20,7 @@ def test_lqr_gain_is_the_riccati_solution():
     np.testing.assert_allclose(policy.gain, np.linalg.solve(policy.R, B.T @ P), rtol=1e-6, atol=1e-9)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("speed_kmh", [60, 100, 140])
 @pytest.mark.parametrize("setup", ["setup1", "setup2"])
 def test_every_baseline_closes_a_stable_loop(setup, speed_kmh):
@@ -50,6 +51,7 @@ NON_TERMINATING = [("AARB/Bump-v0", "hands_off"), ("AARB/Bump-v0", "in_loop"), (
                    ("AARB/RoughRoad-v0", "in_loop"), ("AARB/RoughRoad-v0", "hands_off")]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("env_id, driver", NON_TERMINATING)
 def test_clairvoyant_cost_is_the_floor(env_id, driver):
     env = gym.make(env_id, driver=driver)
@@ -101,6 +103,7 @@ def test_batched_predict_matches_single():
         np.testing.assert_allclose(policy.predict(obs[i])[0], batch[i], rtol=1e-6)
 
 
+@pytest.mark.slow
 def test_nonlinear_clairvoyant_improves_on_its_linear_twin_and_predicts_its_cost():
     """On the nonlinear plant the twin's linear law costs more than the passive car in the loop (the rack
     friction sticks where the twin's linearised friction relaxes); iterative LQR on the nonlinear plant

@@ -34,13 +34,46 @@ def _nominal_plant(policy):
     return control.ss(np.diag(1 / s) @ A @ np.diag(s), np.diag(1 / s) @ B * policy.max_torque_nm, np.eye(8), 0)
 
 
-def _episode(env, policy):
+def _closed_loop(P: control.StateSpace, K: control.StateSpace, n_meas: int = 8, n_con: int = 1):
+    """N = F_l(P, K) by the lower LFT's state-space formulas (u = K y; P's D22, y from u, is zero)."""
+    B1, B2 = P.B[:, :-n_con], P.B[:, -n_con:]
+    C1, C2 = P.C[:-n_meas], P.C[-n_meas:]
+    D11, D12, D21 = P.D[:-n_meas, :-n_con], P.D[:-n_meas, -n_con:], P.D[-n_meas:, :-n_con]
+    assert np.all(P.D[-n_meas:, -n_con:] == 0.0)
+    A = np.block([[P.A + B2 @ K.D @ C2, B2 @ K.C], [K.B @ C2, K.A]])
+    B = np.vstack([B1 + B2 @ K.D @ D21, K.B @ D21])
+    C = np.hstack([C1 + D12 @ K.D @ C2, D12 @ K.C])
+    return A, B, C, D11 + D12 @ K.D @ D21
+
+
+def _peak_gains(A, B, C, D, blocks) -> list[float]:
+    """Largest singular value over frequency of each (rows, columns) block of C (jw - A)^-1 B + D: a
+    sweep over 0 and 1e-5 ... 1e7 rad/s, refined around each block's peak (a lower bound of its norm)."""
+    eye = np.eye(A.shape[0])
+
+    def sigma(w):
+        H = C @ np.linalg.solve(1j * w * eye - A, B) + D
+        return [np.linalg.svd(H[np.ix_(r, c)], compute_uv=False)[0] for r, c in blocks]
+
+    grid = np.concatenate([[0.0], np.logspace(-5, 7, 1200)])
+    values = np.array([sigma(w) for w in grid])
+    peaks = []
+    for j in range(len(blocks)):
+        i = int(np.argmax(values[:, j]))
+        fine = np.linspace(grid[max(i - 1, 0)], grid[min(i + 1, len(grid) - 1)], 101)
+        peaks.append(max(values[i, j], max(sigma(w)[j] for w in fine)))
+    return peaks
+
+
+def _episode(env, policy, observations: list | None = None):
     obs, _ = env.reset(seed=0)
     policy.reset()
     total, actions = 0.0, []
     while True:
         action, _ = policy.predict(obs)
         actions.append(action)
+        if observations is not None:
+            observations.append(obs)
         obs, reward, terminated, truncated, _ = env.step(action)
         total += reward
         if terminated or truncated:
@@ -52,17 +85,31 @@ def test_synthesis_succeeds_with_the_thesis_weights(driver, setup, weighting):
     env, policy = _policy(driver, setup, weighting)
     state, k, a = hinf.THESIS_WP[(driver, setup, weighting)]
     assert (policy.weighted_state, policy.performance_weight) == (state, (k, a))
-    c = policy.checks
     assert np.isfinite(policy.gamma) and policy.gamma > 0
-    assert policy.gamma == c["N"]
     # the controller is the central one at GAMMA_MARGIN * gamma_min, and it keeps that bound
     assert policy.gamma_min <= policy.gamma <= hinf.GAMMA_MARGIN * policy.gamma_min * (1 + 1e-3)
     # eq. 3.11's direct term W_u(inf) W_im from u_delta to z_u bounds gamma from below for every controller
     assert policy.gamma >= hinf.W_IM * hinf.WU_HF * (1 - 1e-6)
-    assert c["NS"]
-    assert c["NP"] == (c["NS"] and c["N22"] < 1) and c["RS"] == (c["NS"] and c["N11"] < 1)
-    assert c["RP"] == (c["RS"] and c["N"] < 1)
-    assert max(c["N11"], c["N22"]) <= c["N"] * (1 + 1e-6)
+
+
+@pytest.mark.parametrize("driver,setup,weighting", TUNINGS)
+def test_gamma_and_the_robustness_verdicts_follow_from_the_closed_loop(driver, setup, weighting):
+    """N = F_l(P, K) rebuilt from P and K by the LFT formulas, its norms by a frequency sweep (input and
+    output 0 are u_delta and y_delta): gamma = ||N||, N11 and N22 as reported, and the thesis's verdicts
+    (3.2, l. 957-963) on these numbers: NS all poles in the left half plane, NP = NS and ||N22|| < 1,
+    RS = NS and ||N11|| < 1, RP = RS and ||N|| < 1."""
+    _, policy = _policy(driver, setup, weighting)
+    A, B, C, D = _closed_loop(policy.P, policy.K)
+    everything, rest = list(range(C.shape[0])), list(range(1, C.shape[0]))
+    n, n11, n22 = _peak_gains(A, B, C, D, [(everything, list(range(B.shape[1]))), ([0], [0]),
+                                            (rest, list(range(1, B.shape[1])))])
+    for reported, swept in ((policy.gamma, n), (policy.checks["N11"], n11), (policy.checks["N22"], n22)):
+        assert swept <= reported * (1 + 1e-6) and swept >= reported * (1 - 1e-3)
+    c = policy.checks
+    ns = bool(np.max(np.linalg.eigvals(A).real) < 0)
+    assert ns and c["NS"]
+    assert min(abs(n - 1), abs(n11 - 1), abs(n22 - 1)) > 1e-2  # clear verdicts
+    assert c["NP"] == (ns and n22 < 1) and c["RS"] == (ns and n11 < 1) and c["RP"] == (ns and n11 < 1 and n < 1)
 
 
 @pytest.mark.parametrize("driver,setup,weighting", TUNINGS)
@@ -106,15 +153,31 @@ def test_makeweight_meets_its_three_gains():
 
 @pytest.mark.parametrize("driver", ["hands_off", "in_loop"])
 def test_discrete_controller_drives_a_full_bank_episode(driver):
-    """In the loop the episode runs its 10 s; hands off the passive car leaves the lane on the 4 % bank, the
-    H-infinity car no earlier (thesis 5.2.2: with setup 1 it holds the lane)."""
+    """The H-infinity car runs the 10 s episode; hands off the passive car leaves the lane on the 4 % bank,
+    the H-infinity car holds it (thesis 5.2.2, setup 1)."""
     env, policy = _policy(driver, "setup1")
     _, passive = _episode(env, Passive(env))
-    _, actions = _episode(env, policy)
-    assert len(actions) >= len(passive) and (driver == "hands_off" or len(actions) == 1000)
-    assert np.all(np.isfinite(actions))
-    assert np.all(np.abs(actions) <= 1.0)
-    assert np.max(np.abs(actions)) > 0.0  # it does act
+    observations = []
+    _, actions = _episode(env, policy, observations)
+    assert len(actions) == 1000 and (driver == "in_loop" or len(passive) < 1000)
+    # the actions are the Tustin controller's response to its measurements, simulated by python-control: the
+    # design model's states in nominal units with the yaw rate as its error to the reference (module doc)
+    u = _controller_response(env, policy, np.array(observations))
+    np.testing.assert_allclose(actions[:, 0], np.clip(u, -1.0, 1.0), rtol=0, atol=1e-6)
+    assert np.max(np.abs(u)) > 0.05
+
+
+def _controller_response(env, policy, observations: np.ndarray) -> np.ndarray:
+    """K_discrete's output [per unit of the maximum torque] over an episode's observations, from rest."""
+    from aarb_env.config import OBSERVATION_SCALES
+    from aarb_env.plant import REDUCED_STATES
+    names = list(env.unwrapped.observation_names)
+    physical = observations * np.asarray(env.unwrapped.observation_scales)
+    y = np.stack([physical[:, names.index(n)] for n in REDUCED_STATES], axis=1)
+    y[:, REDUCED_STATES.index("yaw_rate")] -= physical[:, names.index("yaw_rate_ref")]
+    y /= np.array([OBSERVATION_SCALES[n] for n in REDUCED_STATES])
+    K = policy.K_discrete
+    return np.atleast_2d(control.forced_response(K, np.arange(len(y)) * K.dt, y.T).outputs)[0]
 
 
 def test_in_loop_bank_levels_the_body_and_only_setup1_gains():
@@ -155,14 +218,12 @@ def test_batch_keeps_one_controller_state_per_car():
     # where unsaturated) and a car at rest
     policy.reset()
     batch = np.array([policy.predict(np.stack([o, 0.5 * o, 0 * o]))[0] for o in observations])
-    assert policy._state.shape == (3, policy.K_discrete.nstates)
     np.testing.assert_allclose(batch[:, 0], single, atol=1e-6)
     unsaturated = np.abs(single[:, 0]) < 0.99
     np.testing.assert_allclose(batch[unsaturated, 1, 0], 0.5 * single[unsaturated, 0], atol=1e-6)
     np.testing.assert_array_equal(batch[:, 2], 0.0)
     # a change of the number of cars starts fresh controller states
     first, _ = policy.predict(observations[0])
-    assert policy._state.shape == (1, policy.K_discrete.nstates)
     np.testing.assert_allclose(first, single[0], atol=1e-6)
 
 
@@ -187,6 +248,7 @@ def test_missing_observation_entries_raise():
         HInf(env)
 
 
+@pytest.mark.slow
 def test_vector_env_cars_keep_their_own_controller_across_autoresets():
     """Two cars in the native vector env (random scenarios of different lengths, so that they autoreset at
     different steps) act as two scalar envs with a controller each: ``episode_start`` zeroes only the

@@ -37,10 +37,30 @@ def test_reduced_model_reproduces_published_A(reduced):
 
 
 def test_published_yaw_row_inconsistency_is_what_we_say(reduced):
-    m, izz = 2000.0, 3796.2
+    """One-track lever arms (eqs. 2.20-2.22 with the K&C of eqs. 2.33-2.35): a corner's extension
+    z - l_i pitch + w_i roll steers its tyre through the lumped gradient g_i = C_i s_i + K_gamma,i cb_i [N/m]
+    (bump steer s_i, bump camber cb_i; l_i = +a front, -b rear), so
+        m A(7,1) = sum g_i,   m A(7,3) = -sum l_i g_i,   I_zz A(8,1) = sum l_i g_i,   I_zz A(8,3) = -sum l_i^2 g_i.
+    By hand for the sedan: g = (-2801.2, +2801.2, +3876.7, -3748.2) N/m, so A(8,3) = -b^2 * 128.5 / 3796.2
+    = -0.0834. The published A(8,1) = -(m / I_zz) A(7,3) holds; the axle sums solved from the published
+    A(7,1) and A(7,3) give the same -0.0834, not the printed A(8,3) = 0.7754."""
+    params = preset("sedan", "setup1")
+    kc = params.kinematics
+    m, izz, a, b = params.mass_kg, params.yaw_inertia_kgm2, params.cog_to_front_axle_m, params.cog_to_rear_axle_m
+    assert (m, izz, a, b) == (2000.0, 3796.2, 1.4152, 1.5701)
+    cornering = np.array([46440.0, 46440.0, 107530.0, 107530.0])
+    camber = np.array([5000.0, 5000.0, 4500.0, 4500.0])
+    g = cornering * np.array(kc.bump_steer_rad_per_m) + camber * np.array(kc.bump_camber_rad_per_m)
+    np.testing.assert_allclose(g, [-2801.2, 2801.2, 3876.7, -3748.2], atol=0.05)
+    arm = np.array([a, a, -b, -b])
+    expected = -np.sum(arm**2 * g) / izz
+    assert expected == pytest.approx(-0.0834, abs=1e-4)
+    assert reduced.A[7, 2] == pytest.approx(expected, rel=1e-9)
+    assert reduced.A[7, 0] == pytest.approx(np.sum(arm * g) / izz, rel=1e-9)
     published = thesis_reference_model().A
     assert published[7, 0] == pytest.approx(-(m / izz) * published[6, 2], rel=5e-3)  # holds for heave
-    assert reduced.A[7, 2] == pytest.approx(-0.083, abs=1e-3)  # the same lever arms, for pitch
+    front, rear = np.linalg.solve([[1.0, 1.0], [a, -b]], [m * published[6, 0], -m * published[6, 2]])
+    assert -(a**2 * front + b**2 * rear) / izz == pytest.approx(expected, rel=5e-3)  # the same arms, for pitch
     assert published[7, 2] == pytest.approx(0.7754)
 
 

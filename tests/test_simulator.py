@@ -32,6 +32,7 @@ def test_passive_hands_off_car_drifts_down_a_bank_and_the_driver_holds_it():
     assert tail_torque.mean() > 0.1 and tail_torque.std() < 0.01  # steady, non-zero: steering uphill (left)
 
 
+@pytest.mark.slow
 def test_hands_off_roll_torque_yaws_the_two_setups_opposite_ways():
     """Thesis 4.3 (l. 1063), 5.1.1 (l. 1157), 5.1.2 (l. 1375): setup 2 reverses the roll steer, so the same
     torque turns the car the other way. Hands off the rack friction holds the wheel, so the front roll
@@ -224,6 +225,7 @@ def test_bad_step_and_signal_inputs():
         preset().with_changes(speed_mps=-3.0)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("fidelity", FIDELITIES)
 def test_hands_off_lane_is_the_passive_path_under_the_hand_torque(fidelity):
     """The lane of a hands-off scenario with a prescribed hand torque is the passive car's own path (scaled
@@ -233,7 +235,9 @@ def test_hands_off_lane_is_the_passive_path_under_the_hand_torque(fidelity):
     scenario = Scenario("corner", hand_torque=HandTorque(torque_nm=-0.7), duration_s=6.0)
     sim = Simulator(preset(), fidelity=fidelity, driver="hands_off")
     heading = run(sim, scenario, names=("heading",))[:, 0, 0]
-    simulated = sim._simulate_passive([scenario.hand_torque], [600])[0]
+    passive = Simulator(preset(), fidelity=fidelity, driver="hands_off")  # hands off, nothing steers by the lane
+    passive.reset(scenario)
+    simulated = np.concatenate([passive.signal("yaw_rate"), run(passive, scenario, names=("yaw_rate",))[:, 0, 0]])
     turned = np.abs(simulated).sum() * sim.dt  # rad: the heading the lane turns through
     assert turned > 1e-4 and np.abs(heading).max() < 1e-3 * turned  # within the substeps' interpolation
     np.testing.assert_allclose(sim.passive_yaw_rate(0), simulated, rtol=0, atol=1e-12 * np.abs(simulated).max())

@@ -100,3 +100,77 @@ def test_in_loop_linearisation_relaxes_the_friction():
     assert -sigma / leak == pytest.approx(s.friction_torque_nm / 0.12)  # N m s/rad at low frequency
     free = params.with_changes(steering=replace(s, friction_torque_nm=0.0, friction_stiffness_nm_per_rad=0.0))
     assert np.all(steering.friction_rate_linear(free, sig("rate"), sig("friction"), 0.12).X == 0.0)
+
+
+def _rotate(vector: np.ndarray, axis: np.ndarray, angle: float) -> np.ndarray:
+    """Rodrigues' rotation of ``vector`` by ``angle`` about the unit ``axis``."""
+    return (vector * math.cos(angle) + np.cross(axis, vector) * math.sin(angle)
+            + axis * (axis @ vector) * (1.0 - math.cos(angle)))
+
+
+def _front_geometry(kc, side: float):
+    """Unit steering axis and contact point (from where the axis meets the ground) of the left (side=+1)
+    or right (side=-1) front wheel: axis top rearward by the caster and inboard by the kingpin inclination,
+    the contact point t_c behind and d outboard."""
+    axis = np.array([-math.tan(kc.caster_angle_rad), -side * math.tan(kc.kingpin_inclination_rad), 1.0])
+    return axis / np.linalg.norm(axis), np.array([-kc.caster_trail_m, side * kc.scrub_radius_m, 0.0])
+
+
+def test_kingpin_moment_is_the_moment_of_the_road_forces_about_the_inclined_steering_axes():
+    """Statics at zero steer, exact vectors (no small angles): the road's upward force F_z at the contact
+    point and the lateral force F_y acting t_p behind it have the moments e . (r x F) about each front
+    wheel's unit steering axis e. ``kingpin_moment`` has them to first order in the angles: per newton of
+    load change -+(d sin nu + t_c sin lambda), per newton of lateral force -(t_p + t_c); the exact ones
+    carry the axis's vertical cosine e_z = 0.969 besides (second order), hence 3.5 %."""
+    from aarb_env.linear import Signals
+    params = preset()
+    kc, trail = params.kinematics, params.steering.pneumatic_trail_m
+    load_arm, aligning_arm = [], []
+    for side in (1.0, -1.0):  # fl, fr
+        axis, contact = _front_geometry(kc, side)
+        load_arm.append(float(axis @ np.cross(contact, np.array([0.0, 0.0, 1.0]))))
+        force_point = contact + np.array([-trail, 0.0, 0.0])
+        aligning_arm.append(float(axis @ np.cross(force_point, np.array([0.0, 1.0, 0.0]))))
+    sig = Signals(("fy_fl", "fy_fr", "dfz_fl", "dfz_fr", "delta"), ())
+    per_unit = steering.kingpin_moment(params, sig("fy_fl"), sig("fy_fr"), sig("dfz_fl"), sig("dfz_fr"),
+                                       sig("delta")).X[0]
+    np.testing.assert_allclose(per_unit[:2], aligning_arm, rtol=0.035)
+    np.testing.assert_allclose(per_unit[2:4], load_arm, rtol=0.035)
+    assert load_arm[0] == pytest.approx(-load_arm[1], rel=1e-12) and load_arm[0] < 0
+
+
+def test_lift_of_the_kingpin_inclination_centres_the_wheel():
+    """A front wheel turned by delta about its axis (inclined by lambda, scrub radius d; caster 0, whose lift
+    depends on the wheel radius and which the model, as Gillespie's eq. 8-6, leaves out) moves its contact
+    point by z = -+t_c sin(lambda) sin(delta) - d sin(lambda) cos(lambda) (1 - cos delta) (Rodrigues' rotation;
+    left -, right +): the first terms cancel between the wheels, the second lifts the car on both, and by
+    virtual work the static loads' moment is F_z dz/d(delta), -F_z d sin(lambda) cos(lambda) sin(delta) per wheel. Per radian of road-wheel angle: -(2 * 5159.5 N) * 0.02 sin 13 deg = -46.4 N m/rad, within
+    cos 13 deg = 0.974."""
+    from aarb_env.linear import Signals
+    params = preset()
+    kc = replace(params.kinematics, caster_angle_rad=0.0)
+    params = params.with_changes(kinematics=kc)
+    static_wheel = 0.5 * 2000.0 * 9.81 * 1.5701 / 2.9853  # m g b / L per front wheel [N]
+    h, stiffness = 1e-3, 0.0
+    for side in (1.0, -1.0):
+        axis, contact = _front_geometry(kc, side)
+        z = [float(_rotate(contact, axis, angle)[2]) for angle in (-h, 0.0, h)]
+        lam = kc.kingpin_inclination_rad
+        exact = [-side * kc.caster_trail_m * math.sin(lam) * math.sin(angle)
+                 - kc.scrub_radius_m * math.sin(lam) * math.cos(lam) * (1.0 - math.cos(angle)) for angle in (-h, 0.0, h)]
+        np.testing.assert_allclose(z, exact, rtol=1e-9, atol=1e-15)
+        stiffness += static_wheel * (z[2] - 2 * z[1] + z[0]) / h**2
+    sig = Signals(("fy_fl", "fy_fr", "dfz_fl", "dfz_fr", "delta"), ())
+    lift = steering.kingpin_moment(params, sig("fy_fl"), sig("fy_fr"), sig("dfz_fl"), sig("dfz_fr"), sig("delta")).X[0, 4]
+    assert lift == pytest.approx(-46.4, abs=0.05)
+    assert lift == pytest.approx(stiffness, rel=0.03)
+    assert stiffness < 0
+
+
+def test_kingpin_moment_by_hand():
+    """F_y = 1000 N on each front wheel, +500 N load on the left and -500 N on the right, 0.01 rad of steer:
+    -(0.03 + 0.02) * 2000 = -100 N m (aligning), -10319.0 * 0.02 * sin 13 deg * 0.01 = -0.4643 N m (lift; the
+    front axle's static load m g b / L = 2000 * 9.81 * 1.5701 / 2.9853), -(0.02 sin 6 deg + 0.02 sin 13 deg)
+    * 1000 = -6.590 N m (load difference): -107.05 N m, steering right."""
+    moment = steering.kingpin_moment(preset(), 1000.0, 1000.0, 500.0, -500.0, 0.01)
+    assert moment == pytest.approx(-100.0 - 0.4643 - 6.590, abs=2e-3)

@@ -72,6 +72,7 @@ def _episode(env, policy):
             return np.array(log), bool(terminated)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("fidelity", ["design", "nonlinear"])
 def test_lqi_holds_the_hands_off_car_on_the_bank_with_setup1_and_not_with_setup2(fidelity):
     """Thesis 5.2.2 (l. 1490-1494): setup 1 - the yaw rate reduced to zero, within the torque limit, the
@@ -93,6 +94,7 @@ def test_lqi_holds_the_hands_off_car_on_the_bank_with_setup1_and_not_with_setup2
     assert abs(log2[-1, 3]) > 5 * abs(log[-1, 3])  # roll [rad]: the conflict of roll and yaw
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("fidelity, turning", [("design", 3e-4), ("full", 3e-4), ("nonlinear", 3e-3)])
 def test_one_newton_metre_of_hand_torque_still_steers_the_car_hands_off(fidelity, turning):
     """Thesis 5.3.2 (l. 1586): the driver-out-of-the-loop corner is driven by 1 N m of steering torque.
