@@ -1,9 +1,12 @@
 """Episode KPIs, the same for every policy (paired over seeds by the evaluation).
 
-From the per-step ``info["signals"]`` (SI) and ``info["cost"]`` of one episode:
+From the per-step ``info["signals"]`` (SI), ``info["cost"]`` and ``info["reference_cost"]`` of one episode:
 peak roll [deg], RMS yaw-rate error [deg/s], peak lateral deviation [m], RMS steering-wheel torque [N m],
-roll-torque energy [kN^2 m^2 s: the integral of T_arb^2], the running cost (without any termination
-penalty), whether the episode ended early, and the return.
+roll-torque energy [kN^2 m^2 s: the integral of T_arb^2], ``cost`` = the running cost (the thesis's
+quadratic cost, sum over steps of dt * sum_i w_i (s_i / n_i)^2, without any termination penalty),
+``penalised_cost`` = the running cost plus the early-termination penalty r_min / (1 - gamma) if the episode
+ended early (minus the return, before any normalisation by the passive car's cost), whether the episode
+ended early, and the return (with the penalty, normalised when the env normalises).
 """
 
 from __future__ import annotations
@@ -11,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 KPIS = ("peak_roll_deg", "rms_yaw_rate_error_degps", "peak_lateral_deviation_m", "rms_steering_wheel_torque_nm",
-        "roll_torque_energy_kn2m2s", "cost", "terminated", "return")
+        "roll_torque_energy_kn2m2s", "cost", "penalised_cost", "terminated", "return")
 
 
 SERIES = ("time", "roll", "yaw_rate", "yaw_rate_ref", "lateral_deviation", "lateral_acceleration",
@@ -30,6 +33,7 @@ class EpisodeLog:
         self._steps: list[dict[str, np.ndarray]] = []
         self._active: list[np.ndarray] = []
         self.cost = np.zeros(num_cars)
+        self.penalised_cost = np.zeros(num_cars)
         self.episode_return = np.zeros(num_cars)
         self.terminated = np.zeros(num_cars, dtype=bool)
         self.term_rewards: dict[str, np.ndarray] = {}
@@ -47,6 +51,8 @@ class EpisodeLog:
         for name, value in info["rewards"].items():
             self.term_rewards[name] = self.term_rewards.get(name, np.zeros(n)) + np.where(active, vector(value), 0.0)
         self.cost += np.where(active, vector(info["cost"]), 0.0)  # raw: without the termination penalty
+        # the reward unnormalised: minus (running cost + termination penalty)
+        self.penalised_cost -= np.where(active, vector(reward) * vector(info["reference_cost"]), 0.0)
         self.terminated |= active & np.asarray(terminated, dtype=bool)
 
     def _signal(self, name: str, car: int) -> np.ndarray:
@@ -63,6 +69,7 @@ class EpisodeLog:
             "rms_steering_wheel_torque_nm": rms(signal("steering_wheel_torque")),
             "roll_torque_energy_kn2m2s": float(np.sum(np.square(signal("roll_torque"))) * self.dt / 1e6),
             "cost": float(self.cost[car]),
+            "penalised_cost": float(self.penalised_cost[car]),
             "terminated": float(self.terminated[car]),
             "return": float(self.episode_return[car]),
             **{f"reward_{name}": float(value[car]) for name, value in self.term_rewards.items()},

@@ -27,13 +27,21 @@ from pathlib import Path
 
 import yaml
 
-from agents.config import ALGO_PARAMS, BASELINE_NAMES, ConfigError, parse, read_yaml, set_key_path
-from agents.config import _Reader as Reader
-from agents.evaluate import (AgentRun, PolicySpec, evaluate, parse_policies, training_env_kwargs, write_atomic_bytes,
-                             write_results)
-from agents.shipped import default_benchmark, resolve
-from agents.report import discrimination_line, summarize, summary_markdown, write_report
-from agents.suite import Suite, parse_suite
+from aarb_env.config import EnvConfig
+from agents import check_baselines_package
+
+check_baselines_package()  # before the import below: a foreign package of that name fails clearly
+import baselines  # noqa: E402
+from agents.config import ALGO_PARAMS, ConfigError, parse  # noqa: E402
+from agents.config import _Reader as Reader  # noqa: E402
+from agents.config_files import read_config, read_yaml, set_key_path  # noqa: E402
+from agents.evaluate import evaluate  # noqa: E402
+from agents.io import new_run_dir, write_atomic_text  # noqa: E402
+from agents.policy_spec import AgentRun, PolicySpec, parse_policies  # noqa: E402
+from agents.report import discrimination_line, summarize, summary_markdown, write_report  # noqa: E402
+from agents.results import write_results  # noqa: E402
+from agents.shipped import default_benchmark, resolve  # noqa: E402
+from agents.suite import Suite, parse_suite  # noqa: E402
 
 DEFAULT_BENCHMARK = default_benchmark()
 BENCH_KEYS = ("suite", "agents", "workers", "output_dir", "quick")
@@ -48,6 +56,11 @@ class AgentTraining:
     name: str
     config: dict
     source: str
+
+    @property
+    def env(self) -> EnvConfig:
+        """The env it trains on (resolved from the config)."""
+        return parse(copy.deepcopy(self.config), self.source).env
 
 
 @dataclass
@@ -89,11 +102,11 @@ def load_benchmark(path: "str | Path" = DEFAULT_BENCHMARK, quick: bool = False) 
         reader = Reader(str(path), entry, f"agents[{i}]")
         reader.known(AGENT_KEYS)
         label = reader.get("label", str, required=True)
-        if label in BASELINE_NAMES:
+        if label in baselines.POLICIES:
             reader.fail(reader.key("label"), f"{label!r} is a baseline's name; choose another label")
         config_path = path.parent / reader.get("config", str, required=True)
         try:
-            config_data = read_yaml(config_path, "training config")
+            config_data = read_config(config_path, "training config")
         except ConfigError as error:
             reader.fail(reader.key("config"), str(error))
         setups = reader.get("setups", list, default=["setup1"])
@@ -107,13 +120,12 @@ def load_benchmark(path: "str | Path" = DEFAULT_BENCHMARK, quick: bool = False) 
             if budget is not None:
                 resolved["total_timesteps"] = budget
             resolved = _with(resolved, per_algo.get(algo_name, {}), f"{path}: quick.set.{algo_name}")
-            driver = resolved["env"]["kwargs"].get("driver", "in_loop")
+            driver = parse(copy.deepcopy(resolved), f"{path}: agents[{i}] ({config_path.name}, {setup})").env.driver
             name = f"{label}_{driver}_{setup}"
             if name in names:
                 reader.fail(reader.key("label"), f"{label!r} is trained twice for {driver}/{setup}")
             names.add(name)
             resolved["name"] = name
-            parse(copy.deepcopy(resolved), f"{path}: agents[{i}] ({config_path.name}, {setup})")
             trainings.append(AgentTraining(label, name, resolved, str(config_path)))
     return Benchmark(suite=suite, trainings=trainings, workers=top.get("workers", int, 2, 1, 64),
                      output_dir=top.get("output_dir", str, "runs"), source=str(path))
@@ -168,7 +180,7 @@ def policy_specs(bench: Benchmark, bench_dir: Path) -> list[PolicySpec]:
     specs = parse_policies(bench.suite.policies)
     labels = list(dict.fromkeys(t.label for t in bench.trainings))
     for label in labels:
-        runs = tuple(AgentRun(bench_dir / "train" / t.name, training_env_kwargs(t.config))
+        runs = tuple(AgentRun(bench_dir / "train" / t.name, t.env)
                      for t in bench.trainings if t.label == label)
         specs.append(PolicySpec(label, runs))
     return specs
@@ -178,9 +190,8 @@ def _training_table(bench: Benchmark, summaries: list[dict]) -> str:
     lines = ["| agent | config | driver | setup | trained on | steps | wall time [s] | env-steps/s | best training score |",
              "|---|---|---|---|---|---|---|---|---|"]
     for t, s in zip(bench.trainings, summaries):
-        kwargs = t.config["env"]["kwargs"]
-        lines.append(f"| {t.label} | {Path(t.source).name} | {kwargs.get('driver')} | {kwargs.get('setup')} | "
-                     f"{kwargs.get('fidelity', 'design')} | "
+        env = t.env
+        lines.append(f"| {t.label} | {Path(t.source).name} | {env.driver} | {env.setup} | {env.fidelity} | "
                      f"{s['steps']:,} | {s['wall_time_s']:.0f} | {s['env_steps_per_s']:,.0f} | {s['best_score']:.3g} |")
     return "\n".join(lines)
 
@@ -210,16 +221,11 @@ def run_benchmark(path: "str | Path" = DEFAULT_BENCHMARK, quick: bool = False, o
     else:
         bench = load_benchmark(path, quick=quick)
         root = Path(output_dir or bench.output_dir)
-        bench_dir = root / f"bench-{time.strftime('%Y%m%d-%H%M%S')}{'-quick' if quick else ''}"
-        suffix = 1
-        while bench_dir.exists():
-            suffix += 1
-            bench_dir = root / f"bench-{time.strftime('%Y%m%d-%H%M%S')}{'-quick' if quick else ''}-{suffix}"
-        bench_dir.mkdir(parents=True)
+        bench_dir = new_run_dir(root, "bench", tag="quick" if quick else "")
         resolved = {"source": bench.source, "quick": quick, "suite": bench.suite.to_dict(), "workers": bench.workers,
                     "trainings": [{"label": t.label, "name": t.name, "source": t.source, "config": t.config}
                                   for t in bench.trainings]}
-        write_atomic_bytes(bench_dir / "benchmark.yaml", yaml.safe_dump(resolved, sort_keys=False).encode())
+        write_atomic_text(bench_dir / "benchmark.yaml", yaml.safe_dump(resolved, sort_keys=False))
     log(f"benchmark {bench_dir}: {len(bench.trainings)} trainings, {len(bench.suite.cells())} cells x "
         f"{len(bench.suite.policies) + len({t.label for t in bench.trainings})} policies x {len(bench.suite.seeds)} seeds")
     train_start = time.perf_counter()
@@ -233,18 +239,18 @@ def run_benchmark(path: "str | Path" = DEFAULT_BENCHMARK, quick: bool = False, o
     meta = {"wall_time_s": {"training": train_s, "evaluation": eval_s, "total": total_s},
             "trainings": [{"label": t.label, "name": t.name, **s} for t, s in zip(bench.trainings, summaries)]}
     write_results(bench_dir, bench.suite, specs, rows, series, meta=meta)
+    summary = summarize(rows)
     preamble = "\n".join([
         f"`aarb bench{' --quick' if quick else ''}` ({bench.source}); wall time {total_s:.0f} s "
         f"(training {train_s:.0f} s, evaluation {eval_s:.0f} s, {bench.workers} workers).", "",
         "## Trained agents", "",
-        "Best training score: the run's best evaluation (cost / clairvoyant on its training fidelity and "
+        "Best training score: the run's best evaluation (penalised cost / clairvoyant on its training fidelity and "
         "evaluation scenarios), the checkpoint evaluated here.", "",
         _training_table(bench, summaries) if bench.trainings else "(none)", "",
         f"TensorBoard: `tensorboard --logdir {bench_dir / 'train'}`.",
     ])
-    report = write_report(bench_dir, title="aarb-gym benchmark", preamble=preamble)
+    report = write_report(bench_dir, summary, series, bench.suite, title="aarb-gym benchmark", preamble=preamble)
     log("")
-    summary = summarize(rows)
     log(summary_markdown(summary))
     log("\n" + discrimination_line(summary))
     log(f"\nreport: {report} ({total_s:.0f} s)")

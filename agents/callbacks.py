@@ -1,10 +1,15 @@
-"""TensorBoard dashboards while training: evaluation KPIs next to the classical baselines.
+"""Training callbacks: checkpoints, and TensorBoard dashboards of evaluation KPIs next to the classical baselines.
 
-Per evaluation, for every evaluation scenario (the training env's driver, setup and fidelity, its own
-scenario replaced): the episode return, each named reward term (``rewards/<scenario>/<term>``), and the
-KPIs (``eval/<scenario>/<kpi>``: peak roll [deg], RMS yaw-rate error [deg/s], peak lateral deviation
-[m], RMS steering-wheel torque [N m], roll-torque energy, cost); the score ``eval/score`` = mean over
-scenarios of the cost (with any termination penalty) as a ratio to the clairvoyant floor's.
+``ManifestCheckpointCallback`` is SB3's ``CheckpointCallback`` (every ``save_freq`` calls, model, replay buffer
+and VecNormalize statistics under SB3's file names) writing through ``agents.io``: each file atomically, the
+manifest last, so that a run killed mid-write resumes from the previous complete checkpoint.
+
+Per evaluation, for every evaluation scenario (the training env's driver, setup, fidelity and gamma, its own
+scenario replaced, rewards unnormalised): the episode return, each named reward term
+(``rewards/<scenario>/<term>``), and the KPIs (``eval/<scenario>/<kpi>``: peak roll [deg], RMS yaw-rate
+error [deg/s], peak lateral deviation [m], RMS steering-wheel torque [N m], roll-torque energy, ``cost`` =
+the running cost and ``penalised_cost`` = the running cost plus any early-termination penalty); the score
+``eval/score`` = mean over scenarios of the penalised cost as a ratio to the clairvoyant floor's.
 
 The baselines' values on the same scenarios and seeds are written once as their own TensorBoard runs
 (``tb/reference_<name>``) under the same tags, at the first and the last step, so TensorBoard overlays
@@ -21,7 +26,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
-from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback
 from stable_baselines3.common.logger import Figure as LoggedFigure
 from stable_baselines3.common.logger import HParam, TensorBoardOutputFormat
 from stable_baselines3.common.vec_env import VecNormalize
@@ -31,34 +36,43 @@ from agents import check_baselines_package
 
 check_baselines_package()  # before the import below: a foreign package of that name fails clearly
 import baselines  # noqa: E402
-from aarb_env.env import AARBEnv
 from aarb_env.metrics import run_episode
-from aarb_env.registration import ENV_IDS
 from agents.config import ExperimentConfig
+from agents.envspec import overrides, scenario_env
+from agents.io import CHECKPOINTS, PREFIX, save_checkpoint, save_model, write_atomic
+from agents.policy import AgentPolicy
 
 KPI_TAGS = ("peak_roll_deg", "rms_yaw_rate_error_degps", "peak_lateral_deviation_m", "rms_steering_wheel_torque_nm",
-            "roll_torque_energy_kn2m2s", "cost", "return")
+            "roll_torque_energy_kn2m2s", "cost", "penalised_cost", "return")
 EVAL_SEED = 10_000
 
 
-def evaluation_env(config: ExperimentConfig, scenario: str) -> AARBEnv:
-    kwargs = {**ENV_IDS[config.env_id], **config.env_kwargs, "scenario": scenario, "normalize": False}
-    return AARBEnv(**kwargs)
+class ManifestCheckpointCallback(CheckpointCallback):
+    """SB3's ``CheckpointCallback`` for ``run_dir/checkpoints``, every ``every_steps`` env steps (rounded to
+    whole calls of ``num_envs`` steps), written by ``agents.io.save_checkpoint`` (atomic files, manifest last)."""
 
+    def __init__(self, run_dir: Path, every_steps: int, num_envs: int):
+        super().__init__(save_freq=max(int(every_steps) // int(num_envs), 1), save_path=str(Path(run_dir) / CHECKPOINTS),
+                         name_prefix=PREFIX, save_replay_buffer=True, save_vecnormalize=True)
+        self.run_dir = Path(run_dir)
 
-def total_cost(result: dict) -> float:
-    """An episode's cost including any termination penalty: minus its (unnormalised) return."""
-    return -result["return"]
+    def _on_step(self) -> bool:
+        if self.n_calls % self.save_freq == 0:
+            save_checkpoint(self.model, self.run_dir)
+        return True
 
 
 class EvaluationCallback(BaseCallback):
+    """Every ``eval.every_steps`` env steps (and at the start and the end): the agent on each evaluation scenario,
+    logged with the baselines' reference lines; the best score's model (and statistics) saved to ``best/``."""
+
     def __init__(self, config: ExperimentConfig, run_dir: Path, log=print):
         super().__init__()
         self.config, self.run_dir, self.log_line = config, Path(run_dir), log
         self.every = config.eval.every_steps
         self.best_score = float("inf")
         self._last_eval = None
-        self.envs = {s: evaluation_env(config, s) for s in config.eval.scenarios}
+        self.envs = {s: scenario_env(config.env, s) for s in config.eval.scenarios}
         self.references: dict[str, dict[str, list[dict]]] = {}
         self._lqi_series = None
 
@@ -90,39 +104,36 @@ class EvaluationCallback(BaseCallback):
                         writer.add_scalar(f"eval/{scenario}/{tag}", float(np.mean([e[tag] for e in episodes])), step)
                 writer.add_scalar("eval/score", self._score(results), step)
             writer.close()
-        if "lqi" in self.references or "lqi" in baselines.POLICIES:
-            env = self.envs.get(self.config.eval.figure_scenario) or evaluation_env(self.config, self.config.eval.figure_scenario)
-            try:
-                self._lqi_series = run_episode(env, baselines.make("lqi", env), EVAL_SEED, series=True)[1]
-            except ValueError:
-                self._lqi_series = None
+        env = self.envs.get(self.config.eval.figure_scenario) or scenario_env(self.config.env, self.config.eval.figure_scenario)
+        try:
+            self._lqi_series = run_episode(env, baselines.make("lqi", env), EVAL_SEED, series=True)[1]
+        except ValueError:
+            self._lqi_series = None
         writer = self._writer()
         writer.add_custom_scalars({
             "KPIs": {tag: ["Multiline", [rf"eval/.*/{tag}"]] for tag in KPI_TAGS},
-            "Score": {"cost / clairvoyant": ["Multiline", [r"eval/score"]]},
+            "Score": {"penalised cost / clairvoyant": ["Multiline", [r"eval/score"]]},
             "Reward terms": {s: ["Multiline", [rf"rewards/{s}/.*"]] for s in self.config.eval.scenarios},
             "Losses": {"train": ["Multiline", [r"train/.*"]], "rollout": ["Multiline", [r"rollout/.*"]]},
         })
         hparams = {"algo": self.config.algo.name, "env": self.config.env_id, "num_envs": self.config.num_envs,
                    "net_arch": str(self.config.policy.net_arch), "seed": self.config.seed,
                    **{f"algo.{k}": v for k, v in self.config.algo.params.items()},
-                   **{f"env.{k}": str(v) for k, v in self.config.env_kwargs.items()}}
+                   **{f"env.{k}": str(v) for k, v in overrides(self.config.env_id, self.config.env).items()}}
         self.logger.record("hparams", HParam(hparams, {"eval/score": 0.0}), exclude=("stdout", "log", "json", "csv"))
 
     def _score(self, results: dict[str, list[dict]]) -> float:
         floor = self.references.get("clairvoyant")
         ratios = []
         for scenario, episodes in results.items():
-            mine = np.mean([total_cost(e) for e in episodes])
-            best = np.mean([total_cost(e) for e in floor[scenario]]) if floor else 1.0
+            mine = np.mean([e["penalised_cost"] for e in episodes])
+            best = np.mean([e["penalised_cost"] for e in floor[scenario]]) if floor else 1.0
             ratios.append(mine / max(best, 1e-12))
         return float(np.mean(ratios))
 
     # --- evaluation -------------------------------------------------------------------------------------
 
-    def agent(self):
-        from agents.policy import AgentPolicy
-
+    def agent(self) -> AgentPolicy:
         venv = self.model.get_env()
         return AgentPolicy(self.model, venv if isinstance(venv, VecNormalize) else None)
 
@@ -159,21 +170,20 @@ class EvaluationCallback(BaseCallback):
             self.best_score = score
             self._save_best()
         self.logger.dump(self.num_timesteps)
-        costs = ", ".join(f"{s} {np.mean([total_cost(e) for e in r]):.4g}" for s, r in results.items())
-        self.log_line(f"step {self.num_timesteps}: score {score:.3f} (cost / clairvoyant; best {self.best_score:.3f}); cost {costs}")
+        costs = ", ".join(f"{s} {np.mean([e['penalised_cost'] for e in r]):.4g}" for s, r in results.items())
+        self.log_line(f"step {self.num_timesteps}: score {score:.3f} (penalised cost / clairvoyant; best "
+                      f"{self.best_score:.3f}); penalised cost {costs}")
         return score
 
     def _save_best(self) -> None:
-        from agents.train import save_atomic, write_atomic
-
-        save_atomic(self.model, self.run_dir / "best" / "model.zip")
+        save_model(self.model, self.run_dir / "best" / "model.zip")
         venv = self.model.get_env()
         if isinstance(venv, VecNormalize):
             write_atomic(self.run_dir / "best" / "vecnormalize.pkl", lambda tmp: venv.save(str(tmp)))
 
     def _figure(self, agent):
         scenario = self.config.eval.figure_scenario
-        env = self.envs.get(scenario) or evaluation_env(self.config, scenario)
+        env = self.envs.get(scenario) or scenario_env(self.config.env, scenario)
         _, mine = run_episode(env, agent, EVAL_SEED, series=True)
         figure = Figure(figsize=(9, 8))
         FigureCanvasAgg(figure)

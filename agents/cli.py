@@ -23,6 +23,18 @@ def _configs(args: argparse.Namespace) -> int:
     return 0
 
 
+def _scenarios(args: argparse.Namespace) -> int:
+    from aarb_env.scenarios import SCENARIOS, describe, make_scenario, mixed_table
+
+    width = max(len(name) for name in SCENARIOS)
+    for name in SCENARIOS:
+        if name != "mixed":
+            print(f"{name:<{width}}  {describe(make_scenario(name))}")
+    print(f"\n{'mixed':<{width}}  one kind with equal chances, then its parameters (the training distribution):")
+    print(mixed_table())
+    return 0
+
+
 def _plant(args: argparse.Namespace) -> int:
     from aarb_env.plant import full_model, reduced_model, thesis_reference_model
     from aarb_env.vehicle import preset
@@ -69,14 +81,17 @@ def _train(args: argparse.Namespace) -> int:
 
 def _eval(args: argparse.Namespace) -> int:
     from agents.config import ConfigError
-    from agents.evaluate import default_workers, evaluate, parse_policies, write_results
+    from agents.evaluate import default_workers, evaluate
+    from agents.io import new_run_dir
+    from agents.policy_spec import parse_policies
     from agents.report import discrimination_line, summarize, summary_markdown, write_report
-    from agents.bench import DEFAULT_BENCHMARK
+    from agents.results import write_results
+    from agents.shipped import default_benchmark
     from agents.suite import load_suite, parse_suite
 
     try:
         from agents.shipped import resolve
-        suite = load_suite(resolve(args.suite, "suite") if args.suite else DEFAULT_BENCHMARK)
+        suite = load_suite(resolve(args.suite, "suite") if args.suite else default_benchmark())
         flags = {key: getattr(args, key) for key in ("scenarios", "setups", "drivers", "fidelities", "policies")
                  if getattr(args, key)}
         if args.seeds is not None:
@@ -87,7 +102,7 @@ def _eval(args: argparse.Namespace) -> int:
     except (ConfigError, ValueError) as error:
         print(f"aarb eval: error: {error}", file=sys.stderr)
         return 2
-    out_dir = Path(args.out_dir) if args.out_dir else Path("runs") / f"eval-{time.strftime('%Y%m%d-%H%M%S')}"
+    out_dir = Path(args.out_dir) if args.out_dir else new_run_dir("runs", "eval")
     start = time.perf_counter()
     try:
         rows, series = evaluate(suite, specs, workers=args.workers or default_workers(), cache_dir=out_dir / "cells")
@@ -96,8 +111,8 @@ def _eval(args: argparse.Namespace) -> int:
               f"with --out-dir {out_dir} to continue", file=sys.stderr)
         return 130
     write_results(out_dir, suite, specs, rows, series, meta={"wall_time_s": time.perf_counter() - start})
-    report = write_report(out_dir)
     summary = summarize(rows)
+    report = write_report(out_dir, summary, series, suite)
     print(summary_markdown(summary))
     print(discrimination_line(summary))
     print(f"report: {report}")
@@ -174,6 +189,11 @@ def build_parser() -> argparse.ArgumentParser:
     shipped = commands.add_parser("configs", help="list the shipped configs and benchmark files by name",
                                   description="The configs shipped with aarb-gym: give a name where a file is asked.")
     shipped.set_defaults(handler=_configs)
+
+    scenarios = commands.add_parser("scenarios", help="list the named scenarios and the mixed distribution's ranges",
+                                    description="The thesis's scenarios (their default episode) and the table of "
+                                                "kinds and parameter ranges the `mixed` training distribution draws.")
+    scenarios.set_defaults(handler=_scenarios)
 
     train = commands.add_parser("train", help="train PPO or SAC from a YAML config (a file or a shipped name)",
                                 description="Train an agent; Ctrl-C saves a checkpoint, --resume continues it.")

@@ -2,7 +2,14 @@
 
 An unknown key, a wrong type or a value out of range raises ``ConfigError`` naming the file, the key
 path (e.g. ``algo.learning_rate``) and what is allowed. Command-line overrides ``key.path=value`` are
-parsed with ``yaml.safe_load`` (never ``eval``) and validated the same way.
+parsed with ``yaml.safe_load`` (never ``eval``) and validated the same way; ``base:`` inheritance is
+resolved before (``agents.config_files``).
+
+The env is resolved here, once: the env ID's defaults under ``env.kwargs`` into a frozen ``EnvConfig``
+(``ExperimentConfig.env``). One discount factor: the env prices an early termination as
+r_min / (1 - gamma) with the gamma the algorithm discounts with. When only one of ``env.kwargs.gamma`` and
+``algo.gamma`` is set, the other takes its value; when neither is, both take stable-baselines3's default
+(0.99); set to different values, they are a ConfigError naming both.
 """
 
 from __future__ import annotations
@@ -12,17 +19,18 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import yaml
-
-import aarb_env  # noqa: F401  (registers the IDs)
-from aarb_env.config import make_config
-from aarb_env.fleet import observation_names
+from aarb_env.config import EnvConfig
+from aarb_env.observation import observation_names
 from aarb_env.registration import ENV_IDS
 from aarb_env.scenarios import SCENARIOS
+from agents import check_baselines_package
+from agents.config_files import apply_overrides, read_config
+from agents.envspec import env_mapping, resolve_env
+from agents.errors import ConfigError
+from agents.shipped import is_base
 
-
-class ConfigError(ValueError):
-    """A config that does not validate; the message names the file and the key path."""
+check_baselines_package()  # before the import below: a foreign package of that name fails clearly
+import baselines  # noqa: E402
 
 
 # Per algorithm: the stable-baselines3 hyperparameters a config may set, with their type and range.
@@ -44,7 +52,10 @@ ALGO_PARAMS = {
     },
 }
 ACTIVATIONS = ("tanh", "relu", "elu")
-BASELINE_NAMES = ("passive", "lqr", "lqi", "hinf", "preview_lqr", "clairvoyant")
+ODD_ACTIVATIONS = ("tanh",)
+"""Activations f with f(-x) = -f(x): only with them is a bias-free actor odd, pi(-s) = -pi(s)."""
+SB3_GAMMA = 0.99
+"""stable-baselines3's default discount factor of PPO and SAC (their constructors' ``gamma``)."""
 
 
 @dataclass
@@ -77,12 +88,13 @@ class EvalConfig:
 class ExperimentConfig:
     name: str
     env_id: str
-    env_kwargs: dict
+    env: EnvConfig
+    """The resolved env (the ID's defaults under the config's kwargs; gamma = ``algo.params["gamma"]``)."""
     algo: AlgoConfig
     policy: PolicyConfig
     num_envs: int = 16
-    normalize_observation: bool = False
-    normalize_reward: bool = False
+    vec_normalize_observation: bool = False
+    vec_normalize_reward: bool = False
     total_timesteps: int = 100_000
     seed: int = 0
     output_dir: str = "runs"
@@ -93,13 +105,13 @@ class ExperimentConfig:
     def to_dict(self) -> dict:
         """The resolved config, as a YAML-ready dict (written to the run directory)."""
         return {
-            "name": self.name, "env": {"id": self.env_id, "kwargs": copy.deepcopy(self.env_kwargs)},
+            "name": self.name, "env": {"id": self.env_id, "kwargs": env_mapping(self.env)},
             "algo": {"name": self.algo.name, **copy.deepcopy(self.algo.params)},
             "policy": {"net_arch": list(self.policy.net_arch), "activation": self.policy.activation,
                        "log_std_init": self.policy.log_std_init, "actor_bias": self.policy.actor_bias,
                        **({} if self.policy.observation is None else {"observation": list(self.policy.observation)})},
             "num_envs": self.num_envs,
-            "normalize": {"observation": self.normalize_observation, "reward": self.normalize_reward},
+            "vec_normalize": {"observation": self.vec_normalize_observation, "reward": self.vec_normalize_reward},
             "total_timesteps": self.total_timesteps, "seed": self.seed, "output_dir": self.output_dir,
             "checkpoint_every_steps": self.checkpoint_every_steps,
             "eval": {"every_steps": self.eval.every_steps, "episodes": self.eval.episodes,
@@ -108,7 +120,7 @@ class ExperimentConfig:
         }
 
 
-TOP_KEYS = ("name", "env", "algo", "policy", "num_envs", "normalize", "total_timesteps", "seed", "output_dir",
+TOP_KEYS = ("name", "env", "algo", "policy", "num_envs", "vec_normalize", "total_timesteps", "seed", "output_dir",
             "checkpoint_every_steps", "eval")
 
 
@@ -164,18 +176,41 @@ class _Reader:
         return _Reader(self.source, self.data.get(name, {}), self.key(name))
 
 
+def _resolve_env(top: _Reader, env_id: str, env_kwargs: dict, params: dict) -> EnvConfig:
+    """The env of the config with one gamma for env and algorithm (see the module docstring); ``params``
+    gets the algorithm's gamma written in."""
+    env_gamma, algo_gamma = env_kwargs.get("gamma"), params.get("gamma")
+    numeric = isinstance(env_gamma, (int, float)) and not isinstance(env_gamma, bool)
+    if numeric and algo_gamma is not None and not math.isclose(env_gamma, algo_gamma, rel_tol=1e-12, abs_tol=0.0):
+        top.fail("env.kwargs.gamma", f"{env_gamma!r} differs from algo.gamma {algo_gamma!r}: the env prices an early "
+                                     "termination with the algorithm's discount factor; set one of them (the other "
+                                     "takes its value) or set both to the same value")
+    gamma = algo_gamma if env_gamma is None else env_gamma
+    gamma = SB3_GAMMA if gamma is None else gamma
+    if env_gamma is None:
+        try:
+            EnvConfig(gamma=gamma)
+        except ValueError as error:
+            top.fail("algo.gamma", f"the env takes the algorithm's gamma (env.kwargs.gamma is not set): {error}")
+    try:
+        env_config = resolve_env(env_id, {**env_kwargs, "gamma": gamma})
+    except ValueError as error:
+        top.fail("env.kwargs", str(error))
+    params["gamma"] = env_config.gamma
+    return env_config
+
+
 def parse(data: dict, source: str = "<dict>", default_name: str = "experiment") -> ExperimentConfig:
     """Validate a config mapping (already loaded from YAML)."""
     top = _Reader(source, data)
+    if "normalize" in top.data:
+        top.fail("normalize", "is now `vec_normalize` (SB3's VecNormalize statistics); the env's reward "
+                              "normaliser is `env.kwargs.normalize`")
     top.known(TOP_KEYS)
     env = top.sub("env")
     env.known(("id", "kwargs"))
     env_id = env.get("id", str, required=True, choices=sorted(ENV_IDS))
-    env_kwargs = env.get("kwargs", dict, default={})
-    try:
-        make_config(**{**ENV_IDS[env_id], **env_kwargs})
-    except ValueError as error:
-        top.fail("env.kwargs", str(error))
+    env_kwargs = dict(env.get("kwargs", dict, default={}))
     algo = top.sub("algo")
     algo_name = algo.get("name", str, required=True, choices=sorted(ALGO_PARAMS))
     algo.known(("name",) + tuple(ALGO_PARAMS[algo_name]))
@@ -189,6 +224,7 @@ def parse(data: dict, source: str = "<dict>", default_name: str = "experiment") 
                 params[key] = value
             else:
                 params[key] = algo.check(algo.key(key), value, kind if kind != _NUM else (int, float), low, high)
+    env_config = _resolve_env(top, env_id, env_kwargs, params)
     policy = top.sub("policy")
     policy.known(("net_arch", "activation", "log_std_init", "observation", "actor_bias"))
     net_arch = policy.get("net_arch", list, default=[64, 64])
@@ -196,14 +232,14 @@ def parse(data: dict, source: str = "<dict>", default_name: str = "experiment") 
         policy.check(f"policy.net_arch[{i}]", width, int, 1, 4096)
     policy_observation = policy.get("observation", (list, type(None)), default=None)
     if policy_observation is not None:
-        env_names = observation_names(make_config(**{**ENV_IDS[env_id], **env_kwargs}))
+        env_names = observation_names(env_config)
         allowed = list(env_names) + (["preview"] if any(n.startswith("preview_") for n in env_names) else [])
         for i, name in enumerate(policy_observation):
             policy.check(f"policy.observation[{i}]", name, str, choices=allowed)
         if not policy_observation or len(set(policy_observation)) != len(policy_observation):
             policy.fail("policy.observation", f"{policy_observation!r}; allowed: a non-empty list of distinct names "
                                               "of the env's observation ('preview': all its road-preview entries)")
-    normalize = top.sub("normalize")
+    normalize = top.sub("vec_normalize")  # SB3's VecNormalize statistics (the env's own `normalize` is another thing)
     normalize.known(("observation", "reward"))
     evaluation = top.sub("eval")
     evaluation.known(("every_steps", "episodes", "scenarios", "baselines", "figure_scenario"))
@@ -212,19 +248,23 @@ def parse(data: dict, source: str = "<dict>", default_name: str = "experiment") 
         evaluation.check(f"eval.scenarios[{i}]", s, str, choices=[n for n in SCENARIOS if n != "mixed"])
     names = evaluation.get("baselines", list, default=["passive", "lqr", "lqi"])
     for i, b in enumerate(names):
-        evaluation.check(f"eval.baselines[{i}]", b, str, choices=BASELINE_NAMES)
+        evaluation.check(f"eval.baselines[{i}]", b, str, choices=list(baselines.POLICIES))
+    activation, actor_bias = policy.get("activation", str, "tanh", choices=ACTIVATIONS), policy.get("actor_bias", bool, True)
+    if not actor_bias and activation not in ODD_ACTIVATIONS:
+        policy.fail(policy.key("actor_bias"), f"false needs an odd activation {list(ODD_ACTIVATIONS)} (the bias-free actor is "
+                                  f"odd only then), got activation {activation!r}")
     return ExperimentConfig(
         name=top.get("name", str, default=default_name),
-        env_id=env_id, env_kwargs=dict(env_kwargs),
+        env_id=env_id, env=env_config,
         algo=AlgoConfig(algo_name, params),
         policy=PolicyConfig(net_arch=list(net_arch),
-                            activation=policy.get("activation", str, "tanh", choices=ACTIVATIONS),
+                            activation=activation,
                             log_std_init=policy.get("log_std_init", float, -1.0, -10.0, 5.0),
                             observation=None if policy_observation is None else list(policy_observation),
-                            actor_bias=policy.get("actor_bias", bool, True)),
+                            actor_bias=actor_bias),
         num_envs=top.get("num_envs", int, 16, 1, 4096),
-        normalize_observation=normalize.get("observation", bool, False),
-        normalize_reward=normalize.get("reward", bool, False),
+        vec_normalize_observation=normalize.get("observation", bool, False),
+        vec_normalize_reward=normalize.get("reward", bool, False),
         total_timesteps=top.get("total_timesteps", int, 100_000, 1, 10**10),
         seed=top.get("seed", int, 0, 0, 2**31 - 1),
         output_dir=top.get("output_dir", str, "runs"),
@@ -238,45 +278,14 @@ def parse(data: dict, source: str = "<dict>", default_name: str = "experiment") 
     )
 
 
-def apply_overrides(data: dict, overrides: list[str], source: str) -> dict:
-    """``key.path=value`` overrides (value parsed by yaml.safe_load) applied to a copy of the mapping."""
-    data = copy.deepcopy(data)
-    for item in overrides:
-        if "=" not in item:
-            raise ConfigError(f"{source}: --set {item!r}: expected key.path=value")
-        path, raw = item.split("=", 1)
-        try:
-            value = yaml.safe_load(raw)
-        except yaml.YAMLError as error:
-            raise ConfigError(f"{source}: --set {path}: value {raw!r} is not valid YAML ({error})") from None
-        set_key_path(data, path, value, source)
-    return data
-
-
-def set_key_path(data: dict, path: str, value, source: str) -> None:
-    """``data[a][b][c] = value`` for ``path`` 'a.b.c' (in place; missing mappings are created)."""
-    keys = path.strip().split(".")
-    node = data
-    for key in keys[:-1]:
-        node = node.setdefault(key, {})
-        if not isinstance(node, dict):
-            raise ConfigError(f"{source}: set {path}: {key!r} is not a mapping")
-    node[keys[-1]] = value
-
-
-def read_yaml(path: "str | Path", what: str = "config"):
-    """A YAML file's content (an empty file reads {}); a missing file or bad YAML raises ConfigError."""
-    path = Path(path)
-    if not path.is_file():
-        raise ConfigError(f"{path}: no such {what} file")
-    try:
-        return yaml.safe_load(path.read_text()) or {}
-    except yaml.YAMLError as error:
-        raise ConfigError(f"{path}: not valid YAML ({error})") from None
-
-
 def load(path: "str | Path", overrides: list[str] | None = None) -> ExperimentConfig:
-    """Load, override and validate a YAML config file."""
+    """Load (with its ``base:`` chain), override and validate a YAML config file."""
     path = Path(path)
-    data = apply_overrides(read_yaml(path), overrides or [], str(path))
-    return parse(data, str(path), default_name=path.stem)
+    data = apply_overrides(read_config(path), overrides or [], str(path))
+    try:
+        return parse(data, str(path), default_name=path.stem)
+    except ConfigError as error:
+        if is_base(path.stem):
+            raise ConfigError(f"{error} ({path.name} is a base, a partial config: train a config that names it "
+                              f"with 'base: {path.name}')") from None
+        raise

@@ -18,6 +18,27 @@ from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from stable_baselines3.sac.policies import SACPolicy
 from torch import nn
 
+from aarb_env.config import EnvConfig
+from aarb_env.observation import observation_names
+
+PREVIEW = "preview"
+"""The name that stands for every road-preview entry of the observation."""
+
+
+def observation_indices(env: EnvConfig, wanted: list[str] | None) -> list[int] | None:
+    """Positions in the observation of ``env`` of the entries ``wanted`` names, in that order ('preview':
+    every road-preview entry); None (the whole observation) for None."""
+    if wanted is None:
+        return None
+    names = observation_names(env)
+    expanded = [n for name in wanted
+                for n in ([m for m in names if m.startswith("preview_")] if name == PREVIEW else [name])]
+    unknown = [n for n in expanded if n not in names]
+    if unknown or not expanded:
+        raise ValueError(f"observation entries {list(wanted)}: {unknown or 'none'} not in the env's observation; "
+                         f"allowed: {list(names)} and {PREVIEW!r}")
+    return [names.index(n) for n in expanded]
+
 
 class ObservationSubset(BaseFeaturesExtractor):
     """The observation's entries at ``indices`` (in that order), as the features."""

@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
-import json
+import pickle
 from pathlib import Path
 
 import numpy as np
 from stable_baselines3 import PPO, SAC
 from stable_baselines3.common.vec_env import VecNormalize
+
+from agents.io import CHECKPOINTS, MANIFEST, read_checkpoint
 
 
 class AgentPolicy:
@@ -26,18 +28,17 @@ class AgentPolicy:
         stats = None
         if path.is_dir():
             candidates = [path / "best" / "model.zip", path / "final" / "model.zip"]
-            manifest = path / "checkpoints" / "latest.json"
-            if manifest.is_file():
-                entry = json.loads(manifest.read_text())
-                candidates.append(manifest.parent / entry["model"])
             found = next((c for c in candidates if c.is_file()), None)
-            if found is None:
-                raise FileNotFoundError(f"{path}: no model found (looked for {[str(c) for c in candidates]})")
+            if found is not None:
+                stats = next((s for s in (found.parent / "vecnormalize.pkl", path / "final" / "vecnormalize.pkl")
+                              if s.is_file()), None)
+            elif (path / CHECKPOINTS / MANIFEST).is_file():
+                checkpoint = read_checkpoint(path)  # ValueError naming the manifest when it is broken
+                found, stats = checkpoint.model, checkpoint.vecnormalize
+            else:
+                looked = [str(c) for c in candidates] + [str(path / CHECKPOINTS / MANIFEST)]
+                raise FileNotFoundError(f"{path}: no model found (looked for {looked})")
             name = path.name
-            for s in (found.parent / "vecnormalize.pkl", path / "final" / "vecnormalize.pkl"):
-                if s.is_file():
-                    stats = s
-                    break
             path = found
         else:
             if not path.is_file():
@@ -55,8 +56,6 @@ class AgentPolicy:
             raise ValueError(f"{path}: not a loadable PPO or SAC model ({'; '.join(errors)})")
         normalizer = None
         if stats is not None:
-            import pickle
-
             with open(stats, "rb") as handle:
                 normalizer = pickle.load(handle)
             normalizer.training = False

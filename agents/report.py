@@ -1,18 +1,18 @@
 """The evaluation report: ``report.md`` with tables per cell and a summary, and figures in the thesis's
-style (chapter 5: time series of all policies overlaid), from the files ``aarb eval`` writes.
+style (chapter 5: time series of all policies overlaid), from the rows and series of an evaluation in
+memory (``summarize`` once; the caller prints the same summary).
 
 Per cell and policy: mean and 95 % interval (Student's t over the seeds) of peak roll, RMS yaw-rate
-error, peak lateral deviation, RMS steering-wheel torque, roll-torque energy and cost; the cost as a ratio
-to passive's and to the clairvoyant floor's, each ratio taken per seed (paired) and then averaged. The
-best realisable policy (the clairvoyant oracle excluded) is marked in bold. The summary gives, per policy
-and group of cells (driver mode x fidelity), the geometric mean over the cells of the cost / clairvoyant
-ratio.
+error, peak lateral deviation, RMS steering-wheel torque, roll-torque energy and penalised cost (the
+running cost plus any early-termination penalty); the penalised cost as a ratio to passive's and to the
+clairvoyant floor's, each ratio taken per seed (paired) and then averaged. The best realisable policy (the
+clairvoyant oracle excluded) is marked in bold. The summary gives, per policy and group of cells (driver
+mode x fidelity), the geometric mean over the cells of the penalised cost / clairvoyant ratio.
 """
 
 from __future__ import annotations
 
 import io
-import json
 import math
 from collections import defaultdict
 from pathlib import Path
@@ -22,12 +22,13 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from scipy import stats
 
-from agents.evaluate import read_series, write_atomic_bytes
+from agents.io import write_atomic_bytes
 
 COLUMNS = (("peak_roll_deg", "peak roll [deg]", ".3f"), ("rms_yaw_rate_error_degps", "RMS yaw-rate error [deg/s]", ".4f"),
            ("peak_lateral_deviation_m", "peak lat. dev. [m]", ".3f"),
            ("rms_steering_wheel_torque_nm", "RMS steering-wheel torque [N m]", ".3f"),
-           ("roll_torque_energy_kn2m2s", "roll-torque energy [kN² m² s]", ".3g"), ("cost", "cost", ".4g"))
+           ("roll_torque_energy_kn2m2s", "roll-torque energy [kN² m² s]", ".3g"),
+           ("penalised_cost", "penalised cost", ".4g"))
 ORACLE = "clairvoyant"
 REFERENCE = "passive"
 
@@ -62,7 +63,7 @@ def summarize(rows: list[dict]) -> dict:
         by_cell[cell_label(row)][row["policy"]].append(row)
     out = {}
     for cell, by_policy in by_cell.items():
-        cost = {p: {r["seed"]: r["cost"] for r in rs if r["status"] == "ok"} for p, rs in by_policy.items()}
+        cost = {p: {r["seed"]: r["penalised_cost"] for r in rs if r["status"] == "ok"} for p, rs in by_policy.items()}
         table = {}
         for policy, rs in by_policy.items():
             ok = [r for r in rs if r["status"] == "ok"]
@@ -71,12 +72,12 @@ def summarize(rows: list[dict]) -> dict:
                 entry[key] = interval([r[key] for r in ok])
             for name, reference in (("ratio_passive", REFERENCE), ("ratio_clairvoyant", ORACLE)):
                 base = cost.get(reference, {})
-                entry[name] = interval([r["cost"] / base[r["seed"]] for r in ok
+                entry[name] = interval([r["penalised_cost"] / base[r["seed"]] for r in ok
                                         if r["seed"] in base and base[r["seed"]] > 0])
             entry["terminated"] = sum(bool(r["terminated"]) for r in ok)
             table[policy] = entry
         realisable = [p for p, e in table.items() if p != ORACLE and e["status"] == "ok"]
-        best = min(realisable, key=lambda p: table[p]["cost"][0], default=None)
+        best = min(realisable, key=lambda p: table[p]["penalised_cost"][0], default=None)
         for p, e in table.items():
             e["best"] = p == best
         out[cell] = table
@@ -84,7 +85,7 @@ def summarize(rows: list[dict]) -> dict:
 
 
 def summary_table(summary: dict) -> tuple[list[str], list[str], dict]:
-    """(groups, policies, {(policy, group): (geometric mean of cost/clairvoyant, cells, best count, episodes
+    """(groups, policies, {(policy, group): (geometric mean of penalised cost / clairvoyant, cells, best count, episodes
     ended early, episodes)})."""
     groups = sorted({"/".join(cell.split("/")[2:]) for cell in summary}, key=lambda g: (g.split("/")[0], g))
     groups.append("all")
@@ -130,7 +131,7 @@ every realisable policy ends every episode early."""
 
 
 def discrimination(summary: dict) -> list[tuple[str, float, bool, bool]]:
-    """Per cell with both the passive car and the floor: (cell, passive cost / floor, whether every realisable
+    """Per cell with both the passive car and the floor: (cell, passive penalised cost / floor, whether every realisable
     policy ended every episode early, whether the cell discriminates)."""
     out = []
     for cell, table in summary.items():
@@ -164,7 +165,8 @@ def discrimination_line(summary: dict) -> str:
 
 def cell_markdown(cell: str, table: dict, figure: str | None) -> str:
     lines = [f"### {cell}", ""]
-    header = ["policy", *[label for _, label, _ in COLUMNS], "cost / passive", "cost / clairvoyant", "ended early"]
+    header = ["policy", *[label for _, label, _ in COLUMNS], "penalised cost / passive",
+              "penalised cost / clairvoyant", "ended early"]
     lines += ["| " + " | ".join(header) + " |", "|---" * len(header) + "|"]
     for policy, e in table.items():
         name = f"**{policy}**" if e["best"] else policy
@@ -212,31 +214,31 @@ def cell_figure(cell: str, by_policy: dict) -> bytes:
     return buffer.getvalue()
 
 
-def write_report(out_dir: "str | Path", title: str = "aarb-gym evaluation", preamble: str = "") -> Path:
-    """report.md and figures/<cell>.png from results.json and series.npz in ``out_dir``."""
+def write_report(out_dir: "str | Path", summary: dict, series: dict, suite, title: str = "aarb-gym evaluation",
+                 preamble: str = "") -> Path:
+    """report.md and figures/<cell>.png in ``out_dir``, from the ``summarize``d rows, the series
+    ({cell label: {policy: {signal: array}}}) and the suite of an evaluation."""
     out_dir = Path(out_dir)
-    document = json.loads((out_dir / "results.json").read_text())
-    rows = document["rows"]
-    summary = summarize(rows)
-    series = read_series(out_dir / "series.npz") if (out_dir / "series.npz").is_file() else {}
-    suite = document["suite"]
+    suite = suite.to_dict()
     lines = [f"# {title}", "", preamble, "",
              f"Suite: scenarios {', '.join(suite['scenarios'])}; setups {', '.join(suite['setups'])}; "
              f"drivers {', '.join(suite['drivers'])}; fidelities {', '.join(suite['fidelities'])}; "
              f"seeds {suite['seeds']}; env {suite['env']}.", "",
              "## Summary", "",
-             "Geometric mean over the cells of each group of the episode cost as a ratio to the clairvoyant "
-             "floor (1 = optimal; the number of cells in brackets), the number of cells where the policy is "
+             "Geometric mean over the cells of each group of the episode's penalised cost (the running cost "
+             "plus any early-termination penalty) as a ratio to the clairvoyant floor's (1 = optimal; the "
+             "number of cells in brackets), the number of cells where the policy is "
              "the best realisable one (the clairvoyant oracle excluded), and how many of its episodes left the "
-             "lane or rolled past 10 deg (their cost holds the termination penalty).", "",
+             "lane or rolled past 10 deg (their penalised cost holds the termination penalty).", "",
              summary_markdown(summary), "",
              "## Does each cell discriminate?", "",
-             "The passive car's cost as a ratio to the floor (taken per seed, then averaged): near 1 a cell "
+             "The passive car's penalised cost as a ratio to the floor (taken per seed, then averaged): near 1 a cell "
              "cannot tell policies apart; so too where every policy leaves the lane.", "",
              discrimination_markdown(summary), "",
              "## Cells", "",
-             "Mean ± 95 % interval over the seeds (Student's t). Cost includes any early-termination penalty; "
-             "the ratios are taken per seed (paired) and averaged. Bold: the best realisable policy.", ""]
+             "Mean ± 95 % interval over the seeds (Student's t). Penalised cost: the running cost plus any "
+             "early-termination penalty (results.csv has both); the ratios are taken per seed (paired) and "
+             "averaged. Bold: the best realisable policy.", ""]
     for cell, table in summary.items():
         figure = None
         if cell in series:

@@ -51,7 +51,7 @@ from aarb_env.simulator import Simulator
 from aarb_env.steering import vertical_load_lever_m
 from aarb_env.units import DEG
 from aarb_env.vehicle import KINEMATIC_SETUPS, preset
-from agents.evaluate import write_atomic_bytes
+from agents.io import write_atomic_bytes
 from baselines.base import Policy
 
 THESIS_TEXT = "000_04770ffa29ff0750.txt"

@@ -1,15 +1,17 @@
 """The experiment configs and benchmark suites shipped with aarb-gym: the repository's ``configs/`` folder,
 installed as the package ``aarb_configs`` (pyproject.toml) and found by name, so that ``aarb train
-ppo_mixed_in_loop`` and ``aarb bench`` work from a wheel as from a clone."""
+ppo_mixed_in_loop`` and ``aarb bench`` work from a wheel as from a clone. Files named ``base_*.yaml`` are
+bases: partial configs that others inherit with ``base:`` (``agents.config_files``), not trained alone."""
 
 from __future__ import annotations
 
 from importlib.resources import files
 from pathlib import Path
 
-from agents.config import ConfigError
+from agents.errors import ConfigError
 
 SUFFIX = ".yaml"
+BASE_PREFIX = "base_"
 
 
 def shipped_dir() -> Path:
@@ -23,15 +25,29 @@ def shipped_names() -> list[str]:
     return sorted(p.stem for p in shipped_dir().iterdir() if p.suffix == SUFFIX)
 
 
+def is_base(name: str) -> bool:
+    """Whether the shipped file ``name`` is a base (a partial config other configs inherit)."""
+    return name.startswith(BASE_PREFIX)
+
+
+def shipped_file(name: "str | Path") -> Path | None:
+    """The shipped file of that name (``ppo_bump`` or ``ppo_bump.yaml``; never a path with folders), or None."""
+    path = Path(name)
+    stem = path.name[:-len(SUFFIX)] if path.name.endswith(SUFFIX) else path.name
+    if path.parent == Path(".") and stem in shipped_names():
+        return shipped_dir() / f"{stem}{SUFFIX}"
+    return None
+
+
 def resolve(name_or_path: "str | Path", what: str = "config") -> Path:
     """A file path that exists wins; otherwise a shipped file by name (``ppo_bump`` or ``ppo_bump.yaml``);
     otherwise ConfigError naming what was given and the shipped names."""
     path = Path(name_or_path)
     if path.is_file():
         return path
-    name = path.name[:-len(SUFFIX)] if path.name.endswith(SUFFIX) else path.name
-    if path.parent == Path(".") and name in shipped_names():
-        return shipped_dir() / f"{name}{SUFFIX}"
+    shipped = shipped_file(path)
+    if shipped is not None:
+        return shipped
     raise ConfigError(f"{name_or_path}: no such {what} file, and no shipped {what} of that name; "
                       f"shipped: {shipped_names()} (`aarb configs`)")
 

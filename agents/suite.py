@@ -11,13 +11,17 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from aarb_env.config import make_config
+from aarb_env.config import EnvConfig, make_config
 from aarb_env.driver import DRIVER_MODES
 from aarb_env.scenarios import SCENARIOS
 from aarb_env.simulator import FIDELITIES
 from aarb_env.vehicle import KINEMATIC_SETUPS
-from agents.config import BASELINE_NAMES, read_yaml
-from agents.config import _Reader as Reader
+from agents import check_baselines_package
+
+check_baselines_package()  # before the import below: a foreign package of that name fails clearly
+import baselines  # noqa: E402
+from agents.config import _Reader as Reader  # noqa: E402
+from agents.config_files import read_yaml  # noqa: E402
 
 SUITE_KEYS = ("scenarios", "setups", "drivers", "fidelities", "seeds", "policies", "env")
 CELL_KEYS = ("scenario", "setup", "driver", "fidelity")
@@ -49,17 +53,17 @@ class Suite:
     drivers: tuple = ("hands_off", "in_loop")
     fidelities: tuple = ("design", "nonlinear")
     seeds: tuple = (0, 1, 2)
-    policies: tuple = BASELINE_NAMES
+    policies: tuple = tuple(baselines.POLICIES)
     env: dict = field(default_factory=lambda: {"preview_s": 1.0})
 
     def cells(self) -> list[Cell]:
         return [Cell(sc, se, dr, fi) for sc in self.scenarios for dr in self.drivers for se in self.setups
                 for fi in self.fidelities]
 
-    def env_kwargs(self, cell: Cell) -> dict:
-        """The env options of one cell (for the classical baselines)."""
-        return {**self.env, "scenario": cell.scenario, "setup": cell.setup, "driver": cell.driver,
-                "fidelity": cell.fidelity, "normalize": False, "info_signals": True}
+    def cell_env(self, cell: Cell) -> EnvConfig:
+        """The env of one cell (the classical baselines' as given; an agent brings its observation)."""
+        return make_config(**self.env, scenario=cell.scenario, setup=cell.setup, driver=cell.driver,
+                           fidelity=cell.fidelity, normalize=False, info_signals=True)
 
     def to_dict(self) -> dict:
         return {"scenarios": list(self.scenarios), "setups": list(self.setups), "drivers": list(self.drivers),
@@ -106,7 +110,7 @@ def parse_suite(data: dict, source: str = "<suite>") -> Suite:
                   fidelities=names("fidelities", FIDELITIES), seeds=tuple(seeds), policies=tuple(policies),
                   env=dict(env))
     try:
-        make_config(**suite.env_kwargs(suite.cells()[0]))
+        suite.cell_env(suite.cells()[0])
     except ValueError as error:
         top.fail("env", str(error))
     return suite

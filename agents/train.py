@@ -1,17 +1,17 @@
 """Train PPO or SAC (stable-baselines3, torch on the CPU) from an experiment config.
 
-A run directory ``<output_dir>/<name>-<timestamp>/`` holds the resolved config (``config.yaml``),
-TensorBoard logs (``tb/``), periodic checkpoints (``checkpoints/``: model, optimiser state,
-normalisation statistics, SAC's replay buffer), the best model by evaluation (``best/``) and the final
-model (``final/``). Every file is written atomically (to a temporary name, then renamed). Ctrl-C or
-SIGTERM saves a last checkpoint before exiting; ``resume(run_dir)`` continues from the newest one with
-the step counter, optimiser state, replay buffer and normalisation intact.
+A run directory ``<output_dir>/<name>-<timestamp>/`` (``agents.io.new_run_dir``) holds the resolved config
+(``config.yaml``, fully expanded: no ``base:``), TensorBoard logs (``tb/``), periodic checkpoints
+(``checkpoints/``: model, optimiser state, normalisation statistics, SAC's replay buffer, and the manifest
+``latest.json`` naming the newest complete one), the best model by evaluation (``best/``) and the final
+model (``final/``). Every file is written atomically (``agents.io``). Ctrl-C or SIGTERM saves a last
+checkpoint before exiting; ``resume(run_dir)`` continues from the newest complete one (after a ``kill -9``
+too) with the step counter, optimiser state, replay buffer and normalisation intact.
 """
 
 from __future__ import annotations
 
 import json
-import os
 import signal
 import sys
 import time
@@ -21,62 +21,36 @@ import torch
 import yaml
 from threadpoolctl import threadpool_limits
 from stable_baselines3 import PPO, SAC
-from stable_baselines3.common.callbacks import BaseCallback, CallbackList
+from stable_baselines3.common.callbacks import CallbackList
 from stable_baselines3.common.logger import configure
 from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
-from aarb_env.config import make_config
-from aarb_env.fleet import observation_names
-from aarb_env.registration import ENV_IDS
+from agents.callbacks import EvaluationCallback, ManifestCheckpointCallback
 from agents.config import ExperimentConfig, load, parse
-from agents.features import ObservationSubset, OddActorCriticPolicy, OddSACPolicy
+from agents.config_files import read_yaml
+from agents.features import ObservationSubset, OddActorCriticPolicy, OddSACPolicy, observation_indices
+from agents.io import (CHECKPOINTS, discard_partial_writes, new_run_dir, read_checkpoint, save_checkpoint, save_model,
+                       write_atomic, write_atomic_text)
 from agents.vec_env import FleetVecEnv
 
 ALGORITHMS = {"ppo": PPO, "sac": SAC}
 ACTIVATION = {"tanh": torch.nn.Tanh, "relu": torch.nn.ReLU, "elu": torch.nn.ELU}
 
 
-def write_atomic(path: Path, write) -> None:
-    """Call ``write(tmp_path)`` and rename the result onto ``path`` (no half-written files)."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    write(tmp)
-    os.replace(tmp, path)
-
-
-def save_atomic(model, path: Path) -> None:
-    """model.save to ``path`` (a .zip) atomically."""
-    def write(tmp: Path) -> None:
-        model.save(str(tmp))  # SB3 appends .zip when missing
-        if not tmp.exists() and Path(str(tmp) + ".zip").exists():
-            os.replace(str(tmp) + ".zip", tmp)
-    write_atomic(path, write)
-
-
-def make_env(config: ExperimentConfig, seed_offset: int = 0):
-    venv = VecMonitor(FleetVecEnv(config.env_id, config.env_kwargs, config.num_envs, seed=config.seed + seed_offset))
-    if config.normalize_observation or config.normalize_reward:
-        gamma = config.algo.params.get("gamma", 0.99)
-        venv = VecNormalize(venv, norm_obs=config.normalize_observation, norm_reward=config.normalize_reward,
-                            gamma=gamma, clip_obs=1e6)
+def make_env(config: ExperimentConfig):
+    """The training VecEnv: the config's env on ``num_envs`` cars, monitored, normalised if asked (with the
+    experiment's one gamma)."""
+    venv = VecMonitor(FleetVecEnv(config.env, config.num_envs, seed=config.seed))
+    if config.vec_normalize_observation or config.vec_normalize_reward:
+        venv = VecNormalize(venv, norm_obs=config.vec_normalize_observation, norm_reward=config.vec_normalize_reward,
+                            gamma=config.env.gamma, clip_obs=1e6)
     return venv
-
-
-def policy_indices(config: ExperimentConfig) -> list[int] | None:
-    """Positions in the env's observation of the entries ``policy.observation`` names ('preview': every
-    road-preview entry); None when the network sees the whole observation."""
-    if config.policy.observation is None:
-        return None
-    names = observation_names(make_config(**{**ENV_IDS[config.env_id], **config.env_kwargs}))
-    wanted = [n for name in config.policy.observation
-              for n in ([m for m in names if m.startswith("preview_")] if name == "preview" else [name])]
-    return [names.index(n) for n in wanted]
 
 
 def make_model(config: ExperimentConfig, venv):
     policy_kwargs = {"net_arch": list(config.policy.net_arch), "activation_fn": ACTIVATION[config.policy.activation],
                      "log_std_init": config.policy.log_std_init}
-    indices = policy_indices(config)
+    indices = observation_indices(config.env, config.policy.observation)
     if indices is not None:
         policy_kwargs.update(features_extractor_class=ObservationSubset, features_extractor_kwargs={"indices": indices})
     cls = ALGORITHMS[config.algo.name]
@@ -85,66 +59,18 @@ def make_model(config: ExperimentConfig, venv):
                **config.algo.params)
 
 
-class CheckpointCallback(BaseCallback):
-    """Saves a checkpoint every ``every_steps`` environment steps (and on request)."""
-
-    def __init__(self, run_dir: Path, every_steps: int):
-        super().__init__()
-        self.run_dir, self.every_steps = run_dir, every_steps
-        self._last = 0
-
-    def _on_step(self) -> bool:
-        if self.num_timesteps - self._last >= self.every_steps:
-            self._last = self.num_timesteps
-            save_checkpoint(self.model, self.run_dir)
-        return True
-
-
-def save_checkpoint(model, run_dir: Path) -> Path:
-    """Model (with optimiser state), normalisation statistics and (SAC) replay buffer, then a manifest
-    naming them; the manifest is written last, so a checkpoint it names is complete."""
-    folder = run_dir / "checkpoints"
-    steps = int(model.num_timesteps)
-    model_path = folder / f"model_{steps}.zip"
-    save_atomic(model, model_path)
-    entry = {"steps": steps, "model": model_path.name}
-    venv = model.get_env()
-    if isinstance(venv, VecNormalize):
-        stats = folder / f"vecnormalize_{steps}.pkl"
-        write_atomic(stats, lambda tmp: venv.save(str(tmp)))
-        entry["vecnormalize"] = stats.name
-    if hasattr(model, "replay_buffer") and model.replay_buffer is not None:
-        buffer = folder / f"replay_buffer_{steps}.pkl"
-        write_atomic(buffer, lambda tmp: model.save_replay_buffer(str(tmp)))
-        entry["replay_buffer"] = buffer.name
-    write_atomic(folder / "latest.json", lambda tmp: tmp.write_text(json.dumps(entry)))
-    return model_path
-
-
 def _raise_keyboard_interrupt(signum, frame):
     raise KeyboardInterrupt(f"signal {signum}")
-
-
-def new_run_dir(config: ExperimentConfig) -> Path:
-    stamp = time.strftime("%Y%m%d-%H%M%S")
-    run_dir = Path(config.output_dir) / f"{config.name}-{stamp}"
-    suffix = 1
-    while run_dir.exists():
-        suffix += 1
-        run_dir = Path(config.output_dir) / f"{config.name}-{stamp}-{suffix}"
-    run_dir.mkdir(parents=True)
-    return run_dir
 
 
 def train(config: ExperimentConfig, run_dir: Path | None = None, resume: bool = False,
           progress_bar: bool | None = None, log=print) -> Path:
     """Train (or resume) one run; returns its directory."""
-    from agents.callbacks import EvaluationCallback
-
     torch.set_num_threads(1)
     if run_dir is None:
-        run_dir = new_run_dir(config)
-    write_atomic(run_dir / "config.yaml", lambda tmp: tmp.write_text(yaml.safe_dump(config.to_dict(), sort_keys=False)))
+        run_dir = new_run_dir(config.output_dir, config.name)
+    run_dir = Path(run_dir)
+    write_atomic_text(run_dir / "config.yaml", yaml.safe_dump(config.to_dict(), sort_keys=False))
     venv = make_env(config)
     tensorboard_dir = run_dir / "tb"
     if resume:
@@ -154,7 +80,8 @@ def train(config: ExperimentConfig, run_dir: Path | None = None, resume: bool = 
         model = make_model(config, venv)
     model.set_logger(configure(str(tensorboard_dir / "agent"), ["tensorboard"]))
     evaluation = EvaluationCallback(config, run_dir, log=log)
-    callbacks = CallbackList([CheckpointCallback(run_dir, config.checkpoint_every_steps), evaluation])
+    checkpoints = ManifestCheckpointCallback(run_dir, config.checkpoint_every_steps, config.num_envs)
+    callbacks = CallbackList([checkpoints, evaluation])
     remaining = config.total_timesteps - int(model.num_timesteps)
     if progress_bar is None:
         progress_bar = sys.stdout.isatty()
@@ -172,50 +99,55 @@ def train(config: ExperimentConfig, run_dir: Path | None = None, resume: bool = 
                 model.learn(total_timesteps=remaining, callback=callbacks, reset_num_timesteps=not resume,
                             progress_bar=progress_bar)
     except KeyboardInterrupt:
-        path = save_checkpoint(model, run_dir)
-        log(f"interrupted at step {model.num_timesteps}: checkpoint {path}; continue with --resume {run_dir}")
+        checkpoint = save_checkpoint(model, run_dir)
+        log(f"interrupted at step {model.num_timesteps}: checkpoint {checkpoint.model}; continue with --resume {run_dir}")
         raise
     finally:
         for s, handler in previous.items():
             signal.signal(s, handler)
     elapsed = time.perf_counter() - start
     save_checkpoint(model, run_dir)
-    save_atomic(model, run_dir / "final" / "model.zip")
-    if isinstance(model.get_env(), VecNormalize):
-        write_atomic(run_dir / "final" / "vecnormalize.pkl", lambda tmp: model.get_env().save(str(tmp)))
+    save_model(model, run_dir / "final" / "model.zip")
+    normalizer = model.get_vec_normalize_env()
+    if normalizer is not None:
+        write_atomic(run_dir / "final" / "vecnormalize.pkl", lambda tmp: normalizer.save(str(tmp)))
     steps = int(model.num_timesteps) - start_steps
     summary = {"steps": int(model.num_timesteps), "wall_time_s": elapsed,
                "env_steps_per_s": steps / elapsed if elapsed > 0 else float("nan"),
                "best_score": evaluation.best_score}
-    write_atomic(run_dir / "summary.json", lambda tmp: tmp.write_text(json.dumps(summary, indent=2)))
+    write_atomic_text(run_dir / "summary.json", json.dumps(summary, indent=2))
     log(f"done: {summary['steps']} steps in {elapsed:.1f} s ({summary['env_steps_per_s']:.0f} env-steps/s); "
-        f"best score {evaluation.best_score:.3f} (cost / clairvoyant); run {run_dir}")
+        f"best score {evaluation.best_score:.3f} (penalised cost / clairvoyant); run {run_dir}")
     return run_dir
 
 
 def load_checkpoint(run_dir: Path, config: ExperimentConfig, venv):
-    manifest = run_dir / "checkpoints" / "latest.json"
-    if not manifest.is_file():
-        raise FileNotFoundError(f"{run_dir}: no checkpoint to resume from (missing {manifest})")
+    """The model of the newest complete checkpoint, on ``venv`` (with its normalisation statistics and replay
+    buffer); the temporary files of a write that was killed are deleted first."""
+    discard_partial_writes(Path(run_dir) / CHECKPOINTS)
     try:
-        entry = json.loads(manifest.read_text())
-        folder = manifest.parent
-        if "vecnormalize" in entry:
-            venv = VecNormalize.load(str(folder / entry["vecnormalize"]), venv.venv if isinstance(venv, VecNormalize) else venv)
-        model = ALGORITHMS[config.algo.name].load(str(folder / entry["model"]), env=venv, device="cpu")
-        if "replay_buffer" in entry:
-            model.load_replay_buffer(str(folder / entry["replay_buffer"]))
+        checkpoint = read_checkpoint(run_dir)
+    except FileNotFoundError:
+        raise FileNotFoundError(f"{run_dir}: no checkpoint to resume from "
+                                f"(missing {Path(run_dir) / CHECKPOINTS / 'latest.json'})") from None
+    try:
+        if checkpoint.vecnormalize is not None:
+            venv = VecNormalize.load(str(checkpoint.vecnormalize), venv.venv if isinstance(venv, VecNormalize) else venv)
+        model = ALGORITHMS[config.algo.name].load(str(checkpoint.model), env=venv, device="cpu")
+        if checkpoint.replay_buffer is not None:
+            model.load_replay_buffer(str(checkpoint.replay_buffer))
     except (OSError, ValueError, KeyError, EOFError, RuntimeError) as error:
         raise ValueError(f"{run_dir}: corrupt or unreadable checkpoint ({error})") from None
     return model
 
 
 def resume(run_dir: "str | Path", progress_bar: bool | None = None, log=print) -> Path:
+    """Continue the run in ``run_dir`` (its config.yaml, its newest complete checkpoint)."""
     run_dir = Path(run_dir)
     config_file = run_dir / "config.yaml"
     if not config_file.is_file():
         raise FileNotFoundError(f"{run_dir}: not a run directory (missing config.yaml)")
-    config = parse(yaml.safe_load(config_file.read_text()), str(config_file))
+    config = parse(read_yaml(config_file), str(config_file))
     return train(config, run_dir=run_dir, resume=True, progress_bar=progress_bar, log=log)
 
 
@@ -223,11 +155,4 @@ def train_file(path: str, overrides: list[str] | None = None, progress_bar: bool
     return train(load(path, overrides), progress_bar=progress_bar, log=log)
 
 
-def load_agent(path: "str | Path"):
-    """A trained agent as a policy (predict/reset), from a run directory or a model .zip."""
-    from agents.policy import AgentPolicy
-
-    return AgentPolicy.load(path)
-
-
-__all__ = ["train", "train_file", "resume", "save_checkpoint", "load_agent"]
+__all__ = ["train", "train_file", "resume", "make_env", "make_model", "load_checkpoint"]

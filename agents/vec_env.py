@@ -7,26 +7,28 @@ marks a time-up end so that SB3 bootstraps its value. One numpy call steps every
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 from gymnasium import spaces
 from gymnasium.utils import seeding
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv
 
-from aarb_env.config import OBSERVATION_BOUND, make_config
+from aarb_env.config import OBSERVATION_BOUND, EnvConfig
 from aarb_env.fleet import Fleet
-from aarb_env.registration import ENV_IDS
 
 
 class FleetVecEnv(VecEnv):
-    """``num_envs`` cars of the env ``env_id`` with ``env_kwargs``; car i is seeded with seed + i."""
+    """``num_envs`` cars of the env ``env`` (its info off: SB3 reads none of it); car i is seeded with seed + i."""
 
-    def __init__(self, env_id: str, env_kwargs: dict, num_envs: int, seed: int = 0):
-        if env_id not in ENV_IDS:
-            raise ValueError(f"unknown env id {env_id!r}; known: {sorted(ENV_IDS)}")
-        config = make_config(**{**ENV_IDS[env_id], **env_kwargs, "info_signals": False})
-        if config.randomize:
-            raise ValueError("randomize is not supported by the batched training env (one vehicle for all cars)")
-        self.env_id, self.config = env_id, config
+    def __init__(self, env: EnvConfig, num_envs: int, seed: int = 0):
+        if not isinstance(env, EnvConfig):
+            raise TypeError(f"env={env!r}; allowed: an aarb_env.config.EnvConfig (agents.envspec.resolve_env)")
+        if env.randomize:
+            raise ValueError(f"randomize={env.randomize!r} is not supported by the batched training env (one "
+                             "vehicle for all cars); allowed: {}")
+        config = dataclasses.replace(env, info_signals=False)
+        self.config = config
         self.fleet = Fleet(config, num_envs)
         size = len(self.fleet.observation_names)
         observation_space = spaces.Box(-OBSERVATION_BOUND, OBSERVATION_BOUND, (size,), np.float32)

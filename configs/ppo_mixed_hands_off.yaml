@@ -2,42 +2,23 @@
 # Design fidelity here; an agent trained on design does not transfer to `full`/`nonlinear` (bump cost 727x
 # the floor on full). `--set env.kwargs.fidelity=full` (as aarb bench does) trains on the full linear model at
 # the same speed: with the frictionless steering of earlier versions best score 3.4 (seed 0) and 21.7 (seed 1) at 3 M steps, vs passive 34 on full.
+base: base_ppo.yaml
 env:
   id: AARB/Mixed-v0
   # normalize_floor: passive cost + 0.001 per second as the normaliser (see aarb_env/fleet.py)
-  kwargs: {driver: hands_off, setup: setup1, fidelity: design, normalize_floor: 0.001}
+  kwargs: {driver: hands_off, normalize_floor: 0.001}
 algo:
-  name: ppo
   learning_rate: 1.0e-3     # hands-off signals are small (cm, 0.01 deg/s): 3e-4 grows the gains too slowly (51 vs 43 at 2 M steps); 2e-3 is unstable
-  n_steps: 256
-  batch_size: 4096
-  n_epochs: 5
-  gamma: 0.995
-  gae_lambda: 0.95
-  clip_range: 0.2
-  ent_coef: 0.0
-  max_grad_norm: 0.5
-  use_sde: true          # smooth (state-dependent) exploration: white noise pays the torque-rate price
-  sde_sample_freq: 8
 policy:
-  net_arch: [64, 64]
-  activation: tanh
-  log_std_init: -2.0
   # bias-free (odd) actor: a learned steady torque drifts a hands-off car out of its lane on straight roads
   actor_bias: false
   # slow signals only (no heave/pitch, no rates: a gain on them chatters); the env keeps every state
   observation: [roll, v_y, yaw_rate, yaw_rate_ref, yaw_rate_error_integral, lateral_deviation, heading,
                 steering_wheel_angle, steering_wheel_torque, previous_action]
-num_envs: 64
-normalize: {observation: false, reward: false}
-seed: 0
-output_dir: runs
 checkpoint_every_steps: 500000
 total_timesteps: 3000000   # about 100 s here; still improving (seed 0: 44.9 at 4 M with lr 3e-4; seed 1: 39.3 at 3 M with lr 1e-3)
 eval:
   every_steps: 500000
-  episodes: 1
   # the benchmark's scenarios (the rack friction holds a hands-off wheel: bank and corner are within reach) and two more
   scenarios: [bump, double_bump, bank, corner, gust, rough_road]
-  baselines: [passive, lqr, lqi]
   figure_scenario: bump

@@ -1,41 +1,10 @@
 # PPO that sees 1 s of road ahead (the rival of preview_lqr), driver out of the loop.
-# Design fidelity here; aarb bench trains it on `full` (see ppo_mixed_hands_off.yaml).
+# Design fidelity here; aarb bench trains it on `full`. Budget, learning rate and the rest: ppo_mixed_hands_off.yaml.
+base: ppo_mixed_hands_off.yaml
 env:
-  id: AARB/Mixed-v0
-  # normalize_floor: passive cost + 0.001 per second as the normaliser (see aarb_env/fleet.py)
-  kwargs: {driver: hands_off, setup: setup1, fidelity: design, normalize_floor: 0.001, preview_s: 1.0}
-algo:
-  name: ppo
-  learning_rate: 1.0e-3     # as ppo_mixed_hands_off.yaml
-  n_steps: 256
-  batch_size: 4096
-  n_epochs: 5
-  gamma: 0.995
-  gae_lambda: 0.95
-  clip_range: 0.2
-  ent_coef: 0.0
-  max_grad_norm: 0.5
-  use_sde: true          # smooth (state-dependent) exploration: white noise pays the torque-rate price
-  sde_sample_freq: 8
+  kwargs: {preview_s: 1.0}
 policy:
-  net_arch: [64, 64]
-  activation: tanh
-  log_std_init: -2.0
-  # bias-free (odd) actor: a learned steady torque drifts a hands-off car out of its lane on straight roads
-  actor_bias: false
-  # slow signals only (no heave/pitch, no rates: a gain on them chatters); the env keeps every state
   observation: [roll, v_y, yaw_rate, yaw_rate_ref, yaw_rate_error_integral, lateral_deviation, heading,
                 steering_wheel_angle, steering_wheel_torque, previous_action, preview]
-num_envs: 64
-normalize: {observation: false, reward: false}
-seed: 0
-output_dir: runs
-checkpoint_every_steps: 500000
-total_timesteps: 3000000   # about 100 s here (budget and learning rate as ppo_mixed_hands_off.yaml)
 eval:
-  every_steps: 500000
-  episodes: 1
-  # the benchmark's scenarios (the rack friction holds a hands-off wheel: bank and corner are within reach) and two more
-  scenarios: [bump, double_bump, bank, corner, gust, rough_road]
   baselines: [passive, lqr, lqi, preview_lqr]
-  figure_scenario: bump

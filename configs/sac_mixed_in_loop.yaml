@@ -13,7 +13,7 @@ algo:
   learning_starts: 0       # SB3's warm-up draws uniform actions in [-1, 1]: a torque-rate price ~1000x passive
   batch_size: 512
   tau: 0.005
-  gamma: 0.99
+  gamma: 0.99             # the env's termination price r_min / (1 - gamma) takes the same gamma
   # one rollout = train_freq steps; SB3 resamples the gSDE noise matrix at every rollout, so train_freq 1 is
   # white noise (which pays the torque-rate price); 16 steps hold it for 0.16 s
   train_freq: 16
@@ -33,7 +33,7 @@ policy:
   observation: [roll, v_y, yaw_rate, yaw_rate_ref, yaw_rate_error_integral, lateral_deviation, heading,
                 steering_wheel_angle, steering_wheel_torque]
 num_envs: 8
-normalize: {observation: false, reward: true}
+vec_normalize: {observation: false, reward: true}
 seed: 0
 output_dir: runs
 checkpoint_every_steps: 200000

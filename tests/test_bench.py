@@ -12,6 +12,8 @@ from agents.bench import load_benchmark, run_benchmark
 from agents.config import ConfigError
 
 
+@pytest.mark.integration
+@pytest.mark.slow
 def test_quick_benchmark_runs_end_to_end_and_names_every_policy_and_cell(tmp_path):
     out = subprocess.run([sys.executable, "-m", "agents.cli", "bench", "--quick", "--output-dir", str(tmp_path)],
                          capture_output=True, text=True, timeout=600)

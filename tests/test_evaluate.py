@@ -16,7 +16,9 @@ from aarb_env.metrics import run_episode, run_episodes
 from aarb_env.vector import AARBVectorEnv
 from agents.cli import main
 from agents.config import ConfigError, load
-from agents.evaluate import evaluate, parse_policies, parse_policy, write_atomic_bytes
+from agents.evaluate import evaluate
+from agents.io import write_atomic_bytes
+from agents.policy_spec import parse_policies, parse_policy
 from agents.report import interval
 from agents.suite import Cell, load_suite, parse_suite
 from agents.train import train
@@ -32,6 +34,7 @@ def _suite_file(tmp_path, **changes) -> Path:
     return path
 
 
+@pytest.mark.slow
 def test_batched_episodes_equal_scalar_episodes_with_the_same_seeds():
     kwargs = dict(scenario="bump", driver="hands_off", preview_s=1.0, sensor_noise=0.02)
     env, venv = AARBEnv(**kwargs), AARBVectorEnv(num_envs=3, **kwargs)
@@ -60,9 +63,22 @@ def test_a_car_that_ends_early_stops_counting():
     passive = run_episodes(venv, baselines.make("passive", venv), [0, 0])[1]
     assert wild["terminated"] == 1.0 and calm["terminated"] == 0.0
     assert calm["cost"] == pytest.approx(passive["cost"], rel=1e-12)
-    assert -wild["return"] > wild["cost"]  # the termination penalty is in the total cost
+    assert -wild["return"] > wild["cost"]  # the termination penalty is in the penalised cost, not in the cost
+    assert wild["penalised_cost"] == pytest.approx(-wild["return"], rel=1e-12)
+    assert calm["penalised_cost"] == pytest.approx(calm["cost"], rel=1e-12)  # no penalty without an early end
 
 
+def test_the_penalised_cost_is_not_normalised_where_the_return_is():
+    env = AARBEnv(scenario="mixed", driver="in_loop", normalize_floor=0.5)  # mixed divides rewards by a reference
+    _, info = env.reset(seed=3)
+    episode = run_episode(env, baselines.make("passive", env), seed=3)
+    assert episode["terminated"] == 0.0
+    assert episode["penalised_cost"] == pytest.approx(episode["cost"], rel=1e-12)  # no early end: no penalty
+    assert -episode["return"] == pytest.approx(episode["cost"] / info["reference_cost"], rel=1e-12)
+    assert info["reference_cost"] > episode["cost"] * 1.1  # the floor makes the normaliser differ from the cost
+
+
+@pytest.mark.integration
 def test_eval_writes_the_three_files_and_the_table_matches_results_csv(tmp_path):
     out = tmp_path / "out"
     assert main(["eval", "--suite", str(_suite_file(tmp_path)), "--out-dir", str(out), "--workers", "1"]) == 0
@@ -73,7 +89,8 @@ def test_eval_writes_the_three_files_and_the_table_matches_results_csv(tmp_path)
     assert len(rows) == 4 * 2 and {r["status"] for r in rows} == {"ok"}
     assert json.loads((out / "results.json").read_text())["rows"][0]["policy"] == "passive"
     report = (out / "report.md").read_text()
-    cost = {(r["policy"], int(r["seed"])): float(r["cost"]) for r in rows}
+    cost = {(r["policy"], int(r["seed"])): float(r["penalised_cost"]) for r in rows}
+    assert all(float(r["penalised_cost"]) >= float(r["cost"]) for r in rows)  # the running cost, without penalty
     for policy in ("passive", "lqr", "preview_lqr", "clairvoyant"):
         cell_table = report.split("### bump/setup1/hands_off/design")[1]
         line = next(x for x in cell_table.splitlines() if re.match(rf"\| (\*\*)?{policy}(\*\*)? \|", x))
@@ -88,6 +105,8 @@ def test_eval_writes_the_three_files_and_the_table_matches_results_csv(tmp_path)
     assert f"| **{min(realisable, key=realisable.get)}** |" in report
 
 
+@pytest.mark.integration
+@pytest.mark.slow
 def test_rows_do_not_depend_on_the_number_of_workers():
     suite = parse_suite({**TINY_SUITE, "setups": ["setup1", "setup2"], "policies": ["passive", "lqi"]})
     one, _ = evaluate(suite, parse_policies(suite.policies), workers=1, log=lambda line: None)
@@ -95,6 +114,7 @@ def test_rows_do_not_depend_on_the_number_of_workers():
     assert one == two and len(one) == 2 * 2 * 2
 
 
+@pytest.mark.integration
 def test_finished_cells_are_kept_and_not_run_again(tmp_path):
     suite = parse_suite({**TINY_SUITE, "setups": ["setup1", "setup2"], "policies": ["passive", "lqr"]})
     specs = parse_policies(suite.policies)
@@ -132,6 +152,7 @@ def test_unknown_policies_and_missing_models_are_named(policy, message):
         parse_policy(policy)
 
 
+@pytest.mark.integration
 def test_cli_names_a_bad_policy_or_scenario_without_a_traceback(tmp_path, capsys):
     out = tmp_path / "out"
     assert main(["eval", "--policies", "passive", "nosuch", "--out-dir", str(out)]) == 2
@@ -172,6 +193,8 @@ def test_results_are_written_atomically(tmp_path, monkeypatch):
     assert path.read_bytes() == b"old"
 
 
+@pytest.mark.integration
+@pytest.mark.slow
 def test_a_trained_agent_drives_the_cells_it_was_trained_for(tmp_path):
     overrides = ["total_timesteps=512", "num_envs=4", "algo.n_steps=128", "algo.batch_size=128", "algo.n_epochs=1",
                  "eval.every_steps=512", "eval.scenarios=[bump]", "eval.baselines=[passive]",
@@ -217,9 +240,9 @@ def test_discrimination_flags_cells_that_cannot_tell_policies_apart():
     def row(policy, cell, seed, cost, terminated=False):
         scenario, setup, driver, fidelity = cell.split("/")
         return {"policy": policy, "scenario": scenario, "setup": setup, "driver": driver, "fidelity": fidelity,
-                "seed": seed, "status": "ok", "error": "", "cost": cost, "terminated": terminated,
+                "seed": seed, "status": "ok", "error": "", "penalised_cost": cost, "terminated": terminated,
                 **{key: 0.0 for key in ("peak_roll_deg", "rms_yaw_rate_error_degps", "peak_lateral_deviation_m",
-                                        "rms_steering_wheel_torque_nm", "roll_torque_energy_kn2m2s", "running_cost")}}
+                                        "rms_steering_wheel_torque_nm", "roll_torque_energy_kn2m2s", "cost")}}
     rows = []
     for seed in (0, 1):
         rows += [row("passive", "bump/setup1/in_loop/design", seed, 2.0), row("clairvoyant", "bump/setup1/in_loop/design", seed, 1.0),

@@ -142,6 +142,8 @@ def run(tmp_path_factory):
     return out
 
 
+@pytest.mark.integration
+@pytest.mark.slow
 def test_reproduce_writes_the_table_json_and_figures(run):
     text = (run / "reproduction.md").read_text()
     rows = _table(text)
@@ -159,6 +161,8 @@ def test_reproduce_writes_the_table_json_and_figures(run):
     assert not [p for p in run.iterdir() if p.name.startswith(".")]  # atomic writes leave no temporary files
 
 
+@pytest.mark.integration
+@pytest.mark.slow
 def test_report_rows_are_computed_not_copied(run):
     """Two rows recomputed here by other means: the DC roll gain (thesis 2.11, l. 810) by solving
     A x = -B with numpy, and the bank's steady steering-torque change (5.2.1, l. 1428) by driving the
@@ -190,6 +194,8 @@ def test_report_rows_are_computed_not_copied(run):
         assert _numbers_after(cell, label) == pytest.approx(steady[name] - steady["passive"], abs=6e-5)
 
 
+@pytest.mark.integration
+@pytest.mark.slow
 def test_every_row_quotes_its_thesis_line(run):
     if not THESIS_TXT.exists():
         pytest.skip(f"thesis text not found at {THESIS_TXT} (set AARB_THESIS_TXT)")
@@ -198,6 +204,7 @@ def test_every_row_quotes_its_thesis_line(run):
         assert r["quote"] in lines[r["line"] - 1], (r["claim"], r["line"])
 
 
+@pytest.mark.integration
 def test_bad_input_gives_a_clear_error(tmp_path, capsys):
     blocker = tmp_path / "a_file"
     blocker.write_text("x")

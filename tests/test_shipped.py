@@ -25,12 +25,13 @@ def test_a_name_resolves_to_the_shipped_file_and_an_existing_path_wins(tmp_path,
     (tmp_path / "ppo_bump.yaml").write_text("mine: true\n")
     assert shipped.resolve("ppo_bump.yaml") == Path("ppo_bump.yaml")  # a file here wins over the shipped one
     with pytest.raises(ConfigError, match=r"nosuch: no such config file, and no shipped config of that name; "
-                                          r"shipped: \['benchmark', 'ppo_bank'"):
+                                          r"shipped: \['base_ppo', 'benchmark', 'ppo_bank'"):
         shipped.resolve("nosuch")
     with pytest.raises(ConfigError, match="no such benchmark file"):
         shipped.resolve("some/dir/benchmark.yaml", "benchmark")  # a path is never taken for a name
 
 
+@pytest.mark.integration
 def test_aarb_configs_lists_names_with_their_descriptions(capsys):
     assert cli.main(["configs"]) == 0
     out = capsys.readouterr().out
@@ -39,6 +40,7 @@ def test_aarb_configs_lists_names_with_their_descriptions(capsys):
     assert "PPO on the mixed distribution, lane-keeping driver in the loop." in out
 
 
+@pytest.mark.integration
 def test_train_and_bench_name_a_missing_config_clearly(capsys):
     assert cli.main(["train", "ppo_moon"]) == 2
     assert "ppo_moon: no such config file, and no shipped config of that name" in capsys.readouterr().err
@@ -46,6 +48,7 @@ def test_train_and_bench_name_a_missing_config_clearly(capsys):
     assert "moon: no such benchmark file" in capsys.readouterr().err
 
 
+@pytest.mark.integration
 def test_a_foreign_baselines_package_fails_clearly(tmp_path, monkeypatch, capsys):
     """OpenAI Baselines installs a top-level package 'baselines' too (its __init__.py is empty)."""
     foreign = tmp_path / "baselines"

@@ -12,12 +12,12 @@ import numpy as np
 import pytest
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
-from aarb_env.config import make_config
-from aarb_env.fleet import observation_names
-from aarb_env.registration import ENV_IDS
 from agents.config import ConfigError, load
+from aarb_env.observation import observation_names
+from agents.features import observation_indices
 from agents.policy import AgentPolicy
-from agents.train import policy_indices, resume, train
+from agents.shipped import is_base
+from agents.train import resume, train
 
 TINY = ["total_timesteps=2048", "num_envs=8", "eval.every_steps=1024", "eval.scenarios=[bump]",
         "eval.baselines=[passive, lqr]", "eval.figure_scenario=bump", "checkpoint_every_steps=1024"]
@@ -34,6 +34,8 @@ def _tags(folder: Path) -> set[str]:
     return tags
 
 
+@pytest.mark.integration
+@pytest.mark.slow
 @pytest.mark.parametrize("config_file, overrides", [("configs/ppo_mixed_hands_off.yaml", TINY_PPO),
                                                     ("configs/sac_mixed_in_loop.yaml", TINY_SAC)])
 def test_tiny_run_writes_kpis_and_reference_lines(tmp_path, config_file, overrides):
@@ -59,6 +61,8 @@ def test_tiny_run_writes_kpis_and_reference_lines(tmp_path, config_file, overrid
     AgentPolicy.load(run_dir)  # loadable as a policy
 
 
+@pytest.mark.integration
+@pytest.mark.slow
 def test_resume_continues_from_the_saved_step_count(tmp_path):
     config = load("configs/sac_mixed_hands_off.yaml", TINY_SAC + [f"output_dir={tmp_path}", "total_timesteps=1024"])
     run_dir = train(config, progress_bar=False, log=lambda line: None)
@@ -72,6 +76,8 @@ def test_resume_continues_from_the_saved_step_count(tmp_path):
     assert second["steps"] >= 2048 > first["steps"]
 
 
+@pytest.mark.integration
+@pytest.mark.slow
 def test_sigint_leaves_a_loadable_checkpoint(tmp_path):
     args = [sys.executable, "-m", "agents.cli", "train", "configs/ppo_mixed_hands_off.yaml",
             *[f"--set={o}" for o in TINY_PPO], "--set=total_timesteps=10000000", f"--set=output_dir={tmp_path}"]
@@ -101,6 +107,8 @@ def test_bad_configs_name_the_key(overrides, message):
         load("configs/ppo_mixed_hands_off.yaml", overrides)
 
 
+@pytest.mark.integration
+@pytest.mark.slow
 def test_policy_observation_feeds_the_network_a_subset(tmp_path):
     names = ["roll", "yaw_rate", "steering_wheel_torque"]
     config = load("configs/ppo_mixed_in_loop.yaml", TINY_PPO + [f"output_dir={tmp_path}", f"policy.observation={names}"])
@@ -109,7 +117,7 @@ def test_policy_observation_feeds_the_network_a_subset(tmp_path):
     assert "eval/score" in _tags(run_dir / "tb" / "reference_lqr")  # the env still observes every state
     agent = AgentPolicy.load(run_dir)
     extractor = agent.model.policy.features_extractor
-    full = observation_names(make_config(**{**ENV_IDS[config.env_id], **config.env_kwargs}))
+    full = observation_names(config.env)
     assert extractor.indices == [full.index(n) for n in names] and extractor.features_dim == 3
     obs = np.zeros(len(full), dtype=np.float32)
     changed = obs.copy()
@@ -118,7 +126,7 @@ def test_policy_observation_feeds_the_network_a_subset(tmp_path):
     with pytest.raises(ConfigError, match=r"policy\.observation\[0\]: 'warp' is not allowed"):
         load("configs/ppo_mixed_in_loop.yaml", ["policy.observation=[warp]"])
     preview = load("configs/ppo_mixed_hands_off_preview.yaml", ["policy.observation=[roll, preview]"])
-    assert len(policy_indices(preview)) == 1 + 20
+    assert len(observation_indices(preview.env, preview.policy.observation)) == 1 + 20
 
 
 def test_overrides_parse_numbers_the_way_users_type_them():
@@ -126,6 +134,8 @@ def test_overrides_parse_numbers_the_way_users_type_them():
     assert config.algo.params["learning_rate"] == 1e-4 and config.eval.scenarios == ["bump", "bank"]
 
 
+@pytest.mark.integration
+@pytest.mark.slow
 def test_cli_reports_bad_configs_without_a_traceback(tmp_path):
     bad = tmp_path / "bad.yaml"
     bad.write_text("env: {id: AARB/Bump-v0}\nalgo: {name: ppo, n_stepz: 4}\n")
@@ -138,7 +148,7 @@ def test_cli_reports_bad_configs_without_a_traceback(tmp_path):
 
 def test_every_shipped_config_validates():
     for path in Path("configs").glob("*.yaml"):
-        if path.name.startswith("benchmark"):
+        if path.name.startswith("benchmark") or is_base(path.stem):
             continue
         config = load(path)
         assert config.total_timesteps > 0 and config.eval.scenarios

@@ -1,0 +1,67 @@
+"""The files of an evaluation: ``results.csv`` and ``results.json`` (one row per policy x cell x seed) and
+``series.npz`` (the first seed's time series per policy and cell, for the figures), each written atomically.
+
+A row holds the cell, the seed, ``status`` (``ok``, ``n/a`` or ``error`` with the message in ``error``), the
+KPIs of ``aarb_env.metrics`` (units there), ``cost`` = the running cost (the thesis's quadratic cost, no
+termination penalty), ``penalised_cost`` = the running cost plus the early-termination penalty
+r_min / (1 - gamma) if the episode ended early, ``terminated`` and ``return``. ``series.npz`` maps
+``"<cell label>|<policy>|<signal>"`` to the signal's array (SI units; signals: ``aarb_env.metrics.SERIES``).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from agents.io import write_atomic_bytes
+
+KPI_KEYS = ("peak_roll_deg", "rms_yaw_rate_error_degps", "peak_lateral_deviation_m", "rms_steering_wheel_torque_nm",
+            "roll_torque_energy_kn2m2s", "cost", "penalised_cost")
+"""The KPIs a row takes from ``aarb_env.metrics`` (peak roll [deg], RMS yaw-rate error [deg/s], peak lateral
+deviation [m], RMS steering-wheel torque [N m], roll-torque energy [kN^2 m^2 s], the two costs)."""
+
+ROW_KEYS = ("policy", "scenario", "setup", "driver", "fidelity", "seed", "status", "error", *KPI_KEYS,
+            "terminated", "return")
+"""Columns of results.csv, in order."""
+
+
+def kpi_row(label: str, cell_keys: dict, seed: int, kpis: dict) -> dict:
+    """The row of one episode that ran."""
+    return {"policy": label, **cell_keys, "seed": seed, "status": "ok", "error": "",
+            **{key: kpis[key] for key in KPI_KEYS}, "terminated": bool(kpis["terminated"]), "return": kpis["return"]}
+
+
+def _csv_value(value):
+    if value is None:
+        return ""
+    if isinstance(value, float):
+        return repr(value)
+    return value
+
+
+def write_results(out_dir: "str | Path", suite, specs, rows: list[dict], series: dict, meta: dict | None = None) -> None:
+    """results.csv, results.json (the suite, the policies, ``meta`` and the rows; NaN/inf as null) and
+    series.npz in ``out_dir``, each written atomically."""
+    out_dir = Path(out_dir)
+    text = io.StringIO()
+    writer = csv.DictWriter(text, fieldnames=ROW_KEYS, lineterminator="\n")
+    writer.writeheader()
+    for row in rows:
+        writer.writerow({k: _csv_value(row.get(k)) for k in ROW_KEYS})
+    write_atomic_bytes(out_dir / "results.csv", text.getvalue().encode())
+    clean = [{k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in row.items()} for row in rows]
+    document = {"suite": suite.to_dict(),
+                "policies": [{"label": s.label, "runs": [str(r.path) for r in s.runs]} for s in specs],
+                **(meta or {}), "rows": clean}
+    write_atomic_bytes(out_dir / "results.json", json.dumps(document, indent=1).encode())
+    arrays = {f"{cell}|{policy}|{name}": values for cell, by_policy in series.items()
+              for policy, signals in by_policy.items() for name, values in signals.items()}
+    buffer = io.BytesIO()
+    np.savez_compressed(buffer, **arrays)
+    write_atomic_bytes(out_dir / "series.npz", buffer.getvalue())
+
