@@ -14,7 +14,7 @@ from aarb_env import termination
 from aarb_env.config import EnvConfig
 from aarb_env.episodes import EpisodeSource, simulator_for, vehicle_for
 from aarb_env.normaliser import passive_costs
-from aarb_env.observation import ObservationModel, observation_names  # noqa: F401
+from aarb_env.observation import ObservationModel
 from aarb_env.rewards import CostModel
 from aarb_env.vehicle import VehicleParams
 

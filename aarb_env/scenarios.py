@@ -243,7 +243,7 @@ MIXED_KINDS: dict[str, MixedKind] = {
          "spacing_m": Uniform(10.0, 60.0, "m"), "first_side": _SIDE},
         lambda p: Scenario("mixed/double_bump", road=roads.DoubleBump(**p), duration_s=7.0)),
     "bank": MixedKind(_BANK, lambda p: Scenario("mixed/bank", road=roads.Bank(**p), duration_s=10.0)),
-    "crown": MixedKind(_BANK, lambda p: Scenario("mixed/crown", road=roads.Bank(**p), duration_s=10.0)),
+    "crown": MixedKind(_BANK, lambda p: Scenario("mixed/crown", road=roads.Crown(**p), duration_s=10.0)),
     "rough_road": MixedKind(
         {"road_class": Choice(("A", "B", "C", "D")), "seed": Seed()},
         lambda p: Scenario("mixed/rough_road", road=FadeIn(roads.RoughRoad(**p, length_m=400.0)), duration_s=10.0)),
@@ -256,9 +256,9 @@ MIXED_KINDS: dict[str, MixedKind] = {
          "yaw_rate_scale": Uniform(1.0, 1.2, "")},
         _signed_corner),
 }
-"""The training distribution ``mixed``: a kind with equal chances, then its parameters. A ``crown`` episode is
-a bank of either side (its slope from the bank's range). A corner's hand torque (hands off) turns the car
-into the curve's direction."""
+"""The training distribution ``mixed``: a kind with equal chances, then its parameters. A crown has the
+mechanics of a bank (``roads._CrossSlope``) and draws from the bank's ranges, so cross slopes of either side
+make up 2/7 of the episodes. A corner's hand torque (hands off) turns the car into the curve's direction."""
 
 
 def _mixed(rng: np.random.Generator | None) -> Scenario:
@@ -266,6 +266,17 @@ def _mixed(rng: np.random.Generator | None) -> Scenario:
     rng = np.random.default_rng(0) if rng is None else rng
     kind = MIXED_KINDS[str(rng.choice(list(MIXED_KINDS)))]
     return kind.build({name: parameter.draw(rng) for name, parameter in kind.parameters.items()})
+
+
+def describe(scenario: Scenario) -> str:
+    """One line: what the scenario holds (its road, wind, curve and hand torque) and its duration."""
+    parts = [repr(scenario.road)]
+    for what in (scenario.gust, scenario.curve, scenario.hand_torque):
+        if what is not None:
+            parts.append(repr(what))
+    if scenario.yaw_rate_scale != 1.0:
+        parts.append(f"yaw_rate_scale={scenario.yaw_rate_scale:g}")
+    return f"{scenario.duration_s:g} s: " + ", ".join(parts)
 
 
 def mixed_table() -> str:

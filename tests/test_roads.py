@@ -247,3 +247,18 @@ def test_the_mixed_distribution_is_its_table():
     assert seen == set(MIXED_KINDS)
     table = mixed_table()
     assert "bump" in table and "uniform [0.02, 0.08] m" in table
+
+
+@pytest.mark.integration
+def test_aarb_scenarios_prints_every_scenario_and_the_mixed_table(capsys):
+    from aarb_env.scenarios import MIXED_KINDS, SCENARIOS
+    from agents import cli
+
+    assert cli.main(["scenarios"]) == 0
+    out = capsys.readouterr().out
+    for name in SCENARIOS:
+        assert f"\n{name} " in "\n" + out, name
+    for kind, spec in MIXED_KINDS.items():
+        for parameter in spec.parameters.values():
+            assert str(parameter) in out
+    assert "Bank(slope=0.04" in out and "Crown(slope=0.02" in out
