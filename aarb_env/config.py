@@ -39,6 +39,9 @@ PREVIEW_POINTS = 10
 PREVIEW_SCALE_M = 0.05
 """Nominal scale of a previewed road height [m]."""
 
+BACKENDS = ("numba", "numpy")
+"""Stepping cores: compiled, or the plain numpy reference (the same arithmetic)."""
+
 RANDOMIZABLE = {
     "mass_scale": (0.5, 2.0),
     "speed_kmh": (20.0, 200.0),
@@ -84,6 +87,8 @@ class EnvConfig:
     """Reaction delay of the in-loop driver [s] (the thesis also uses 0.5 s)."""
     info_signals: bool = True
     """Put every signal and reward term into ``info`` (False: an empty info, for training throughput)."""
+    backend: str = "numba"
+    """The stepping core: ``numba`` (compiled, ``aarb_env.kernel``) or ``numpy`` (the plain reference)."""
 
     def __post_init__(self) -> None:
         def choice(key, value, allowed):
@@ -99,6 +104,7 @@ class EnvConfig:
         choice("setup", self.setup, KINEMATIC_SETUPS)
         choice("driver", self.driver, DRIVER_MODES)
         choice("fidelity", self.fidelity, FIDELITIES)
+        choice("backend", self.backend, BACKENDS)
         number("speed_kmh", self.speed_kmh, 20.0, 200.0)
         number("control_hz", self.control_hz, 10.0, 1000.0)
         number("sensor_noise", self.sensor_noise, 0.0, 10.0)

@@ -40,6 +40,7 @@ from gymnasium import spaces
 from aarb_env.config import OBSERVATION_BOUND, make_config
 from aarb_env.episodes import scenario_option
 from aarb_env.fleet import Fleet
+from aarb_env.lazy import LazySignals
 from aarb_env.views import FleetViews
 
 HISTORY_SIGNALS = {
@@ -50,9 +51,19 @@ HISTORY_SIGNALS = {
 """What the renderer plots (its key: the signal's name)."""
 
 
-def _scalar_info(info: dict, car: int = 0) -> dict:
-    return {key: ({k: float(v[car]) for k, v in value.items()} if isinstance(value, dict) else float(value[car]))
-            for key, value in info.items()}
+def _scalar_info(info: dict | None, car: int = 0) -> dict:
+    """One car's info: floats instead of arrays (``signals`` stays lazy where it is)."""
+    if info is None:
+        return {}
+
+    def one(value):
+        if isinstance(value, LazySignals):
+            return LazySignals(lambda: {k: float(v[car]) for k, v in value.items()})
+        if isinstance(value, dict):
+            return {k: float(v[car]) for k, v in value.items()}
+        return float(value[car])
+
+    return {key: one(value) for key, value in info.items()}
 
 
 class AARBEnv(FleetViews, gym.Env):
@@ -88,7 +99,8 @@ class AARBEnv(FleetViews, gym.Env):
     def step(self, action):
         if self.fleet.scenarios[0] is None:
             raise RuntimeError("call reset() before step()")
-        obs, reward, terminated, truncated, info = self.fleet.step(np.asarray(action, dtype=np.float64).reshape(1, -1))
+        obs, reward, terminated, truncated, info = self.fleet.step(np.asarray(action, dtype=np.float64).reshape(1, -1),
+                                                                   info=self.config.info_signals)
         obs = self.fleet.add_noise(obs, [self.np_random])
         self._record()
         return obs[0].astype(np.float32), float(reward[0]), bool(terminated[0]), bool(truncated[0]), _scalar_info(info)

@@ -10,12 +10,13 @@ from functools import partial
 
 import numpy as np
 
-from aarb_env import termination
-from aarb_env.config import EnvConfig
+from aarb_env import kernel, termination
+from aarb_env.config import OBSERVATION_BOUND, EnvConfig
 from aarb_env.episodes import EpisodeSource, simulator_for, vehicle_for
 from aarb_env.normaliser import passive_costs
+from aarb_env.lazy import LazySignals
 from aarb_env.observation import ObservationModel
-from aarb_env.rewards import CostModel
+from aarb_env.rewards import TERMS, CostModel
 from aarb_env.vehicle import VehicleParams
 
 
@@ -38,6 +39,8 @@ class Fleet:
         self._read = tuple(dict.fromkeys(needed))
         self._col = {name: i for i, name in enumerate(self._read)}
         self.observation.bind(self._col)
+        self._logic = self._kernel_logic()
+        self._readout = None  # (simulator, its readout map of the signals read), built at the first step
         n = self.num_cars
         self.max_torque = np.full(n, self.params.actuator.max_roll_torque_nm)
         self.previous_action = np.zeros(n)
@@ -50,6 +53,24 @@ class Fleet:
     @property
     def signal_names(self) -> tuple[str, ...]:
         return self.sim.signal_names
+
+    def _kernel_logic(self) -> tuple:
+        """The episode logic's constants as the compiled step takes them (``aarb_env.kernel``)."""
+        col = self._col
+        derived = {"yaw_rate_error": kernel.SOURCE_YAW_RATE_ERROR, "roll_torque_rate": kernel.SOURCE_ROLL_TORQUE_RATE,
+                   "yaw_rate_error_integral": kernel.SOURCE_YAW_RATE_ERROR_INTEGRAL,
+                   "previous_action": kernel.SOURCE_PREVIOUS_ACTION}
+        source = lambda name: derived[name] if name in derived else col[name]  # noqa: E731
+        constants = {"dt": self.dt, "r_min": self.cost.r_min, "termination_penalty": self.termination_penalty,
+                     "roll_limit_rad": termination.ROLL_LIMIT_RAD, "lane_limit_m": termination.LANE_LIMIT_M,
+                     "observation_bound": OBSERVATION_BOUND}
+        return (np.array([constants[n] for n in kernel.LOGIC_CONSTANTS], dtype=np.float64),
+                np.array([col[n] for n in kernel.LOGIC_COLUMNS], dtype=np.int64),
+                np.array([source(TERMS[n].signal) for n in self.cost.names], dtype=np.int64),
+                np.ascontiguousarray(self.cost.weights, dtype=np.float64),
+                np.ascontiguousarray(self.cost.scales, dtype=np.float64),
+                np.array([source(n) for n in self.config.observation], dtype=np.int64),
+                np.ascontiguousarray(1.0 / self.observation.scales))
 
     # --- episodes ---------------------------------------------------------------------------------------
 
@@ -77,10 +98,16 @@ class Fleet:
 
     # --- stepping ---------------------------------------------------------------------------------------
 
-    def check_actions(self, actions) -> np.ndarray:
+    def _action_array(self, actions) -> np.ndarray:
+        """The actions as (N,) float64 (a wrong shape raises; the values are checked where they are used)."""
         a = np.asarray(actions, dtype=np.float64).reshape(self.num_cars, -1)
         if a.shape[1] != 1:
             raise ValueError(f"action must have shape ({self.num_cars}, 1) (or (1,) per env), got {np.shape(actions)}")
+        return a[:, 0]
+
+    def check_actions(self, actions) -> np.ndarray:
+        """The actions as (N,) float64 in [-1, 1] (clipped); a wrong shape or a NaN/inf raises."""
+        a = self._action_array(actions)[:, None]
         if not np.all(np.isfinite(a)):
             raise ValueError(f"action must be finite (NaN/inf given): {a[:, 0].tolist()}; allowed: [-1, 1], "
                              "out-of-range values are clipped")
@@ -88,6 +115,59 @@ class Fleet:
 
     def step(self, actions, info: bool = True):
         """One control period for every car: (obs, reward, terminated, truncated, info arrays)."""
+        if self.config.backend == "numba":
+            return self._compiled_step(actions, info)
+        return self._reference_step(actions, info)
+
+    def _compiled_step(self, actions, info: bool):
+        """``_reference_step`` as one compiled loop over the cars (``aarb_env.kernel``)."""
+        action = self._action_array(actions)
+        sim, n = self.sim, self.num_cars
+        if self._readout is None or self._readout[0] is not sim:
+            self._readout = (sim, np.ascontiguousarray(sim.readout_map(self._read).T))
+        constants, columns, term_sources, weights, scales, observation_sources, inverse_scales = self._logic
+        observation = self.observation
+        logic = (constants, columns, term_sources, weights, scales, observation_sources, inverse_scales,
+                 observation.preview_heights, self.config.preview_s > 0)
+        fleet = (self.previous_action, self.previous_torque, self.yaw_rate_error_integral, self.reference_cost,
+                 self.episode_cost)
+        obs = np.empty((n, len(self.observation_names)))
+        reward, cost, target = np.empty(n), np.empty(n), np.empty(n)
+        terminated, truncated = np.empty(n, dtype=bool), np.empty(n, dtype=bool)
+        term_cost = np.empty((n, len(self.cost.names)))
+        out = (obs, reward, terminated, truncated, cost, term_cost, target)
+        if sim.stepper.linear:
+            stepped = kernel.step_linear(action, self.max_torque, sim.kernel_arrays(), sim.kernel_model(),
+                                         self._readout[1], logic, fleet, out)
+        else:
+            stepped = kernel.step_nonlinear(action, self.max_torque, sim.kernel_arrays(), sim.kernel_model(),
+                                            sim.stepper.kernel_constants(), self._readout[1], logic, fleet, out)
+        if not stepped:
+            self.check_actions(action)  # raises, naming the bad value
+        if not info:
+            return obs, reward, terminated, truncated, None
+        return obs, reward, terminated, truncated, self._info(cost, term_cost, terminated, sim.moment(target=target))
+
+    def _info(self, cost, term_cost, terminated, moment) -> dict:
+        """The step's info arrays; ``signals`` is computed at its first read (``LazySignals``)."""
+        sim, integral = self.sim, self.yaw_rate_error_integral.copy()
+
+        def signals() -> dict:
+            values = dict(zip(sim.signal_names, sim.signals_at(moment, sim.signal_names).T))
+            values["yaw_rate_error"] = values["yaw_rate"] - values["yaw_rate_ref"]
+            values["yaw_rate_error_integral"] = integral
+            return values
+
+        term_rewards = -term_cost / self.reference_cost[:, None]
+        return {
+            "rewards": {name: term_rewards[:, i] for i, name in enumerate(self.cost.names)},
+            "signals": LazySignals(signals),
+            "cost": cost, "reference_cost": self.reference_cost.copy(),
+            "termination_penalty": np.where(terminated, self.termination_penalty / self.reference_cost, 0.0),
+        }
+
+    def _reference_step(self, actions, info: bool):
+        """The numpy reference of a step (the compiled one does the same arithmetic)."""
         action = self.check_actions(actions)
         torque = action * self.max_torque
         torque_rate = (torque - self.previous_torque) / self.dt

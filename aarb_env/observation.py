@@ -47,6 +47,11 @@ class ObservationModel:
         self._signal_columns = [columns[observed[i]] for i in self._from_signals]
         self._derived = [(i, n) for i, n in enumerate(observed) if n not in columns]
 
+    @property
+    def preview_heights(self) -> np.ndarray:
+        """The road heights ahead [m] per car and control step, (N, steps, 2 * PREVIEW_POINTS)."""
+        return self._preview
+
     def load_preview(self, cars, scenarios, speed_mps: float, track_m: float, steps: int) -> None:
         """The road heights ahead [m] at every control step of each car's new episode."""
         if self.config.preview_s <= 0:
@@ -59,7 +64,8 @@ class ObservationModel:
         x_front = speed_mps * self.dt * np.arange(steps)
         for car, scenario in zip(cars, scenarios):
             heights = roads.preview(scenario.road, x_front, distances, track_m)  # (steps, 2, P)
-            self._preview[car] = heights.reshape(steps, 2 * PREVIEW_POINTS)
+            self._preview[car, :steps] = heights.reshape(steps, 2 * PREVIEW_POINTS)
+            self._preview[car, steps:] = 0.0  # past a shorter episode's end (a randomised fleet of one)
 
     def observe(self, y: np.ndarray, derived: dict[str, np.ndarray], step_index: np.ndarray) -> np.ndarray:
         """(N, len(names)) float64 from the signal rows ``y`` (columns as bound), the derived entries by

@@ -39,6 +39,15 @@ EXTRA_SIGNALS = ("roll_torque", "roll_torque_command", "yaw_rate_ref", "time") +
 reference [rad/s], time [s], and the wheel loads (static + change) [N]."""
 
 
+PASSIVE_PATHS = 256
+"""Hands-off lanes of the nonlinear fidelity kept per simulator (one per hand-torque profile and length)."""
+
+
+EPISODE_INPUTS = 32
+"""Episodes whose exogenous inputs a simulator keeps (a scenario driven again loads at once: the thesis's
+scenarios in evaluation; ``mixed`` draws a new one every time)."""
+
+
 class SimulationError(ValueError):
     """Bad input to the simulator (names the value and what is allowed)."""
 
@@ -49,6 +58,21 @@ FIDELITY_MODELS = {
     "nonlinear": {"full": True, "roll_moment_of_lateral_force": True, "linear_tyres": False},
 }
 """What each fidelity assembles (``assembly.vehicle_system``); ``steppers.STEPPERS`` says how it steps."""
+
+
+@dataclass(frozen=True)
+class Moment:
+    """The cars at one step, what their signals are computed from: state (N, n), applied and commanded bar
+    torque [N m], the driver's target [rad], the exogenous inputs (N, n_exo), the yaw-rate reference
+    [rad/s] and the time [s]."""
+
+    state: np.ndarray
+    roll_torque: np.ndarray
+    command: np.ndarray
+    target: np.ndarray
+    exo: np.ndarray
+    yaw_rate_ref: np.ndarray
+    time_s: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -128,6 +152,8 @@ class Simulator:
         self._static_loads = static_wheel_loads(params)
         self._lanes_from_passive_path = True
         self._unit_passive_paths: dict = {}
+        self._passive_paths: dict = {}
+        self._episode_inputs: dict = {}
         self._allocate(1)
 
     def _path_layer(self, params: VehicleParams) -> tuple[np.ndarray, float]:
@@ -199,15 +225,21 @@ class Simulator:
 
         The linear fidelities' path is linear in the torque: it is computed once per torque profile for
         1 N m and scaled (cached; ``mixed`` draws the amplitude per episode). The nonlinear one's is not
-        (the friction breaks away): it is simulated for each episode."""
+        (the friction breaks away): it is simulated for each torque profile (the last PASSIVE_PATHS kept)."""
         wanted = [i for i, s in enumerate(scenarios) if not self.driver.in_loop and s.hand_torque is not None]
         out = [None] * len(scenarios)
         if not wanted or not self._lanes_from_passive_path:
             return out
         if not self.stepper.linear:
-            paths = self._simulate_passive([scenarios[i].hand_torque for i in wanted], [steps[i] for i in wanted])
-            for i, path in zip(wanted, paths):
-                out[i] = path
+            keys = [(scenarios[i].hand_torque, steps[i]) for i in wanted]
+            missing = list(dict.fromkeys(key for key in keys if key not in self._passive_paths))
+            if missing:
+                paths = self._simulate_passive([torque for torque, _ in missing], [n for _, n in missing])
+                self._passive_paths.update(zip(missing, paths))
+                while len(self._passive_paths) > PASSIVE_PATHS:
+                    self._passive_paths.pop(next(iter(self._passive_paths)))
+            for i, key in zip(wanted, keys):
+                out[i] = self._passive_paths[key]
             return out
         for i in wanted:
             torque = scenarios[i].hand_torque
@@ -237,6 +269,31 @@ class Simulator:
         self._yaw_rate_ref, self._curvature_ahead = pad(self._yaw_rate_ref), pad(self._curvature_ahead)
 
     def _load_episode(self, car: int, scenario: Scenario, n_steps: int, passive_yaw_rate: np.ndarray | None) -> None:
+        key = (scenario, n_steps, None if passive_yaw_rate is None else passive_yaw_rate.tobytes())
+        inputs = self._episode_inputs.pop(key, None)
+        if inputs is None:
+            inputs = self._exogenous_inputs(scenario, n_steps, passive_yaw_rate)
+        self._episode_inputs[key] = inputs  # the newest last; the oldest leaves first
+        while len(self._episode_inputs) > EPISODE_INPUTS:
+            self._episode_inputs.pop(next(iter(self._episode_inputs)))
+        exo_fine, yaw_rate_ref, ahead = inputs
+        end = n_steps + 1
+        self.stepper.load(car, exo_fine)
+        self._exo[car] = 0.0
+        self._exo[car, :end] = exo_fine[:, 0]
+        self._yaw_rate_ref[car, :end] = yaw_rate_ref
+        self._curvature_ahead[car, :end] = ahead
+        self.state[car] = 0.0
+        self.step_index[car], self.num_steps[car] = 0, n_steps
+        self.diverged[car] = False
+        self.roll_torque[car] = self.roll_torque_command[car] = 0.0
+        self._delay_line[car] = 0.0
+        self.scenarios[car] = scenario
+        self._snapshot = None
+
+    def _exogenous_inputs(self, scenario: Scenario, n_steps: int, passive_yaw_rate: np.ndarray | None) -> tuple:
+        """An episode's exogenous inputs per control step and substep (K + 1, substeps, n_exo), its yaw-rate
+        reference [rad/s] and the lane curvature at the driver's preview point [1/m] per control step."""
         p, speed = self.params, self.speed_mps
         t_fine = np.arange((n_steps + 1) * self.substeps) * self.h
         signals = exogenous_signals(scenario, p, speed, t_fine)
@@ -256,19 +313,7 @@ class Simulator:
         signals["lane_curvature"] = curvature
         exo_fine = np.stack([signals[name] for name in self.exo_names], axis=-1).reshape(
             n_steps + 1, self.substeps, len(self.exo_names))
-        end = n_steps + 1
-        self.stepper.load(car, exo_fine)
-        self._exo[car] = 0.0
-        self._exo[car, :end] = exo_fine[:, 0]
-        self._yaw_rate_ref[car, :end] = yaw_rate_ref[::self.substeps]
-        self._curvature_ahead[car, :end] = ahead[::self.substeps]
-        self.state[car] = 0.0
-        self.step_index[car], self.num_steps[car] = 0, n_steps
-        self.diverged[car] = False
-        self.roll_torque[car] = self.roll_torque_command[car] = 0.0
-        self._delay_line[car] = 0.0
-        self.scenarios[car] = scenario
-        self._snapshot = None
+        return exo_fine, yaw_rate_ref[::self.substeps].copy(), ahead[::self.substeps].copy()
 
     # --- stepping ----------------------------------------------------------------------------------------
 
@@ -281,6 +326,17 @@ class Simulator:
             output_map=self._output_map, driver_gain=self.driver_gain, driver_curvature_gain=self.driver_curvature_gain,
             delay_steps=self.delay_steps, driver_in_loop=self.driver.in_loop,
             linear=self.stepper.transition_of(car, n_steps))
+
+    def kernel_arrays(self) -> tuple:
+        """The per-car arrays the compiled step (``aarb_env.kernel``) reads and advances in place, in its order."""
+        self._snapshot = None
+        return (self.state, self.roll_torque, self.roll_torque_command, self.step_index, self.num_steps, self.diverged,
+                self._delay_line, self.stepper.episode_inputs, self._exo, self._yaw_rate_ref, self._curvature_ahead)
+
+    def kernel_model(self) -> tuple:
+        """The model as the compiled step takes it (the stepper's matrices, the driver's path layer)."""
+        return self.stepper.kernel_model(self.driver_gain, float(self.driver_curvature_gain), int(self.delay_steps),
+                                         bool(self.driver.in_loop))
 
     def driver_buffer(self, car: int) -> np.ndarray:
         """The driver's pending targets, oldest first: entry 0 is applied at this step, the newest
@@ -387,24 +443,61 @@ class Simulator:
             }
         return plan
 
-    def _compute(self, plan: dict) -> np.ndarray:
-        """Model outputs as one product [state, controls, exogenous (, tyre forces)] @ map; then the extras."""
+    def moment(self, copy: bool = True, target: np.ndarray | None = None) -> "Moment":
+        """What the signals of this step are computed from (copied: ``signals_at`` may read them later);
+        ``target``: the driver's current target [rad] where the caller has it."""
         k = np.minimum(self.step_index, self.capacity - 1)
-        target = self._current_target(k)
-        exo = self._exo[self._cars, k]
-        parts = [self.state, self.roll_torque[:, None], target[:, None], exo,
-                 *self.stepper.output_parts(self.state, self.roll_torque, target, exo)]
+        own = np.copy if copy else (lambda a: a)  # noqa: E731
+        return Moment(own(self.state), own(self.roll_torque), own(self.roll_torque_command),
+                      self._current_target(k) if target is None else target, self._exo[self._cars, k],
+                      self._yaw_rate_ref[self._cars, k], self.step_index * self.dt)
+
+    def signals_at(self, moment: "Moment", names: Sequence[str]) -> np.ndarray:
+        """The named signals at a ``moment`` of this simulator, shape (num_cars, len(names)), SI units."""
+        return self._compute(self._plan(names), moment)
+
+    def _compute(self, plan: dict, moment: "Moment | None" = None) -> np.ndarray:
+        """Model outputs as one product [state, controls, exogenous (, tyre forces)] @ map; then the extras."""
+        m = self.moment(copy=False) if moment is None else moment
+        parts = [m.state, m.roll_torque[:, None], m.target[:, None], m.exo,
+                 *self.stepper.output_parts(m.state, m.roll_torque, m.target, m.exo)]
         y = np.concatenate(parts, axis=1) @ plan["map"]
         if plan["only_outputs"]:
             return y
         loads = self._static_loads + y[:, plan["load_positions"]]
-        extras = np.concatenate([self.roll_torque[:, None], self.roll_torque_command[:, None],
-                                 self._yaw_rate_ref[self._cars, k][:, None], (self.step_index * self.dt)[:, None],
-                                 loads, exo], axis=1)
+        extras = np.concatenate([m.roll_torque[:, None], m.command[:, None], m.yaw_rate_ref[:, None],
+                                 m.time_s[:, None], loads, m.exo], axis=1)
         out = np.empty((self.num_cars, plan["columns"].size))
         out[:, plan["is_output"]] = y[:, plan["output_positions"]]
         out[:, ~plan["is_output"]] = extras[:, plan["extra_positions"]]
         return out
+
+    def readout_map(self, names: Sequence[str]) -> np.ndarray:
+        """The named signals as one linear map of the extended parts vector of a car (``READOUT_PARTS``):
+        signals = [z, torque, target, exogenous (, tyre forces), command, yaw_rate_ref, time, 1] @ map, shape
+        (parts, len(names)); what the compiled step reads its signals with."""
+        n_model = self._output_map.shape[1]
+        command, reference, time, one = n_model, n_model + 1, n_model + 2, n_model + 3
+        exo_start = len(self.state_names) + 2
+        columns = []
+        for name in names:
+            column = np.zeros(n_model + 4)
+            if name in self._output_index:
+                column[:n_model] = self._output_map[self._output_index[name]]
+            elif name.startswith("wheel_load_") and name[len("wheel_load_"):] in WHEELS:
+                wheel = WHEELS.index(name[len("wheel_load_"):])
+                column[:n_model] = self._output_map[self._load_change_rows[wheel]]
+                column[one] = self._static_loads[wheel]
+            elif name in self.exo_names:
+                column[exo_start + self.exo_names.index(name)] = 1.0
+            else:
+                index = {"roll_torque": len(self.state_names), "roll_torque_command": command,
+                         "yaw_rate_ref": reference, "time": time}
+                if name not in index:
+                    raise SimulationError(f"unknown signal {name!r}; known: {list(self.signal_names)}")
+                column[index[name]] = 1.0
+            columns.append(column)
+        return np.ascontiguousarray(np.array(columns).T)
 
     def signal(self, name: str) -> np.ndarray:
         """One named signal now, shape (num_cars,), SI units (``units[name]``)."""

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
+from aarb_env.kernel import fold_forcing
 from aarb_env.plant import TYRE_FORCE_INPUTS
 from aarb_env.steering import dahl_correction
 from aarb_env.tyres import LateralTyres, static_wheel_loads
@@ -78,8 +79,8 @@ class LinearStepper:
     def load(self, car: int, exo_fine: np.ndarray) -> None:
         """One car's exogenous inputs per control step and substep, (K + 1, substeps, n_exo)."""
         end = exo_fine.shape[0]
-        self._forcing[car] = 0.0
-        self._forcing[car, :end] = exo_fine.reshape(end, -1) @ self._forcing_map
+        self._forcing[car, end:] = 0.0
+        fold_forcing(np.ascontiguousarray(exo_fine), self._forcing_map, self._forcing[car, :end])
 
     def advance(self, state, torque, command, target, k, cars):
         """(state, applied torque) after the period: the torque is the command, held."""
@@ -91,6 +92,15 @@ class LinearStepper:
 
     def transition_of(self, car: int, num_steps: int) -> LinearTransition:
         return LinearTransition(self.Phi, self.Gamma, self._forcing[car, :num_steps + 1])
+
+    @property
+    def episode_inputs(self) -> np.ndarray:
+        """The exogenous inputs as the step reads them: the forcing per car and control step, (N, K + 1, n)."""
+        return self._forcing
+
+    def kernel_model(self, driver_gain, curvature_gain, delay_steps, in_loop) -> tuple:
+        """The model as ``kernel.step_linear`` takes it."""
+        return self.Phi, self.Gamma, driver_gain, curvature_gain, delay_steps, in_loop
 
 
 class NonlinearStepper:
@@ -131,6 +141,15 @@ class NonlinearStepper:
 
     def advance(self, state, torque, command, target, k, cars):
         return self.transition(state, torque, command, target, k)
+
+    @property
+    def episode_inputs(self) -> np.ndarray:
+        """The exogenous inputs as the step reads them: per car, control step and substep, (N, K + 1, s, n_exo)."""
+        return self._exo_fine
+
+    def kernel_model(self, driver_gain, curvature_gain, delay_steps, in_loop) -> tuple:
+        """The driver's path layer as ``kernel.step_nonlinear`` takes it (the plant: ``kernel_constants``)."""
+        return driver_gain, curvature_gain, delay_steps, in_loop
 
     def transition(self, z: np.ndarray, torque: np.ndarray, command: np.ndarray, target: np.ndarray,
                    k: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -177,6 +196,35 @@ class NonlinearStepper:
 
     def transition_of(self, car: int, num_steps: int) -> None:
         return None
+
+    _kernel_constants = None
+    """The compiled plant's constants, built by the first ``kernel_constants()``."""
+
+    def kernel_constants(self):
+        """The constants of the compiled plant (``kernel_nonlinear.NonlinearConstants``, its fields give the
+        units): this stepper's matrices and tyre maps, the magic formula's, the actuator's and the Dahl law's
+        constants, as C-contiguous float64 arrays and scalars; built once."""
+        if self._kernel_constants is None:
+            from aarb_env.kernel_nonlinear import NonlinearConstants  # numba only for the compiled path
+
+            a, s, t = self.params.actuator, self.params.steering, self.tyres
+            f = t.formula
+            c = lambda x: np.ascontiguousarray(x, dtype=np.float64)  # noqa: E731
+            self._kernel_constants = NonlinearConstants(
+                A_T=c(self._A_T), B_torque=c(self._B_torque), B_target=c(self._B_target), B_exo_T=c(self._B_exo_T),
+                B_tyre_T=c(self._B_tyre_T), tyre_map_state=c(self._tyre_map_state),
+                tyre_map_torque=c(self._tyre_map_torque), tyre_map_target=c(self._tyre_map_target),
+                tyre_map_exo=c(self._tyre_map_exo), static_load_n=c(t.static_load_n),
+                cornering_n_per_rad=c(t.cornering_n_per_rad), camber_n_per_rad=c(t.camber_n_per_rad),
+                c2_n=c(t._c2), friction=float(f.friction), shape=float(f.shape), curvature=float(f.curvature),
+                static_law=c(np.sin(2.0 * np.arctan(t.static_load_n / t._c2))),
+                max_torque_nm=float(a.max_roll_torque_nm), lag_rate_per_s=float(2 * np.pi * a.bandwidth_hz),
+                max_rate_nm_per_s=float(a.max_roll_torque_rate_nm_per_s),
+                dahl_gain_per_rad=(0.0 if s.friction_torque_nm == 0.0
+                                   else float(s.friction_stiffness_nm_per_rad / s.friction_torque_nm)),
+                rate_index=int(self._rate_index), friction_index=int(self._friction_index), h_s=float(self.h),
+                substeps=int(self.substeps))
+        return self._kernel_constants
 
 
 STEPPERS = {"design": LinearStepper, "full": LinearStepper, "nonlinear": NonlinearStepper}
