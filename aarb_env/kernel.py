@@ -10,6 +10,10 @@ price (``rewards.CostModel``), the episode end (``termination``) and the observa
 
 Sources of derived entries (``SOURCE_*``): a signal column of the readout is >= 0; the codes below stand
 for what the fleet computes.
+
+numba caches each function by its own file: after an edit of ``kernel_nonlinear.py`` delete
+``aarb_env/__pycache__/kernel.*.nb*`` (or touch this file), or ``step_nonlinear`` keeps the old code
+(numba's documented cache limitation).
 """
 
 from __future__ import annotations

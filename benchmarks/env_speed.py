@@ -1,76 +1,297 @@
-"""Env speed, side by side in one process: medians of several repeats.
+"""Env speed, side by side in one process on one core: medians of repeats, ratios to anchors of the same run.
 
-    python benchmarks/env_speed.py [--quick]
+    python benchmarks/env_speed.py [--quick] [--only scalar|vector] [--repeats R] [--sizes 64,1024] [--json PATH]
 
-1. microseconds per step of gymnasium.make("AARB/Bump-v0") (default wrappers) per fidelity, against
-   gymnasium.make("CartPole-v1"), and the ratio;
-2. env-steps per second of the native vector env at N = 1024 against gymnasium.vector.SyncVectorEnv
-   over the same env, on one core.
+Absolute times on a shared machine vary (~3x from day to day): read the ratios, which divide by an anchor
+measured in the same run, its repeats interleaved with the measured env's.
+
+1. Scalar envs (``gymnasium.make``, default wrappers): microseconds per step and the ratio to CartPole-v1, for
+   CartPole-v1, Pendulum-v1 and AARB/Bump-v0 per fidelity (design, full, nonlinear), with the default info and
+   with ``info_signals=False`` (the trainers' fast path). A fixed action (0: CartPole's push left, no torque,
+   no bar torque); an ended episode is reset inside the timed loop, so its reset is part of the cost. The AARB
+   repeats cover whole episodes.
+2. Vector envs: env-steps per second and the ratio to Gymnasium's own ``CartPoleVectorEnv`` at the same N
+   (``gymnasium.make_vec("CartPole-v1", num_envs=N, vectorization_mode="vector_entry_point")``), for the
+   native AARB vector env (``info_signals=False``) per fidelity at N = 64, 256, 1024, 4096, the native design
+   env with its info at N = 1024, and Gymnasium's ``SyncVectorEnv`` over AARBEnv (design, N = 16, with the
+   native env at the same N). Each repeat resets the env (timed: microseconds per car) and then steps it a
+   fixed number of times inside the episode; "per episode" is the rate over a whole episode with its reset,
+   env-steps / (episode steps x step time + reset time). CartPole's episodes end every ~10 steps with a fixed
+   action, so its autoresets are inside its stepping rate.
+
+Every thread pool is capped at one thread (BLAS, OpenMP, numba; set before numpy loads), so the numbers are
+single-core. The machine's load average is printed at start and end: a busy machine shows there.
 """
 
 from __future__ import annotations
 
-import argparse
-import statistics
-import time
+import bench_common  # noqa: F401  (first: one thread for every pool, before numpy loads)
 
-import gymnasium as gym
-import numpy as np
+import argparse  # noqa: E402
+import time  # noqa: E402
+from dataclasses import dataclass, field  # noqa: E402
+from typing import Callable  # noqa: E402
 
-import aarb_env  # noqa: F401  (registers the IDs)
+import gymnasium as gym  # noqa: E402
+import numpy as np  # noqa: E402
+
+from bench_common import footer, header, load_average, median, single_thread, write_json  # noqa: E402
+
+ENV_ID = "AARB/Bump-v0"
+FIDELITIES = ("design", "full", "nonlinear")
+SIZES = (64, 256, 1024, 4096)
+SYNC_SIZE = 16
+INFO_SIZE = 1024
 
 
-def us_per_step(env, steps: int) -> float:
-    env.reset(seed=0)
-    action = env.action_space.sample()
+@dataclass
+class Case:
+    label: str
+    make: Callable
+    action: Callable  # env -> the fixed action
+    steps: int
+    anchor: bool = False
+    env: object = None
+    fixed_action: object = None
+    samples: list = field(default_factory=list)
+    resets: list = field(default_factory=list)
+    crossed: bool = False
+
+
+# ----------------------------------------------------------------------------------------------- helpers
+
+def episode_steps(fidelity: str) -> int:
+    """Steps of one AARB/Bump-v0 episode: the scenario's duration over the control step (public API)."""
+    env = gym.make(ENV_ID, fidelity=fidelity, info_signals=False)
+    _, info = env.reset(seed=0)
+    steps = int(round(info["duration_s"] / env.unwrapped.dt))
+    env.close()
+    return steps
+
+
+def startup() -> dict:
+    """The first-use costs in this fresh process: import, and the first make + reset + step per fidelity."""
     start = time.perf_counter()
-    for _ in range(steps):
+    import aarb_env  # noqa: F401  (registers the IDs)
+    result = {"import_aarb_env_s": time.perf_counter() - start, "first_make_reset_step_s": {},
+              "first_make_vec_reset_step_s": {}}
+    for fidelity in FIDELITIES:
+        start = time.perf_counter()
+        env = gym.make(ENV_ID, fidelity=fidelity)
+        env.reset(seed=0)
+        env.step(np.zeros(1, dtype=np.float32))
+        result["first_make_reset_step_s"][fidelity] = time.perf_counter() - start
+        env.close()
+    for fidelity in FIDELITIES:
+        start = time.perf_counter()
+        envs = gym.make_vec(ENV_ID, num_envs=64, vectorization_mode="vector_entry_point", fidelity=fidelity,
+                            info_signals=False)
+        envs.reset(seed=0)
+        envs.step(np.zeros((64, 1), dtype=np.float32))
+        result["first_make_vec_reset_step_s"][fidelity] = time.perf_counter() - start
+        envs.close()
+    first = ", ".join(f"{f} {s:.2f} s" for f, s in result["first_make_reset_step_s"].items())
+    first_vec = ", ".join(f"{f} {s:.2f} s" for f, s in result["first_make_vec_reset_step_s"].items())
+    result["text"] = (f"startup: import aarb_env {result['import_aarb_env_s']:.2f} s; first gym.make + reset + step: {first}; "
+                      f"then make_vec (N = 64) + reset + step: {first_vec}")
+    return result
+
+
+# ----------------------------------------------------------------------------------------------- scalar
+
+def scalar_window(case: Case, seed: int) -> float:
+    """Microseconds per step over ``case.steps`` steps from a fresh episode; ended episodes reset in the loop."""
+    env, action = case.env, case.fixed_action
+    env.reset(seed=seed)
+    start = time.perf_counter()
+    for _ in range(case.steps):
         _, _, terminated, truncated, _ = env.step(action)
         if terminated or truncated:
             env.reset()
-    return (time.perf_counter() - start) / steps * 1e6
+    return (time.perf_counter() - start) / case.steps * 1e6
 
 
-def vector_steps_per_s(envs, steps: int) -> float:
-    envs.reset(seed=0)
-    actions = np.zeros((envs.num_envs, 1), dtype=np.float32)
+def run_scalar(repeats: int, quick: bool) -> list[dict]:
+    steps = 300 if quick else 3000
+    episodes = {"design": 1 if quick else 5, "full": 1 if quick else 5, "nonlinear": 0.25 if quick else 1}
+    zero = lambda env: np.zeros(env.action_space.shape, dtype=env.action_space.dtype)  # noqa: E731
+    cases = [Case("CartPole-v1", lambda: gym.make("CartPole-v1"), lambda env: 0, steps, anchor=True),
+             Case("Pendulum-v1", lambda: gym.make("Pendulum-v1"), zero, steps)]
+    for fidelity in FIDELITIES:
+        length = max(1, int(episodes[fidelity] * episode_steps(fidelity)))
+        for info_signals in (True, False):
+            label = f"{ENV_ID} {fidelity}" + ("" if info_signals else ", info_signals=False")
+            make = (lambda f=fidelity, i=info_signals: gym.make(ENV_ID, fidelity=f, info_signals=i))
+            cases.append(Case(label, make, zero, length))
+    for case in cases:  # warm-up: first calls, caches
+        case.env = case.make()
+        case.fixed_action = case.action(case.env)
+        case.env.reset(seed=0)
+        for _ in range(20):
+            _, _, terminated, truncated, _ = case.env.step(case.fixed_action)
+            if terminated or truncated:
+                case.env.reset()
+    for repeat in range(repeats):  # interleaved: a drift in the machine's speed touches every case alike
+        for case in cases:
+            case.samples.append(scalar_window(case, seed=1 + repeat))
+    anchor = median(cases[0].samples)
+    print()
+    print(f"scalar envs (gymnasium.make), a fixed action, reset on episode end; medians of {repeats}; "
+          f"x CartPole = time per step / CartPole-v1's (lower is faster)")
+    print(f"{'env':44} {'us/step':>9} {'x CartPole':>11} {'steps/repeat':>13}")
+    rows = []
+    for case in cases:
+        us = median(case.samples)
+        print(f"{case.label:44} {us:9.1f} {us / anchor:11.2f} {case.steps:13d}")
+        rows.append({"env": case.label, "us_per_step": us, "ratio_to_cartpole": us / anchor, "steps": case.steps,
+                     "samples_us_per_step": case.samples})
+        case.env.close()
+    return rows
+
+
+# ----------------------------------------------------------------------------------------------- vector
+
+def vector_window(case: Case, seed: int) -> None:
+    """Reset (timed), then ``case.steps`` steps inside the episode (timed)."""
+    envs, actions = case.env, case.fixed_action
     start = time.perf_counter()
-    for _ in range(steps):
-        envs.step(actions)
-    return envs.num_envs * steps / (time.perf_counter() - start)
+    envs.reset(seed=seed)
+    reset_s = time.perf_counter() - start
+    flags = []
+    start = time.perf_counter()
+    for _ in range(case.steps):
+        _, _, terminated, truncated, _ = envs.step(actions)
+        flags.append(terminated)
+        flags.append(truncated)
+    step_s = time.perf_counter() - start
+    case.samples.append(step_s)
+    case.resets.append(reset_s)
+    if not case.anchor and np.any(flags):
+        case.crossed = True
 
 
-def median(fn, repeats: int) -> float:
-    return statistics.median(fn() for _ in range(repeats))
+def vector_steps(kind: str, n: int, length: int, quick: bool) -> int:
+    """Steps per repeat: enough work to time well, fewer on the slow plant, always inside one episode."""
+    if kind == "cartpole":
+        steps = min(5000, max(200, 300_000 // n))
+    elif kind == "nonlinear":
+        steps = min(100, max(10, 40_000 // n))
+    elif kind == "sync":
+        steps = 200
+    else:
+        steps = min(400, max(50, 400_000 // n))
+    if quick:
+        steps = max(5, steps // 5)
+    return min(steps, length - 1)
 
+
+def vector_cases(n: int, lengths: dict, quick: bool, sync: bool) -> list[Case]:
+    zeros = lambda envs: np.zeros(envs.action_space.shape, dtype=envs.action_space.dtype)  # noqa: E731
+    cases = [Case("CartPoleVectorEnv",
+                  lambda: gym.make_vec("CartPole-v1", num_envs=n, vectorization_mode="vector_entry_point"),
+                  zeros, vector_steps("cartpole", n, 10**9, quick), anchor=True)]
+    fidelities = ("design",) if sync else FIDELITIES
+    for fidelity in fidelities:
+        cases.append(Case(f"AARB native {fidelity}",
+                          lambda f=fidelity: gym.make_vec(ENV_ID, num_envs=n, vectorization_mode="vector_entry_point",
+                                                          fidelity=f, info_signals=False),
+                          zeros, vector_steps(fidelity, n, lengths[fidelity], quick)))
+    if n == INFO_SIZE and not sync:
+        cases.append(Case("AARB native design, info_signals=True",
+                          lambda: gym.make_vec(ENV_ID, num_envs=n, vectorization_mode="vector_entry_point",
+                                               fidelity="design", info_signals=True),
+                          zeros, vector_steps("design", n, lengths["design"], quick)))
+    if sync:
+        cases.append(Case("SyncVectorEnv(AARBEnv) design",
+                          lambda: gym.make_vec(ENV_ID, num_envs=n, vectorization_mode="sync", fidelity="design",
+                                               info_signals=False),
+                          zeros, vector_steps("sync", n, lengths["design"], quick)))
+    return cases
+
+
+def run_vector_group(n: int, cases: list[Case], repeats: int, length: int) -> list[dict]:
+    for case in cases:  # warm-up: first calls, caches, the first reset's allocations
+        case.env = case.make()
+        case.fixed_action = case.action(case.env)
+        case.env.reset(seed=0)
+        for _ in range(3):
+            case.env.step(case.fixed_action)
+    for repeat in range(repeats):  # interleaved with the anchor
+        for case in cases:
+            vector_window(case, seed=1000 * (1 + repeat))
+    rows = []
+    anchor = cases[0]
+    anchor_rate = median(n * anchor.steps / s for s in anchor.samples)
+    for case in cases:
+        rates = [n * case.steps / s for s in case.samples]
+        if case.anchor:  # its episodes end every ~10 steps: the autoresets are inside the stepping rate
+            episode_rates = rates
+        else:
+            episode_rates = [n * length / (length * s / case.steps + r) for s, r in zip(case.samples, case.resets)]
+        rate, episode_rate = median(rates), median(episode_rates)
+        reset_us = median(case.resets) / n * 1e6
+        note = "  (an episode ended inside a repeat)" if case.crossed else ""
+        print(f"{n:6d}  {case.label:38} {rate:12,.0f} {rate / anchor_rate:10.3f} {reset_us:12.1f} "
+              f"{episode_rate:12,.0f} {episode_rate / anchor_rate:10.3f} {case.steps:6d}{note}")
+        rows.append({"num_envs": n, "env": case.label, "env_steps_per_s": rate,
+                     "ratio_to_cartpole_vector": rate / anchor_rate, "reset_us_per_car": reset_us,
+                     "episode_env_steps_per_s": episode_rate,
+                     "episode_ratio_to_cartpole_vector": episode_rate / anchor_rate, "steps": case.steps,
+                     "samples_env_steps_per_s": rates, "samples_reset_s": case.resets,
+                     "episode_ended_inside_a_repeat": case.crossed})
+        case.env.close()
+        case.env = None
+    return rows
+
+
+def run_vector(repeats: int, quick: bool, sizes: list[int]) -> list[dict]:
+    lengths = {fidelity: episode_steps(fidelity) for fidelity in FIDELITIES}
+    length = lengths["design"]
+    print()
+    print(f"vector envs, medians of {repeats}: steps/s = env-steps per second inside an episode; reset = us per "
+          f"car of reset(); per episode = env-steps per second over {length} steps and the reset")
+    print("x CartPole = env-steps/s / CartPoleVectorEnv's at the same N, measured interleaved (higher is faster)")
+    print(f"{'N':>6}  {'env':38} {'steps/s':>12} {'x CartPole':>10} {'reset us/car':>12} {'per episode':>12} "
+          f"{'x CartPole':>10} {'steps':>6}")
+    rows = []
+    for n in sizes:
+        rows += run_vector_group(n, vector_cases(n, lengths, quick, sync=False), repeats, length)
+    rows += run_vector_group(SYNC_SIZE, vector_cases(SYNC_SIZE, lengths, quick, sync=True), repeats, length)
+    return rows
+
+
+# ----------------------------------------------------------------------------------------------- main
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--quick", action="store_true", help="fewer steps and repeats (a smoke run)")
-    parser.add_argument("--num-envs", type=int, default=1024)
+    parser.add_argument("--quick", action="store_true", help="a smoke run: fewer steps and repeats, N = 64 and 1024")
+    parser.add_argument("--only", choices=("scalar", "vector"), help="run one part")
+    parser.add_argument("--repeats", type=int, help="repeats per measurement (default 5, quick 2)")
+    parser.add_argument("--sizes", help="comma-separated N of the vector envs (default 64,256,1024,4096)")
+    parser.add_argument("--json", metavar="PATH", help="also write the numbers to PATH (atomically)")
     args = parser.parse_args()
-    repeats, steps = (2, 300) if args.quick else (5, 3000)
-
-    cartpole = median(lambda: us_per_step(gym.make("CartPole-v1"), steps), repeats)
-    print(f"{'env':34} {'us/step':>9} {'ratio to CartPole':>18}")
-    print(f"{'CartPole-v1':34} {cartpole:9.1f} {1.0:18.2f}")
-    for fidelity in ("design", "full", "nonlinear"):
-        n = steps if fidelity != "nonlinear" else max(100, steps // 10)
-        us = median(lambda: us_per_step(gym.make("AARB/Bump-v0", fidelity=fidelity), n), repeats)
-        print(f"{'AARB/Bump-v0 ' + fidelity:34} {us:9.1f} {us / cartpole:18.2f}")
-
-    n_envs = args.num_envs
-    native = gym.make_vec("AARB/Bump-v0", num_envs=n_envs, vectorization_mode="vector_entry_point")
-    native_rate = median(lambda: vector_steps_per_s(native, 50 if args.quick else 500), repeats)
-    lean = gym.make_vec("AARB/Bump-v0", num_envs=n_envs, vectorization_mode="vector_entry_point", info_signals=False)
-    lean_rate = median(lambda: vector_steps_per_s(lean, 50 if args.quick else 500), repeats)
-    sync = gym.vector.SyncVectorEnv([lambda: gym.make("AARB/Bump-v0") for _ in range(n_envs)])
-    sync_rate = median(lambda: vector_steps_per_s(sync, 3 if args.quick else 10), repeats)
-    print()
-    print(f"{'vector env (design), N = ' + str(n_envs):34} {'env-steps/s':>12} {'ratio':>8}")
-    print(f"{'native AARBVectorEnv':34} {native_rate:12,.0f} {native_rate / sync_rate:8.1f}")
-    print(f"{'native, info_signals=False':34} {lean_rate:12,.0f} {lean_rate / sync_rate:8.1f}")
-    print(f"{'SyncVectorEnv':34} {sync_rate:12,.0f} {1.0:8.1f}")
+    repeats = args.repeats or (2 if args.quick else 5)
+    if repeats < 1:
+        parser.error("--repeats must be >= 1")
+    sizes = [int(s) for s in args.sizes.split(",")] if args.sizes else ([64, 1024] if args.quick else list(SIZES))
+    started = time.perf_counter()
+    with single_thread():
+        result = {"benchmark": "env_speed", "args": vars(args), "repeats": repeats}
+        load = load_average()  # before anything runs
+        result["startup"] = startup()
+        result["machine"] = header("env_speed", load)
+        print(result["startup"].pop("text"))
+        if args.only in (None, "scalar"):
+            result["scalar"] = run_scalar(repeats, args.quick)
+        if args.only in (None, "vector"):
+            result["vector"] = run_vector(repeats, args.quick, sizes)
+        print()
+        footer(result["machine"])
+    result["wall_time_s"] = time.perf_counter() - started
+    print(f"wall time {result['wall_time_s']:.0f} s")
+    if args.json:
+        write_json(args.json, result)
+        print(f"wrote {args.json}")
 
 
 if __name__ == "__main__":
