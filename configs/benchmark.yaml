@@ -1,4 +1,4 @@
-# The default benchmark: `aarb bench` (or `make bench`). About 17 minutes on 2 CPU cores.
+# The default benchmark: `aarb bench` (or `make bench`). About 10 minutes on 2 CPU cores.
 #
 # suite: where every policy is evaluated (aarb eval --suite configs/benchmark.yaml uses this section).
 # The thesis's fixed scenarios are deterministic; the seeds vary the sensor noise: white, 0.2 % of each
