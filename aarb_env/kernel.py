@@ -11,6 +11,10 @@ price (``rewards.CostModel``), the episode end (``termination``) and the observa
 Sources of derived entries (``SOURCE_*``): a signal column of the readout is >= 0; the codes below stand
 for what the fleet computes.
 
+The two step loops repeat their few lines of bookkeeping around the period on purpose: shared helpers that
+take the argument tuples cost 60 % of the vector step (numba counts a reference for every array it takes out
+of a tuple, per car).
+
 numba caches each function by its own file: after an edit of ``kernel_nonlinear.py`` delete
 ``aarb_env/__pycache__/kernel.*.nb*`` (or touch this file), or ``step_nonlinear`` keeps the old code
 (numba's documented cache limitation).

@@ -90,6 +90,17 @@ def footer(info: dict) -> None:
     print(f"load average at end:   {format_load(load)}")
 
 
+def finish(result: dict, started: float, json_path) -> None:
+    """The run's closing lines: the load at its end, its wall time, and the JSON file if asked."""
+    print()
+    footer(result["machine"])
+    result["wall_time_s"] = time.perf_counter() - started
+    print(f"wall time {result['wall_time_s']:.0f} s")
+    if json_path:
+        write_json(json_path, result)
+        print(f"wrote {json_path}")
+
+
 def median(values) -> float:
     return float(statistics.median(values))
 

@@ -35,7 +35,7 @@ from typing import Callable  # noqa: E402
 import gymnasium as gym  # noqa: E402
 import numpy as np  # noqa: E402
 
-from bench_common import footer, header, load_average, median, single_thread, write_json  # noqa: E402
+from bench_common import finish, header, load_average, median, single_thread  # noqa: E402
 
 ENV_ID = "AARB/Bump-v0"
 FIDELITIES = ("design", "full", "nonlinear")
@@ -285,13 +285,7 @@ def main() -> None:
             result["scalar"] = run_scalar(repeats, args.quick)
         if args.only in (None, "vector"):
             result["vector"] = run_vector(repeats, args.quick, sizes)
-        print()
-        footer(result["machine"])
-    result["wall_time_s"] = time.perf_counter() - started
-    print(f"wall time {result['wall_time_s']:.0f} s")
-    if args.json:
-        write_json(args.json, result)
-        print(f"wrote {args.json}")
+    finish(result, started, args.json)
 
 
 if __name__ == "__main__":

@@ -34,7 +34,7 @@ from stable_baselines3.common.vec_env import VecEnvWrapper  # noqa: E402
 from agents.config import load  # noqa: E402
 from agents.shipped import resolve  # noqa: E402
 from agents.train import make_env, make_model  # noqa: E402
-from bench_common import footer, header, load_average, median, single_thread, write_json  # noqa: E402
+from bench_common import finish, header, load_average, median, single_thread  # noqa: E402
 
 NONLINEAR = ["env.kwargs.fidelity=nonlinear"]
 
@@ -174,13 +174,7 @@ def main() -> None:
                          "plant": case.plant, "num_envs": case.config.num_envs, "warmup_steps": case.warmup_steps,
                          "ratio_to_design": ratio, **summary, "samples": case.samples})
         result["cases"] = rows
-        print()
-        footer(result["machine"])
-    result["wall_time_s"] = time.perf_counter() - started
-    print(f"wall time {result['wall_time_s']:.0f} s")
-    if args.json:
-        write_json(args.json, result)
-        print(f"wrote {args.json}")
+    finish(result, started, args.json)
 
 
 if __name__ == "__main__":
