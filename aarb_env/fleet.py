@@ -28,7 +28,6 @@ class Fleet:
         self.dt = 1.0 / config.control_hz
         self.params = vehicle_for(config) if params is None else params
         self.sim = simulator_for(config, self.params, self.num_cars)
-        self.driver, self.substeps = self.sim.driver, self.sim.substeps
         self.cost = CostModel(config.weights, self.dt, self.params.actuator.max_roll_torque_nm, config.gamma)
         self.termination_penalty = self.cost.termination_penalty
         self.observation = ObservationModel(config, self.num_cars, self.dt)
@@ -49,10 +48,6 @@ class Fleet:
         self.reference_cost = np.ones(n)
         self.episode_cost = np.zeros(n)
         self.scenarios = [None] * n
-
-    @property
-    def signal_names(self) -> tuple[str, ...]:
-        return self.sim.signal_names
 
     def _kernel_logic(self) -> tuple:
         """The episode logic's constants as the compiled step takes them (``aarb_env.kernel``)."""

@@ -154,6 +154,7 @@ class Simulator:
         self._unit_passive_paths: dict = {}
         self._passive_paths: dict = {}
         self._episode_inputs: dict = {}
+        self._kernel_model = None
         self._allocate(1)
 
     def _path_layer(self, params: VehicleParams) -> tuple[np.ndarray, float]:
@@ -334,9 +335,11 @@ class Simulator:
                 self._delay_line, self.stepper.episode_inputs, self._exo, self._yaw_rate_ref, self._curvature_ahead)
 
     def kernel_model(self) -> tuple:
-        """The model as the compiled step takes it (the stepper's matrices, the driver's path layer)."""
-        return self.stepper.kernel_model(self.driver_gain, float(self.driver_curvature_gain), int(self.delay_steps),
-                                         bool(self.driver.in_loop))
+        """The model as the compiled step takes it (the stepper's matrices, the driver's path layer); built once."""
+        if self._kernel_model is None:
+            self._kernel_model = self.stepper.kernel_model(self.driver_gain, float(self.driver_curvature_gain),
+                                                           int(self.delay_steps), bool(self.driver.in_loop))
+        return self._kernel_model
 
     def driver_buffer(self, car: int) -> np.ndarray:
         """The driver's pending targets, oldest first: entry 0 is applied at this step, the newest
