@@ -46,6 +46,8 @@ Weights:
   W_p,design = W_p,thesis * diag(observation scales) / T_max. This is the one scaling applied to the
   thesis's weights; with it the synthesis succeeds for every tuning. Driver out of the loop the thesis
   has the yaw-rate weighting only, and ``weighting`` is ignored (as in ``lqr``).
+  ``performance_weight_scale`` (the tuning knob) multiplies W_p's gain k; 1 is the default (thesis) design,
+  > 1: performance (the weighted state's integral action) dearer against the torque, a harder controller.
 - W_u (actuator, "a filter for the actuator's rate limitation"): a first-order makeweight with |W_u(0)|
   = 0.1, |W_u| = 1 at the rate-limit frequency rho = max_roll_torque_rate / max_torque (10 rad/s: the
   highest frequency at which a full-amplitude torque can still be followed) and |W_u(inf)| = 2. Its high-
@@ -109,6 +111,7 @@ from aarb_env.config import OBSERVATION_SCALES
 from aarb_env.plant import REDUCED_STATES
 from aarb_env.units import DEG
 from baselines.base import Policy, design_model, thesis_tuning
+from baselines.lqr import check_scale
 
 THESIS_WP: dict[tuple[str, str, str], tuple[str, float, float]] = {
     ("in_loop", "setup1", "roll"): ("roll", 1e6, 0.01),  # table 3.3.1
@@ -280,21 +283,30 @@ class HInf(Policy):
 
     name = "hinf"
 
-    def __init__(self, env, tuning: str = "thesis", weighting: str | None = None):
+    def __init__(self, env, tuning: str = "thesis", weighting: str | None = None,
+                 performance_weight_scale: float = 1.0):
         """``weighting`` defaults to the thesis's recommendation per driver mode (ch. 5, 6.1): ``roll`` with
-        the driver in the loop, ``yaw_rate`` hands off."""
+        the driver in the loop, ``yaw_rate`` hands off. ``performance_weight_scale`` multiplies W_p's gain k
+        (1: the thesis's W_p); a scale for which the synthesis fails raises a ValueError naming it."""
         super().__init__(env)
         if tuning not in TUNINGS:
             raise ValueError(f"tuning={tuning!r}; allowed: {list(TUNINGS)}")
+        self.performance_weight_scale = check_scale("performance_weight_scale", performance_weight_scale)
         if weighting is None:
             weighting = "roll" if self.config.driver == "in_loop" else "yaw_rate"
         self.weighted_state, k, a = thesis_performance_weight(self.config.driver, self.config.setup, weighting)
+        k = k * self.performance_weight_scale
         self.performance_weight = (k, a)
         self.require(REDUCED_STATES + ("yaw_rate_ref",))
         self.scales = np.array([OBSERVATION_SCALES[n] for n in REDUCED_STATES])
         self.P = generalised_plant(self, self.weighted_state, k, a)
         with threadpool_limits(limits=1):  # 30-state problems: BLAS threads only contend (12x slower on a busy machine)
-            self.K, self.gamma_min = synthesise(self.P)
+            try:
+                self.K, self.gamma_min = synthesise(self.P)
+            except (ValueError, slycot.exceptions.SlycotError, np.linalg.LinAlgError) as error:
+                raise ValueError(f"hinf: the synthesis failed for performance_weight_scale="
+                                 f"{self.performance_weight_scale!r} (W_p = {k:.4g}/(s+{a:g}) on "
+                                 f"{self.weighted_state}; {self.config.driver}, {self.config.setup}): {error}") from error
             self.N = self.P.lft(self.K, nu=_N_CON, ny=_N_MEAS)
             self.checks = robustness_checks(self.N)
         self.gamma = self.checks["N"]

@@ -5,6 +5,9 @@ Default weights from the env's reward: roll, yaw-rate error and torque as in ``l
 yaw-rate error is the heading change, so it takes the reward's heading weight. A reward without yaw terms
 (the ``in_loop`` preset) gets the thesis's yaw-rate-weighted ratios Q/R (table 3.3.2: 2e6/0.001 on the
 yaw rate, 2e4/0.001 on its integral) on top of its own R.
+
+``torque_weight_scale`` (the tuning knob): multiplies R after it is chosen (reward or thesis; the ratios
+above use the unscaled R); 1 is the default design, > 1: a costlier torque, a softer controller.
 """
 
 from __future__ import annotations
@@ -14,15 +17,18 @@ import numpy as np
 
 from aarb_env.plant import REDUCED_STATES
 from baselines.base import Policy, design_model
-from baselines.lqr import THESIS_R, check_tuning, reward_weights, thesis_weights
+from baselines.lqr import THESIS_R, check_scale, check_tuning, reward_weights, thesis_weights
 
 
 class LQI(Policy):
+    """LQR with integral action on the yaw-rate error; ``torque_weight_scale`` multiplies R."""
+
     name = "lqi"
 
-    def __init__(self, env, tuning: str = "reward", weighting: str = "yaw_rate"):
+    def __init__(self, env, tuning: str = "reward", weighting: str = "yaw_rate", torque_weight_scale: float = 1.0):
         super().__init__(env)
         check_tuning(tuning)
+        self.torque_weight_scale = check_scale("torque_weight_scale", torque_weight_scale)
         A, B = design_model(self)
         n = A.shape[0]
         yaw = REDUCED_STATES.index("yaw_rate")
@@ -41,7 +47,7 @@ class LQI(Policy):
             if q[yaw] == 0.0 and q[n] == 0.0:
                 q[yaw], q[n] = 2e6 / THESIS_R * R, 2e4 / THESIS_R * R
             Q = np.diag(q)
-        self.Q, self.R = Q, np.atleast_2d(R)
+        self.Q, self.R = Q, np.atleast_2d(R) * self.torque_weight_scale
         self.gain, _, self.closed_loop_poles = control.lqr(A_aug, B_aug, Q, self.R)
         self.state_names = REDUCED_STATES + ("yaw_rate_error_integral",)
         self.require(self.state_names + ("yaw_rate_ref",))

@@ -7,6 +7,9 @@ see (steering-wheel torque, torque rate) are left out. ``tuning="thesis"`` takes
 3.3.1-3.3.6 (R = 0.001) for the env's driver mode and setup; ``weighting`` picks the roll- or the
 yaw-rate-weighted row where the thesis has both (driver in the loop). The yaw-rate state is fed back as
 its error to the yaw-rate reference.
+
+``torque_weight_scale`` (the tuning knob): multiplies R after it is chosen (reward or thesis); 1 is the
+default design, > 1: a costlier torque, a softer controller.
 """
 
 from __future__ import annotations
@@ -42,6 +45,14 @@ def check_tuning(tuning: str) -> None:
         raise ValueError(f"tuning={tuning!r}; allowed: {list(TUNINGS)}")
 
 
+def check_scale(name: str, value) -> float:
+    """``value`` as a float if it is a finite number > 0 (a tuning knob's scale), else a ValueError."""
+    number = isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, (bool, np.bool_))
+    if not number or not np.isfinite(value) or value <= 0:
+        raise ValueError(f"{name}={value!r}; allowed: a finite number > 0 (1 is the default design)")
+    return float(value)
+
+
 def reward_weights(policy: Policy) -> dict[str, float]:
     """The env's reward as weights per squared SI signal; R (the torque's) must be positive."""
     w = quadratic_weights(policy.config.weights)
@@ -52,11 +63,14 @@ def reward_weights(policy: Policy) -> dict[str, float]:
 
 
 class LQR(Policy):
+    """LQR state feedback; ``torque_weight_scale`` multiplies R (see the module docstring)."""
+
     name = "lqr"
 
-    def __init__(self, env, tuning: str = "reward", weighting: str = "roll"):
+    def __init__(self, env, tuning: str = "reward", weighting: str = "roll", torque_weight_scale: float = 1.0):
         super().__init__(env)
         check_tuning(tuning)
+        self.torque_weight_scale = check_scale("torque_weight_scale", torque_weight_scale)
         A, B = design_model(self)
         states = list(REDUCED_STATES)
         if tuning == "thesis":
@@ -71,7 +85,7 @@ class LQR(Policy):
                 states += ["lateral_deviation", "heading"]
                 q = np.append(q, [w.get("lateral_deviation", 0.0), w.get("heading", 0.0)])
             Q, R = np.diag(q), w["roll_torque"]
-        self.Q, self.R = Q, np.atleast_2d(R)
+        self.Q, self.R = Q, np.atleast_2d(R) * self.torque_weight_scale
         self.gain, _, self.closed_loop_poles = control.lqr(A, B, Q, self.R)
         self.state_names = tuple(states)
         self.require(tuple(n for n in states) + ("yaw_rate_ref",))

@@ -19,7 +19,9 @@ exponential), so that
 
 Cost. The env's reward terms that the design model sees, with ``LQR``'s weights (``tuning="reward"``:
 roll, yaw-rate error, lane states on Q, torque on R, from ``aarb_env.rewards.quadratic_weights``; the
-same Q and R are read from an ``LQR`` built on the env, so the two share one source). The env's step cost
+same Q and R are read from an ``LQR`` built on the env, so the two share one source;
+``torque_weight_scale`` (the tuning knob) is passed to it: it multiplies R, in K and in the preview gains
+alike; 1 is the default design, > 1: a costlier torque, a softer controller). The env's step cost
 is dt (x[k+1]' Q x[k+1] + u[k]' R u[k]); over an infinite horizon that is the standard discrete cost
 sum x[k]' Q x[k] + u[k]' R u[k] up to the constant x[0]' Q x[0] (the factor dt changes no gain). As in
 ``LQR`` the torque-rate and steering-wheel-torque terms are left out.
@@ -79,7 +81,7 @@ from aarb_env.config import PREVIEW_POINTS
 from aarb_env.plant import GRAVITY_MPS2, ROAD_INPUTS, ROAD_RATE_INPUTS, reduced_model
 from aarb_env.roads import SIDES
 from baselines.base import Policy, design_model, with_lane
-from baselines.lqr import LQR
+from baselines.lqr import LQR, check_scale
 
 ROAD_HOLDS = ("ramp", "zoh")
 _CACHE_LIMIT = 5_000_000
@@ -108,8 +110,10 @@ def discretise(A: np.ndarray, B: np.ndarray, B_height: np.ndarray, B_rate: np.nd
 class PreviewLQR(Policy):
     name = "preview_lqr"
 
-    def __init__(self, env, tuning: str = "reward", weighting: str = "roll", road_hold: str = "ramp"):
+    def __init__(self, env, tuning: str = "reward", weighting: str = "roll", road_hold: str = "ramp",
+                 torque_weight_scale: float = 1.0):
         super().__init__(env)
+        self.torque_weight_scale = check_scale("torque_weight_scale", torque_weight_scale)
         if road_hold not in ROAD_HOLDS:
             raise ValueError(f"road_hold={road_hold!r}; allowed: {list(ROAD_HOLDS)}")
         if self.config.preview_s <= 0:
@@ -121,7 +125,8 @@ class PreviewLQR(Policy):
         if missing:
             raise ValueError(f"{self.name} needs the preview entries {missing} in the observation; make the env "
                              f"with preview_s > 0 (it has preview_s={self.config.preview_s})")
-        self.lqr = LQR(env, tuning=tuning, weighting=weighting)  # the weights, states and yaw-rate error
+        # the weights (R scaled), states and yaw-rate error
+        self.lqr = LQR(env, tuning=tuning, weighting=weighting, torque_weight_scale=self.torque_weight_scale)
         self.state_names, self.Q, self.R = self.lqr.state_names, self.lqr.Q, self.lqr.R
         self._preview_columns = (left, right)
         self.road_hold = road_hold

@@ -87,7 +87,7 @@ def test_make_rejects_unknown_names_and_options():
     env = gym.make("AARB/Bump-v0")
     with pytest.raises(ValueError, match=r"unknown baseline 'pid'; known: \['passive', 'lqr'"):
         baselines.make("pid", env)
-    with pytest.raises(ValueError, match=r"unknown option\(s\) \['gain'\] for 'lqr'; allowed: \['tuning', 'weighting'\]"):
+    with pytest.raises(ValueError, match=r"unknown option\(s\) \['gain'\] for 'lqr'; allowed: \['tuning', 'weighting', 'torque_weight_scale'\]"):
         baselines.make("lqr", env, gain=3)
     with pytest.raises(ValueError, match=r"tuning='magic'; allowed: \['reward', 'thesis'\]"):
         baselines.make("lqr", env, tuning="magic")
