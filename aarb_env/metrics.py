@@ -82,10 +82,10 @@ class EpisodeLog:
         return {name: self._signal(name, car) for name in SERIES}
 
 
-def run_episode(env, policy, seed: int, series: bool = False):
+def run_episode(env, policy, seed: int, series: bool = False, options: dict | None = None):
     """Drive one episode of ``env`` with ``policy`` (the predict/reset interface) and return its KPIs
-    (and, with ``series``, the time series of ``SERIES`` as a dict of arrays)."""
-    obs, _ = env.reset(seed=seed)
+    (and, with ``series``, the time series of ``SERIES`` as a dict of arrays); ``options`` go to ``reset``."""
+    obs, _ = env.reset(seed=seed, options=options)
     policy.reset()
     log = EpisodeLog(env.unwrapped.dt, keep_series=series)
     while True:
@@ -96,13 +96,15 @@ def run_episode(env, policy, seed: int, series: bool = False):
             return (log.kpis(), log.series()) if series else log.kpis()
 
 
-def run_episodes(venv, policy, seeds: list[int], series: bool = False):
+def run_episodes(venv, policy, seeds: list[int], series: bool = False, scenarios: list | None = None):
     """One episode per car of the native vector env ``venv`` (``len(seeds)`` cars, car i reset with
     ``seeds[i]``, so it drives the same episode as a scalar env reset with that seed), all cars stepped
-    together. Returns the list of KPIs per seed (and, with ``series``, the list of time series)."""
+    together; ``scenarios`` (one per car) replaces the drawn ones (``reset(options={"scenario": ...})``).
+    Returns the list of KPIs per seed (and, with ``series``, the list of time series)."""
     if len(seeds) != venv.num_envs:
         raise ValueError(f"{len(seeds)} seeds for a vector env of {venv.num_envs} cars")
-    obs, _ = venv.reset(seed=list(seeds))
+    options = None if scenarios is None else {"scenario": list(scenarios)}
+    obs, _ = venv.reset(seed=list(seeds), options=options)
     policy.reset()
     log = EpisodeLog(venv.fleet.dt, num_cars=venv.num_envs, keep_series=series)
     running = np.ones(venv.num_envs, dtype=bool)

@@ -21,7 +21,12 @@ def normalised_score(cost, passive_cost, floor_cost):
     return float(score) if np.ndim(score) == 0 else score
 
 
-def gap_ok(passive_cost, floor_cost, min_ratio=1.3):
+MIN_GAP_RATIO = 1.3
+"""A gap is normalised only where the passive car costs at least this many times the floor (a smaller gap
+would amplify noise: the report's discrimination criterion)."""
+
+
+def gap_ok(passive_cost, floor_cost, min_ratio=MIN_GAP_RATIO):
     """True where the gap is big enough to normalise: both finite, floor > 0, passive >= min_ratio * floor."""
     passive, floor = np.asarray(passive_cost, float), np.asarray(floor_cost, float)
     ok = np.isfinite(passive) & np.isfinite(floor) & (floor > 0) & (passive >= min_ratio * floor)

@@ -1,22 +1,27 @@
-"""``aarb bench``: the benchmark in one command - train the learned agents, evaluate them against the
-classical baselines on the thesis's scenarios, write the report.
+"""``aarb bench``: the benchmark in one command, under the evaluation protocol - train the learned agents with
+several seeds, select their checkpoints and tune the classical baselines on the validation split, evaluate
+everything on the test split (the thesis's scenarios and the held-out mixed episodes), write the report.
 
-A benchmark file (``configs/benchmark.yaml`` by default) holds the evaluation ``suite`` (see
-``agents.suite``), the ``agents`` to train (each: a ``label``, a training ``config`` relative to the
-benchmark file, a ``total_timesteps`` budget, the kinematic ``setups`` to train it for and any ``set``
-overrides), the number of parallel ``workers``, and a ``quick`` section (a smaller suite and per-algorithm
-overrides for a smoke test of about a minute).
+A benchmark file (``configs/benchmark.yaml`` by default) holds the evaluation ``suite`` (the test split; see
+``agents.suite``), the training ``seeds`` (a count or a list), the ``validation`` split (``episodes``, optional
+``seed``; ``agents.splits``), the baselines to ``tune`` (``agents.tuning``), the ``agents`` to train (each: a
+``label``, a training ``config`` relative to the benchmark file, a ``total_timesteps`` budget, the kinematic
+``setups`` to train it for and any ``set`` overrides), the number of parallel ``workers``, and a ``quick`` section
+(a smaller suite, fewer seeds and per-algorithm overrides for a smoke test of a few minutes).
 
-Everything goes to ``<output_dir>/bench-<timestamp>/``: ``train/<label>_<driver>_<setup>/`` (one run
-directory per trained agent, with its TensorBoard logs), ``benchmark.yaml`` (the resolved benchmark),
-``results.csv``, ``results.json``, ``series.npz``, ``report.md`` and ``figures/``. Trainings run in
-``workers`` processes (one torch thread each). ``--resume BENCH_DIR`` skips finished trainings, resumes
-interrupted ones from their checkpoints and evaluates again.
+Everything goes to ``<output_dir>/bench-<timestamp>/``: ``splits.json`` (every split's episodes and hash),
+``references/`` (the validation split's passive and clairvoyant costs per env, shared by the trainings),
+``train/<label>_<driver>_<setup>_s<seed>/`` (one run directory per training, with its TensorBoard logs),
+``tuning.json``, ``benchmark.yaml`` (the resolved benchmark), ``results.csv``, ``results.json``, ``protocol.json``,
+``series.npz``, ``report.md`` and ``figures/``. Trainings run in ``workers`` processes (one torch thread each).
+``--resume BENCH_DIR`` skips finished trainings, resumes interrupted ones from their checkpoints, keeps the tuning
+and finished cells, and refuses a best model chosen on another split.
 """
 
 from __future__ import annotations
 
 import copy
+import dataclasses
 import json
 import multiprocessing
 import sys
@@ -36,15 +41,19 @@ from agents.config import ALGO_PARAMS, ConfigError, parse  # noqa: E402
 from agents.config import _Reader as Reader  # noqa: E402
 from agents.config_files import read_config, read_yaml, set_key_path  # noqa: E402
 from agents.evaluate import evaluate  # noqa: E402
-from agents.io import new_run_dir, write_atomic_text  # noqa: E402
+from agents.io import HISTORY, new_run_dir, read_selection, write_atomic_text  # noqa: E402
 from agents.policy_spec import AgentRun, PolicySpec, parse_policies  # noqa: E402
-from agents.report import discrimination_line, summarize, summary_markdown, write_report  # noqa: E402
+from agents.protocol import score_rows  # noqa: E402
+from agents.report import protocol_text, write_report  # noqa: E402
 from agents.results import write_results  # noqa: E402
 from agents.shipped import default_benchmark, resolve  # noqa: E402
+from agents.splits import MAX_EPISODES, Split, check_disjoint, write_manifests  # noqa: E402
 from agents.suite import Suite, parse_suite  # noqa: E402
+from agents.tuning import GRID, SUFFIX, TUNING_FIDELITY, tune_all, tuned_options, tuning_env  # noqa: E402
+from agents.validation import prepare_references  # noqa: E402
 
 DEFAULT_BENCHMARK = default_benchmark()
-BENCH_KEYS = ("suite", "agents", "workers", "output_dir", "quick")
+BENCH_KEYS = ("suite", "agents", "workers", "output_dir", "quick", "seeds", "validation", "tune")
 AGENT_KEYS = ("label", "config", "total_timesteps", "setups", "set")
 
 
@@ -56,6 +65,7 @@ class AgentTraining:
     name: str
     config: dict
     source: str
+    seed: int = 0
 
     @property
     def env(self) -> EnvConfig:
@@ -70,6 +80,14 @@ class Benchmark:
     workers: int = 2
     output_dir: str = "runs"
     source: str = "<benchmark>"
+    seeds: tuple = (0, 1, 2)
+    validation: Split = field(default_factory=lambda: Split("validation", 16))
+    tune: tuple = ()
+    """The baselines that also play tuned on the validation split (``<name>_tuned``)."""
+
+    def manifests(self) -> dict:
+        """Every split: validation, the fixed test scenarios and the held-out test episodes, with hashes."""
+        return {"validation": self.validation.manifest(), **self.suite.manifests()}
 
 
 def _with(data: dict, overrides: dict, source: str) -> dict:
@@ -80,14 +98,45 @@ def _with(data: dict, overrides: dict, source: str) -> dict:
     return data
 
 
-def load_benchmark(path: "str | Path" = DEFAULT_BENCHMARK, quick: bool = False) -> Benchmark:
-    """Validate a benchmark file (errors name the file and the key path) and resolve its trainings."""
+def _seeds(reader, key: str, value) -> tuple:
+    """Training seeds from a count N (0 .. N-1) or a list of distinct seeds."""
+    if isinstance(value, int) and not isinstance(value, bool):
+        if not 1 <= value <= 1000:
+            reader.fail(key, f"{value!r}; allowed: a number of training seeds in [1, 1000] or a list of seeds")
+        return tuple(range(value))
+    if not isinstance(value, list) or not value or len(set(value)) != len(value):
+        reader.fail(key, f"{value!r}; allowed: a number of training seeds >= 1 or a list of distinct seeds")
+    for i, seed in enumerate(value):
+        reader.check(f"{key}[{i}]", seed, int, 0, 2**31 - 1)
+    return tuple(value)
+
+
+def load_benchmark(path: "str | Path" = DEFAULT_BENCHMARK, quick: bool = False, seeds: int | None = None) -> Benchmark:
+    """Validate a benchmark file (errors name the file and the key path) and resolve its trainings, one per
+    agent x setup x training seed (``seeds`` overrides the file's)."""
     path = Path(path)
     top = Reader(str(path), read_yaml(path, "benchmark"))
     top.known(BENCH_KEYS)
     suite_data = top.get("suite", dict, default={})
     quick_reader = top.sub("quick")
-    quick_reader.known(("suite", "set", "setups"))
+    quick_reader.known(("suite", "set", "setups", "seeds", "tune", "validation"))
+    if seeds is not None:
+        training_seeds = _seeds(Reader("--seeds", {"seeds": seeds}), "seeds", seeds)
+    elif quick and "seeds" in quick_reader.data:
+        training_seeds = _seeds(quick_reader, "quick.seeds", quick_reader.data["seeds"])
+    else:
+        training_seeds = _seeds(top, "seeds", top.data.get("seeds", 3))
+    validation_reader = quick_reader.sub("validation") if quick and "validation" in quick_reader.data else top.sub("validation")
+    validation_reader.known(("episodes", "seed"))
+    try:
+        validation = Split("validation", validation_reader.get("episodes", int, 16, 1, MAX_EPISODES),
+                           validation_reader.get("seed", (int, type(None)), default=None))
+    except ValueError as error:
+        validation_reader.fail(validation_reader.key("seed"), str(error))
+    tune_reader = quick_reader if quick and "tune" in quick_reader.data else top
+    tune = tune_reader.get("tune", list, default=[])
+    for i, name in enumerate(tune):
+        tune_reader.check(tune_reader.key(f"tune[{i}]"), name, str, choices=sorted(GRID))
     per_algo = quick_reader.get("set", dict, default={}) if quick else {}
     for algo_name in per_algo:
         quick_reader.check(f"quick.set.{algo_name}", algo_name, str, choices=sorted(ALGO_PARAMS))
@@ -95,6 +144,11 @@ def load_benchmark(path: "str | Path" = DEFAULT_BENCHMARK, quick: bool = False) 
     if quick:
         suite_data = {**suite_data, **quick_reader.get("suite", dict, default={})}
     suite = parse_suite(suite_data, f"{path}: suite")
+    if suite.heldout:
+        try:
+            check_disjoint(validation, suite.test_split, training_seeds)
+        except ValueError as error:
+            top.fail("validation", str(error))
     quick_setups = quick_reader.get("setups", list, default=None) if quick else None
     trainings, names = [], set()
     agents = top.get("agents", list, default=[])
@@ -120,22 +174,27 @@ def load_benchmark(path: "str | Path" = DEFAULT_BENCHMARK, quick: bool = False) 
             if budget is not None:
                 resolved["total_timesteps"] = budget
             resolved = _with(resolved, per_algo.get(algo_name, {}), f"{path}: quick.set.{algo_name}")
+            resolved.setdefault("eval", {}).update(validation_episodes=validation.count)
+            if validation.seed is not None:
+                resolved["eval"]["validation_seed"] = validation.seed
             driver = parse(copy.deepcopy(resolved), f"{path}: agents[{i}] ({config_path.name}, {setup})").env.driver
-            name = f"{label}_{driver}_{setup}"
-            if name in names:
+            if f"{label}_{driver}_{setup}" in names:
                 reader.fail(reader.key("label"), f"{label!r} is trained twice for {driver}/{setup}")
-            names.add(name)
-            resolved["name"] = name
-            trainings.append(AgentTraining(label, name, resolved, str(config_path)))
+            names.add(f"{label}_{driver}_{setup}")
+            for seed in training_seeds:
+                name = f"{label}_{driver}_{setup}_s{seed}"
+                trainings.append(AgentTraining(label, name, {**copy.deepcopy(resolved), "name": name, "seed": seed},
+                                               str(config_path), seed))
     return Benchmark(suite=suite, trainings=trainings, workers=top.get("workers", int, 2, 1, 64),
-                     output_dir=top.get("output_dir", str, "runs"), source=str(path))
+                     output_dir=top.get("output_dir", str, "runs"), source=str(path), seeds=training_seeds,
+                     validation=validation, tune=tuple(tune))
 
 
 # --- training ---------------------------------------------------------------------------------------------
 
 def _train_task(args) -> dict:
     """Train (or resume, or skip when finished) one agent in a worker process; its log goes to train.log."""
-    config_dict, run_dir = args
+    config_dict, run_dir, reference_cache = args
     from agents.train import train
 
     run_dir = Path(run_dir)
@@ -150,13 +209,13 @@ def _train_task(args) -> dict:
             log_file.write(line + "\n")
             log_file.flush()
 
-        train(config, run_dir=run_dir, resume=resume, progress_bar=False, log=log)
+        train(config, run_dir=run_dir, resume=resume, progress_bar=False, log=log, reference_cache=Path(reference_cache))
     return {**json.loads(summary_file.read_text()), "run_dir": str(run_dir), "skipped": False}
 
 
 def train_agents(bench: Benchmark, bench_dir: Path, log=print) -> list[dict]:
     """Every training of the benchmark, ``bench.workers`` at a time; their summaries in benchmark order."""
-    tasks = [(t.config, str(bench_dir / "train" / t.name)) for t in bench.trainings]
+    tasks = [(t.config, str(bench_dir / "train" / t.name), str(bench_dir / "references")) for t in bench.trainings]
     results: list = [None] * len(tasks)
     if not tasks:
         return []
@@ -169,30 +228,47 @@ def train_agents(bench: Benchmark, bench_dir: Path, log=print) -> list[dict]:
             results[i] = future.result()
             r, t = results[i], bench.trainings[i]
             state = "already trained" if r["skipped"] else f"{r['wall_time_s']:.0f} s, {r['env_steps_per_s']:,.0f} env-steps/s"
-            log(f"trained {t.name}: {r['steps']:,} steps ({state}); best training score {r['best_score']:.3g}")
+            log(f"trained {t.name}: {r['steps']:,} steps ({state}); best validation IQM {r['best_validation_iqm']:.3g}")
     return results
 
 
 # --- the benchmark ----------------------------------------------------------------------------------------
 
-def policy_specs(bench: Benchmark, bench_dir: Path) -> list[PolicySpec]:
-    """The suite's baselines, then one policy per agent label (its runs for every driver mode and setup)."""
+def policy_specs(bench: Benchmark, bench_dir: Path, tuned: dict | None = None) -> list[PolicySpec]:
+    """The suite's baselines, the tuned baselines (``tuned``: {name: options per setup/driver}), then one
+    policy per agent label (its runs for every driver mode, setup and training seed)."""
     specs = parse_policies(bench.suite.policies)
+    for name, options in (tuned or {}).items():
+        specs.append(PolicySpec(f"{name}{SUFFIX}", baseline=name, options=options))
     labels = list(dict.fromkeys(t.label for t in bench.trainings))
     for label in labels:
-        runs = tuple(AgentRun(bench_dir / "train" / t.name, t.env)
+        runs = tuple(AgentRun(bench_dir / "train" / t.name, t.env, t.seed)
                      for t in bench.trainings if t.label == label)
         specs.append(PolicySpec(label, runs))
     return specs
 
 
+def check_selections(bench: Benchmark, bench_dir: Path) -> None:
+    """ConfigError naming the run when a trained agent's best model was not chosen on the benchmark's
+    validation split (a run directory from elsewhere, or a checkpoint chosen on the test scenarios)."""
+    expected = bench.validation.sha256
+    for t in bench.trainings:
+        run_dir = bench_dir / "train" / t.name
+        selection = read_selection(run_dir)
+        if selection is None or selection.get("split_sha256") != expected:
+            found = "no selection record" if selection is None else f"split {selection.get('split_sha256', '?')[:12]}"
+            raise ConfigError(f"{run_dir}: its best model was chosen on {found}, not on the benchmark's validation "
+                              f"split {expected[:12]}; delete {run_dir / 'best'} and resume to select again")
+
+
 def _training_table(bench: Benchmark, summaries: list[dict]) -> str:
-    lines = ["| agent | config | driver | setup | trained on | steps | wall time [s] | env-steps/s | best training score |",
-             "|---|---|---|---|---|---|---|---|---|"]
+    lines = ["| agent | config | driver | setup | seed | trained on | steps | wall time [s] | env-steps/s | "
+             "best validation IQM |", "|---|---|---|---|---|---|---|---|---|---|"]
     for t, s in zip(bench.trainings, summaries):
         env = t.env
-        lines.append(f"| {t.label} | {Path(t.source).name} | {env.driver} | {env.setup} | {env.fidelity} | "
-                     f"{s['steps']:,} | {s['wall_time_s']:.0f} | {s['env_steps_per_s']:,.0f} | {s['best_score']:.3g} |")
+        lines.append(f"| {t.label} | {Path(t.source).name} | {env.driver} | {env.setup} | {t.seed} | {env.fidelity} | "
+                     f"{s['steps']:,} | {s['wall_time_s']:.0f} | {s['env_steps_per_s']:,.0f} | "
+                     f"{s['best_validation_iqm']:.3g} |")
     return "\n".join(lines)
 
 
@@ -203,56 +279,141 @@ def resolved_benchmark(bench_dir: Path) -> tuple[Benchmark, bool]:
         raise ConfigError(f"{bench_dir}: not a benchmark directory (missing benchmark.yaml)")
     try:
         data = yaml.safe_load(resolved_file.read_text())
-        trainings = [AgentTraining(t["label"], t["name"], t["config"], t.get("source", "")) for t in data["trainings"]]
+        trainings = [AgentTraining(t["label"], t["name"], t["config"], t.get("source", ""), int(t["seed"]))
+                     for t in data["trainings"]]
+        validation = data["validation"]
         bench = Benchmark(suite=parse_suite(data["suite"], str(resolved_file)), trainings=trainings,
-                          workers=int(data["workers"]), source=data["source"])
-    except (yaml.YAMLError, KeyError, TypeError) as error:
+                          workers=int(data["workers"]), source=data["source"], seeds=tuple(data["seeds"]),
+                          validation=Split("validation", int(validation["episodes"]), validation.get("seed")),
+                          tune=tuple(data.get("tune", ())))
+    except (yaml.YAMLError, KeyError, TypeError, ValueError) as error:
         raise ConfigError(f"{resolved_file}: unreadable ({error})") from None
     return bench, bool(data.get("quick", False))
 
 
+def _references_envs(bench: Benchmark) -> list:
+    """Every env the validation split is driven on: each training's, and the tuning envs."""
+    envs = [t.env for t in bench.trainings]
+    return envs + [tuning_env(e) for e in _tuning_envs(bench).values()] if bench.tune else envs
+
+
+def _tuning_envs(bench: Benchmark) -> dict:
+    """{"<setup>/<driver>": env} of the suite's groups, as the classical baselines drive them (mixed)."""
+    cells = {(c.setup, c.driver): c for c in bench.suite.cells()}
+    return {f"{setup}/{driver}": dataclasses.replace(bench.suite.cell_env(cell), scenario="mixed")
+            for (setup, driver), cell in cells.items()}
+
+
+def tune_baselines(bench: Benchmark, bench_dir: Path, log=print) -> dict:
+    """The tuned baselines' options (``agents.tuning``), from ``tuning.json`` when a resumed benchmark has it."""
+    path = bench_dir / "tuning.json"
+    if not bench.tune:
+        return {}
+    if path.is_file():
+        saved = json.loads(path.read_text())
+        if saved.get("validation_sha256") == bench.validation.sha256:
+            return tuned_options(saved["tunings"])
+    start = time.perf_counter()
+    tunings = tune_all(list(bench.tune), _tuning_envs(bench), bench.validation, bench_dir / "references", bench.workers)
+    write_atomic_text(path, json.dumps({"validation_sha256": bench.validation.sha256, "fidelity": TUNING_FIDELITY,
+                                        "tunings": tunings}, indent=1))
+    log(f"tuned {', '.join(bench.tune)} on the validation split ({TUNING_FIDELITY}) in {time.perf_counter() - start:.0f} s")
+    return tuned_options(tunings)
+
+
+def _tuning_table(bench_dir: Path) -> str:
+    path = bench_dir / "tuning.json"
+    if not path.is_file():
+        return "(no tuned baselines)"
+    tunings = json.loads(path.read_text())["tunings"]
+    lines = ["| baseline | setup / driver | knob | validation IQM per value | chosen |", "|---|---|---|---|---|"]
+    for name, by_key in tunings.items():
+        for key, r in by_key.items():
+            values = ", ".join(f"{v:g}: {'fails' if s is None else format(s, '.3g')}" for v, s in zip(r["values"], r["iqm"]))
+            lines.append(f"| {name} | {key} | {r['option']} | {values} | {r['best']:g} |")
+    return "\n".join(lines)
+
+
+def _splits_table(manifests: dict) -> str:
+    lines = ["| split | episodes | sha256 |", "|---|---|---|"]
+    for name, m in manifests.items():
+        lines.append(f"| {name} | {len(m['episodes'])} | `{m['sha256'][:16]}` |")
+    return "\n".join(lines)
+
+
+def _histories(bench: Benchmark, bench_dir: Path) -> dict:
+    """{"<driver>/<setup> (<fidelity>)": {label: [validation history per training seed]}} of the trainings."""
+    out: dict = {}
+    for t in bench.trainings:
+        path = bench_dir / "train" / t.name / HISTORY
+        if path.is_file():
+            env = t.env
+            panel = out.setdefault(f"{env.driver}/{env.setup}", {})
+            panel.setdefault(f"{t.label} ({env.fidelity})", []).append(json.loads(path.read_text())["evaluations"])
+    return out
+
+
 def run_benchmark(path: "str | Path" = DEFAULT_BENCHMARK, quick: bool = False, output_dir: str | None = None,
-                  resume: "str | Path | None" = None, log=print) -> Path:
-    """Train, evaluate and report; returns the report's path."""
+                  resume: "str | Path | None" = None, seeds: int | None = None, log=print) -> Path:
+    """Train, tune, evaluate and report; returns the report's path."""
     start = time.perf_counter()
     if resume is not None:
         bench_dir = Path(resume)
         bench, quick = resolved_benchmark(bench_dir)
     else:
-        bench = load_benchmark(path, quick=quick)
+        bench = load_benchmark(path, quick=quick, seeds=seeds)
         root = Path(output_dir or bench.output_dir)
         bench_dir = new_run_dir(root, "bench", tag="quick" if quick else "")
         resolved = {"source": bench.source, "quick": quick, "suite": bench.suite.to_dict(), "workers": bench.workers,
-                    "trainings": [{"label": t.label, "name": t.name, "source": t.source, "config": t.config}
-                                  for t in bench.trainings]}
+                    "seeds": list(bench.seeds), "tune": list(bench.tune),
+                    "validation": {"episodes": bench.validation.count, "seed": bench.validation.seed},
+                    "trainings": [{"label": t.label, "name": t.name, "seed": t.seed, "source": t.source,
+                                   "config": t.config} for t in bench.trainings]}
         write_atomic_text(bench_dir / "benchmark.yaml", yaml.safe_dump(resolved, sort_keys=False))
-    log(f"benchmark {bench_dir}: {len(bench.trainings)} trainings, {len(bench.suite.cells())} cells x "
-        f"{len(bench.suite.policies) + len({t.label for t in bench.trainings})} policies x {len(bench.suite.seeds)} seeds")
+    manifests = bench.manifests()
+    write_manifests(bench_dir, manifests)
+    log(f"benchmark {bench_dir}: {len(bench.trainings)} trainings ({len(bench.seeds)} seeds each), "
+        f"{len(bench.suite.cells())} cells; splits: " + ", ".join(f"{n} {m['sha256'][:12]}" for n, m in manifests.items()))
     train_start = time.perf_counter()
+    prepare_references(_references_envs(bench), bench.validation, bench_dir / "references", bench.workers, log=log)
     summaries = train_agents(bench, bench_dir, log=log)
+    check_selections(bench, bench_dir)
     train_s = time.perf_counter() - train_start
     eval_start = time.perf_counter()
-    specs = policy_specs(bench, bench_dir)
+    tuned = tune_baselines(bench, bench_dir, log=log)
+    specs = policy_specs(bench, bench_dir, tuned)
     rows, series = evaluate(bench.suite, specs, workers=bench.workers, log=log, cache_dir=bench_dir / "cells")
     eval_s = time.perf_counter() - eval_start
+    rows = score_rows(rows)
     total_s = time.perf_counter() - start
     meta = {"wall_time_s": {"training": train_s, "evaluation": eval_s, "total": total_s},
-            "trainings": [{"label": t.label, "name": t.name, **s} for t, s in zip(bench.trainings, summaries)]}
+            "splits": {n: m["sha256"] for n, m in manifests.items()}, "training_seeds": list(bench.seeds),
+            "trainings": [{"label": t.label, "name": t.name, "seed": t.seed, **s}
+                          for t, s in zip(bench.trainings, summaries)]}
     write_results(bench_dir, bench.suite, specs, rows, series, meta=meta)
-    summary = summarize(rows)
     preamble = "\n".join([
         f"`aarb bench{' --quick' if quick else ''}` ({bench.source}); wall time {total_s:.0f} s "
-        f"(training {train_s:.0f} s, evaluation {eval_s:.0f} s, {bench.workers} workers).", "",
+        f"(training {train_s:.0f} s, tuning and evaluation {eval_s:.0f} s, {bench.workers} workers); "
+        f"{len(bench.seeds)} training seeds per agent ({', '.join(map(str, bench.seeds))}), every one reported.", "",
+        "## Splits", "",
+        "Training draws `mixed` episodes from the cars' own generators; checkpoints are selected and the tuned "
+        "baselines tuned on the validation split; the test is the thesis's fixed scenarios and the held-out `mixed` "
+        "episodes, which no training or selection saw (`splits.json` lists every episode).", "",
+        _splits_table(manifests), "",
         "## Trained agents", "",
-        "Best training score: the run's best evaluation (penalised cost / clairvoyant on its training fidelity and "
-        "evaluation scenarios), the checkpoint evaluated here.", "",
+        "Best validation IQM: the normalised score (0 passive, 1 clairvoyant) of the checkpoint evaluated here, on "
+        "the validation split of its training fidelity.", "",
         _training_table(bench, summaries) if bench.trainings else "(none)", "",
-        f"TensorBoard: `tensorboard --logdir {bench_dir / 'train'}`.",
+        f"TensorBoard: `tensorboard --logdir {bench_dir / 'train'}`.", "",
+        "## Tuned baselines", "",
+        f"Each knob's grid on the validation split ({TUNING_FIDELITY} fidelity; IQM of the normalised score); the chosen "
+        "value drives every test cell of that setup and driver mode.", "",
+        _tuning_table(bench_dir),
     ])
-    report = write_report(bench_dir, summary, series, bench.suite, title="aarb-gym benchmark", preamble=preamble)
+    report = write_report(bench_dir, rows, series, bench.suite, title="aarb-gym benchmark", preamble=preamble,
+                          histories=_histories(bench, bench_dir))
     log("")
-    log(summary_markdown(summary))
-    log("\n" + discrimination_line(summary))
+    log(protocol_text(rows))
     log(f"\nreport: {report} ({total_s:.0f} s)")
     return report
 
@@ -260,8 +421,9 @@ def run_benchmark(path: "str | Path" = DEFAULT_BENCHMARK, quick: bool = False, o
 def main_args(args) -> int:
     try:
         benchmark = resolve(args.benchmark, "benchmark") if args.benchmark else DEFAULT_BENCHMARK
-        run_benchmark(benchmark, quick=args.quick, output_dir=args.output_dir,
-                      resume=args.resume)
+        if args.seeds is not None and args.resume:
+            raise ConfigError("--seeds and --resume: a resumed benchmark keeps its seeds")
+        run_benchmark(benchmark, quick=args.quick, output_dir=args.output_dir, resume=args.resume, seeds=args.seeds)
     except ConfigError as error:
         print(f"aarb bench: error: {error}", file=sys.stderr)
         return 2

@@ -1,25 +1,33 @@
-"""Training callbacks: checkpoints, and TensorBoard dashboards of evaluation KPIs next to the classical baselines.
+"""Training callbacks: checkpoints, checkpoint selection on the validation split, and TensorBoard dashboards.
 
 ``ManifestCheckpointCallback`` is SB3's ``CheckpointCallback`` (every ``save_freq`` calls, model, replay buffer
 and VecNormalize statistics under SB3's file names) writing through ``agents.io``: each file atomically, the
 manifest last, so that a run killed mid-write resumes from the previous complete checkpoint.
 
-Per evaluation, for every evaluation scenario (the training env's driver, setup, fidelity and gamma, its own
-scenario replaced, rewards unnormalised): the episode return, each named reward term
-(``rewards/<scenario>/<term>``), and the KPIs (``eval/<scenario>/<kpi>``: peak roll [deg], RMS yaw-rate
-error [deg/s], peak lateral deviation [m], RMS steering-wheel torque [N m], roll-torque energy, ``cost`` =
-the running cost and ``penalised_cost`` = the running cost plus any early-termination penalty); the score
-``eval/score`` = mean over scenarios of the penalised cost as a ratio to the clairvoyant floor's.
+``EvaluationCallback``, every ``eval.every_steps`` env steps (and at the start and the end):
 
-The baselines' values on the same scenarios and seeds are written once as their own TensorBoard runs
+- **Validation** (what selects): the agent on the frozen validation split (``eval.validation_episodes`` episodes
+  of ``mixed``, ``agents.splits``) on the training env; ``validation/iqm`` = the IQM of the per-episode
+  normalised score (0 passive, 1 the clairvoyant floor; ``agents.validation``). The best IQM's model goes to
+  ``best/`` with ``best/selection.json`` (the split's hash, the step, the IQM); every evaluation's scores go to
+  ``validation.json`` (the sample-efficiency curve). With ``eval.patience`` > 0 the training stops after that many
+  evaluations without a better IQM. The split never holds a test episode.
+- **Monitoring** (never selects): the thesis's scenarios ``eval.scenarios`` (the training env's driver, setup,
+  fidelity and gamma, rewards unnormalised): the return, each reward term (``rewards/<scenario>/<term>``) and the
+  KPIs (``eval/<scenario>/<kpi>``: peak roll [deg], RMS yaw-rate error [deg/s], peak lateral deviation [m], RMS
+  steering-wheel torque [N m], roll-torque energy, ``cost`` and ``penalised_cost``), and ``eval/monitor_ratio`` =
+  the mean over those scenarios of the penalised cost / the clairvoyant's. They are test scenarios: watching
+  them is allowed, choosing by them is not.
+
+The baselines' values on the same episodes are written once as their own TensorBoard runs
 (``tb/reference_<name>``) under the same tags, at the first and the last step, so TensorBoard overlays
-them on the learning curve as flat lines; the clairvoyant run is the floor. A custom-scalars layout
-groups the charts; a figure per evaluation shows the agent's time series next to LQI's; the
-hyperparameters go in as HParams.
+them on the learning curve as flat lines. A custom-scalars layout groups the charts; a figure per evaluation
+shows the agent's time series next to LQI's; the hyperparameters go in as HParams.
 """
 
 from __future__ import annotations
 
+import json
 import time
 from pathlib import Path
 
@@ -39,8 +47,11 @@ import baselines  # noqa: E402
 from aarb_env.metrics import run_episode
 from agents.config import ExperimentConfig
 from agents.envspec import overrides, scenario_env
-from agents.io import CHECKPOINTS, PREFIX, save_checkpoint, save_model, write_atomic
+from agents.io import (CHECKPOINTS, HISTORY, PREFIX, SELECTION, read_selection, save_checkpoint, save_model, write_atomic,
+                       write_atomic_text)
 from agents.policy import AgentPolicy
+from agents.splits import Split, write_manifests
+from agents.validation import ValidationSet
 
 KPI_TAGS = ("peak_roll_deg", "rms_yaw_rate_error_degps", "peak_lateral_deviation_m", "rms_steering_wheel_torque_nm",
             "roll_torque_energy_kn2m2s", "cost", "penalised_cost", "return")
@@ -66,11 +77,17 @@ class EvaluationCallback(BaseCallback):
     """Every ``eval.every_steps`` env steps (and at the start and the end): the agent on each evaluation scenario,
     logged with the baselines' reference lines; the best score's model (and statistics) saved to ``best/``."""
 
-    def __init__(self, config: ExperimentConfig, run_dir: Path, log=print):
+    def __init__(self, config: ExperimentConfig, run_dir: Path, log=print, reference_cache: "Path | None" = None):
         super().__init__()
         self.config, self.run_dir, self.log_line = config, Path(run_dir), log
         self.every = config.eval.every_steps
-        self.best_score = float("inf")
+        self.split = Split("validation", config.eval.validation_episodes, config.eval.validation_seed)
+        self.reference_cache = reference_cache if reference_cache is not None else self.run_dir / "references"
+        self.validation: ValidationSet | None = None
+        self.best_score = -float("inf")
+        self.history: list[dict] = []
+        self.stale = 0
+        """Evaluations since the last better validation IQM (early stopping)."""
         self._last_eval = None
         self.envs = {s: scenario_env(config.env, s) for s in config.eval.scenarios}
         self.references: dict[str, dict[str, list[dict]]] = {}
@@ -86,6 +103,13 @@ class EvaluationCallback(BaseCallback):
 
     def _on_training_start(self) -> None:
         self._last_eval = self.num_timesteps - self.every if self.num_timesteps == 0 else self.num_timesteps
+        start = time.perf_counter()
+        self.validation = ValidationSet.build(self.config.env, self.split, self.reference_cache)
+        self.log_line(f"validation split: {self.split.count} episodes of mixed (sha256 {self.split.sha256[:12]}), "
+                      f"{int(self.validation.valid.sum())} scored; references in {time.perf_counter() - start:.1f} s")
+        write_manifests(self.run_dir, {"validation": self.split.manifest()})
+        self._restore()
+        self.validation_references = {}
         names = list(dict.fromkeys(["clairvoyant"] + list(self.config.eval.baselines)))  # the floor first: scores divide by it
         for name in names:
             results = {}
@@ -97,12 +121,15 @@ class EvaluationCallback(BaseCallback):
                 self.log_line(f"reference {name!r} skipped: {error}")
                 continue
             self.references[name] = results
+            validation_iqm = self._validation_iqm(name)
             writer = SummaryWriter(str(self.run_dir / "tb" / f"reference_{name}"))
             for step in (0, self.config.total_timesteps):
                 for scenario, episodes in results.items():
                     for tag in KPI_TAGS:
                         writer.add_scalar(f"eval/{scenario}/{tag}", float(np.mean([e[tag] for e in episodes])), step)
-                writer.add_scalar("eval/score", self._score(results), step)
+                writer.add_scalar("eval/monitor_ratio", self._score(results), step)
+                if validation_iqm is not None:
+                    writer.add_scalar("validation/iqm", validation_iqm, step)
             writer.close()
         env = self.envs.get(self.config.eval.figure_scenario) or scenario_env(self.config.env, self.config.eval.figure_scenario)
         try:
@@ -112,7 +139,8 @@ class EvaluationCallback(BaseCallback):
         writer = self._writer()
         writer.add_custom_scalars({
             "KPIs": {tag: ["Multiline", [rf"eval/.*/{tag}"]] for tag in KPI_TAGS},
-            "Score": {"penalised cost / clairvoyant": ["Multiline", [r"eval/score"]]},
+            "Validation": {"IQM of the normalised score (selects)": ["Multiline", [r"validation/iqm"]],
+                           "monitor: penalised cost / clairvoyant": ["Multiline", [r"eval/monitor_ratio"]]},
             "Reward terms": {s: ["Multiline", [rf"rewards/{s}/.*"]] for s in self.config.eval.scenarios},
             "Losses": {"train": ["Multiline", [r"train/.*"]], "rollout": ["Multiline", [r"rollout/.*"]]},
         })
@@ -120,7 +148,34 @@ class EvaluationCallback(BaseCallback):
                    "net_arch": str(self.config.policy.net_arch), "seed": self.config.seed,
                    **{f"algo.{k}": v for k, v in self.config.algo.params.items()},
                    **{f"env.{k}": str(v) for k, v in overrides(self.config.env_id, self.config.env).items()}}
-        self.logger.record("hparams", HParam(hparams, {"eval/score": 0.0}), exclude=("stdout", "log", "json", "csv"))
+        self.logger.record("hparams", HParam(hparams, {"validation/iqm": 0.0}), exclude=("stdout", "log", "json", "csv"))
+
+    def _validation_iqm(self, name: str) -> float | None:
+        """A baseline's validation IQM (its reference line), None where it cannot drive this env."""
+        if name == "clairvoyant":
+            return 1.0
+        try:
+            value = self.validation.score(lambda venv: baselines.make(name, venv))[0]
+        except (ValueError, KeyError):
+            return None
+        self.validation_references[name] = value
+        return value
+
+    def _restore(self) -> None:
+        """On a resumed run: the history and best IQM of the same split; a best model chosen on another split
+        (or on none) is not kept."""
+        try:
+            saved = json.loads((self.run_dir / HISTORY).read_text())
+        except (OSError, ValueError):
+            saved = None
+        if saved and saved.get("split_sha256") == self.split.sha256:
+            self.history = [e for e in saved.get("evaluations", []) if e["step"] <= self.num_timesteps]
+        selection = read_selection(self.run_dir)
+        if selection is not None and selection.get("split_sha256") == self.split.sha256:
+            self.best_score = float(selection["validation_iqm"])
+        elif (self.run_dir / "best").exists():
+            self.log_line(f"{self.run_dir / 'best'}: chosen on another split (or none): replaced at the next evaluation")
+            (self.run_dir / "best" / SELECTION).unlink(missing_ok=True)
 
     def _score(self, results: dict[str, list[dict]]) -> float:
         floor = self.references.get("clairvoyant")
@@ -141,6 +196,11 @@ class EvaluationCallback(BaseCallback):
         if self.num_timesteps - self._last_eval >= self.every:
             self._last_eval = self.num_timesteps
             self.evaluate()
+            patience = self.config.eval.patience
+            if patience and self.stale >= patience:
+                self.log_line(f"early stop at step {self.num_timesteps}: no better validation IQM in {patience} "
+                              f"evaluations (best {self.best_score:.3f})")
+                return False
         return True
 
     def _on_training_end(self) -> None:
@@ -160,26 +220,39 @@ class EvaluationCallback(BaseCallback):
                 if key.startswith("reward_"):
                     self.logger.record(f"rewards/{scenario}/{key[len('reward_'):]}",
                                        float(np.mean([e[key] for e in episodes])))
-        score = self._score(results)
-        self.logger.record("eval/score", score)
+        monitor = self._score(results)
+        self.logger.record("eval/monitor_ratio", monitor)
+        score, scores, _ = self.validation.score(lambda venv: agent)
+        self.logger.record("validation/iqm", score)
         self.logger.record("eval/seconds", time.perf_counter() - start)
         figure = self._figure(agent)
         if figure is not None:
             self.logger.record("eval/time_series", LoggedFigure(figure, close=True), exclude=("stdout", "log", "json", "csv"))
-        if score < self.best_score:
-            self.best_score = score
-            self._save_best()
+        self.history = [e for e in self.history if e["step"] != self.num_timesteps]
+        self.history.append({"step": int(self.num_timesteps), "iqm": score,
+                             "scores": [None if not np.isfinite(v) else float(v) for v in scores]})
+        write_atomic_text(self.run_dir / HISTORY, json.dumps(
+            {"split_sha256": self.split.sha256, "baselines": self.validation_references,
+             "evaluations": self.history}, indent=1))
+        if score > self.best_score:
+            self.best_score, self.stale = score, 0
+            self._save_best(score)
+        else:
+            self.stale += 1
         self.logger.dump(self.num_timesteps)
-        costs = ", ".join(f"{s} {np.mean([e['penalised_cost'] for e in r]):.4g}" for s, r in results.items())
-        self.log_line(f"step {self.num_timesteps}: score {score:.3f} (penalised cost / clairvoyant; best "
-                      f"{self.best_score:.3f}); penalised cost {costs}")
+        self.log_line(f"step {self.num_timesteps}: validation IQM {score:.3f} (best {self.best_score:.3f}; 0 passive, "
+                      f"1 floor); monitor: penalised cost / clairvoyant {monitor:.3g}")
         return score
 
-    def _save_best(self) -> None:
+    def _save_best(self, score: float) -> None:
+        (self.run_dir / "best" / SELECTION).unlink(missing_ok=True)  # a model without its selection is never trusted
         save_model(self.model, self.run_dir / "best" / "model.zip")
         venv = self.model.get_env()
         if isinstance(venv, VecNormalize):
             write_atomic(self.run_dir / "best" / "vecnormalize.pkl", lambda tmp: venv.save(str(tmp)))
+        write_atomic_text(self.run_dir / "best" / SELECTION, json.dumps(
+            {"split_sha256": self.split.sha256, "split_episodes": self.split.count, "step": int(self.num_timesteps),
+             "validation_iqm": score}, indent=1))
 
     def _figure(self, agent):
         scenario = self.config.eval.figure_scenario

@@ -20,10 +20,10 @@ def _models(run) -> list:
 
 
 def cell_key(suite, cell, specs) -> str:
-    """What a cell's numbers depend on: the row format, seeds, env options, the cell, the policies (and the
-    modification times of their model files)."""
-    policies = [(s.label, [_models(r) for r in s.runs]) for s in specs]
-    text = json.dumps({"columns": ROW_KEYS, "seeds": list(suite.seeds), "env": suite.env, "cell": cell.label,
+    """What a cell's numbers depend on: the row format, the suite (seeds, env options, held-out split), the
+    cell, the policies (a tuned baseline's options, the modification times of an agent's model files)."""
+    policies = [(s.label, s.baseline, s.options, [(r.seed, _models(r)) for r in s.runs]) for s in specs]
+    text = json.dumps({"columns": ROW_KEYS, "suite": suite.to_dict(), "cell": cell.label,
                        "policies": policies}, sort_keys=True, default=str)
     return hashlib.sha256(text.encode()).hexdigest()
 

@@ -84,7 +84,8 @@ def _eval(args: argparse.Namespace) -> int:
     from agents.evaluate import default_workers, evaluate
     from agents.io import new_run_dir
     from agents.policy_spec import parse_policies
-    from agents.report import discrimination_line, summarize, summary_markdown, write_report
+    from agents.protocol import score_rows
+    from agents.report import discrimination_line, protocol_text, summarize, write_report
     from agents.results import write_results
     from agents.shipped import default_benchmark
     from agents.suite import load_suite, parse_suite
@@ -96,6 +97,8 @@ def _eval(args: argparse.Namespace) -> int:
                  if getattr(args, key)}
         if args.seeds is not None:
             flags["seeds"] = args.seeds
+        if args.heldout is not None:
+            flags["heldout"] = args.heldout
         if flags:
             suite = parse_suite({**suite.to_dict(), **flags}, "command line")
         specs = parse_policies(suite.policies)
@@ -110,11 +113,12 @@ def _eval(args: argparse.Namespace) -> int:
         print(f"aarb eval: interrupted; the finished cells are kept in {out_dir / 'cells'}: run the same command "
               f"with --out-dir {out_dir} to continue", file=sys.stderr)
         return 130
-    write_results(out_dir, suite, specs, rows, series, meta={"wall_time_s": time.perf_counter() - start})
-    summary = summarize(rows)
-    report = write_report(out_dir, summary, series, suite)
-    print(summary_markdown(summary))
-    print(discrimination_line(summary))
+    rows = score_rows(rows)
+    write_results(out_dir, suite, specs, rows, series, meta={"wall_time_s": time.perf_counter() - start,
+                                                             "splits": {n: m["sha256"] for n, m in suite.manifests().items()}})
+    report = write_report(out_dir, rows, series, suite)
+    print(protocol_text(rows))
+    print(discrimination_line(summarize(rows)))
     print(f"report: {report}")
     return 0
 
@@ -215,6 +219,8 @@ def build_parser() -> argparse.ArgumentParser:
     evaluation.add_argument("--drivers", nargs="+", metavar="DRIVER")
     evaluation.add_argument("--fidelities", nargs="+", metavar="FIDELITY")
     evaluation.add_argument("--seeds", type=int, help="number of seeds (0 .. N-1)")
+    evaluation.add_argument("--heldout", type=int, metavar="K", help="held-out mixed episodes of the test split per "
+                                                                    "setup x driver x fidelity (0: none)")
     evaluation.add_argument("--workers", type=int, default=None, help="worker processes (default: up to 2)")
     evaluation.add_argument("--out-dir", help="output directory (default runs/eval-<timestamp>)")
     evaluation.set_defaults(handler=_eval)
@@ -227,6 +233,8 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--quick", action="store_true", help="tiny budgets and fewer cells: a smoke test of ~1 minute")
     bench.add_argument("--output-dir", help="where the bench-<timestamp> directory goes (default: runs)")
     bench.add_argument("--resume", metavar="BENCH_DIR", help="finish an interrupted benchmark")
+    bench.add_argument("--seeds", type=int, metavar="N", help="training seeds per agent (0 .. N-1; default: the "
+                                                              "benchmark file's, 3)")
     bench.set_defaults(handler=_bench)
     return parser
 

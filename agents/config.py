@@ -28,6 +28,7 @@ from agents.config_files import apply_overrides, read_config
 from agents.envspec import env_mapping, resolve_env
 from agents.errors import ConfigError
 from agents.shipped import is_base
+from agents.splits import MAX_EPISODES, Split
 
 check_baselines_package()  # before the import below: a foreign package of that name fails clearly
 import baselines  # noqa: E402
@@ -82,6 +83,12 @@ class EvalConfig:
     scenarios: list = field(default_factory=lambda: ["bump", "double_bump", "bank", "corner"])
     baselines: list = field(default_factory=lambda: ["passive", "lqr", "lqi"])
     figure_scenario: str = "bank"
+    validation_episodes: int = 16
+    """Episodes of the frozen validation split (``agents.splits``) the checkpoint is selected on."""
+    validation_seed: int | None = None
+    """The validation split's generator entropy (None: ``agents.splits.SPLIT_ENTROPY``)."""
+    patience: int = 0
+    """Stop after this many evaluations without a better validation IQM (0: never)."""
 
 
 @dataclass
@@ -116,7 +123,9 @@ class ExperimentConfig:
             "checkpoint_every_steps": self.checkpoint_every_steps,
             "eval": {"every_steps": self.eval.every_steps, "episodes": self.eval.episodes,
                      "scenarios": list(self.eval.scenarios), "baselines": list(self.eval.baselines),
-                     "figure_scenario": self.eval.figure_scenario},
+                     "figure_scenario": self.eval.figure_scenario,
+                     "validation_episodes": self.eval.validation_episodes, "patience": self.eval.patience,
+                     **({} if self.eval.validation_seed is None else {"validation_seed": self.eval.validation_seed})},
         }
 
 
@@ -242,7 +251,14 @@ def parse(data: dict, source: str = "<dict>", default_name: str = "experiment") 
     normalize = top.sub("vec_normalize")  # SB3's VecNormalize statistics (the env's own `normalize` is another thing)
     normalize.known(("observation", "reward"))
     evaluation = top.sub("eval")
-    evaluation.known(("every_steps", "episodes", "scenarios", "baselines", "figure_scenario"))
+    evaluation.known(("every_steps", "episodes", "scenarios", "baselines", "figure_scenario", "validation_episodes",
+                      "validation_seed", "patience"))
+    validation_seed = evaluation.get("validation_seed", (int, type(None)), default=None)
+    if validation_seed is not None:
+        try:
+            Split("validation", 1, validation_seed)
+        except ValueError as error:
+            evaluation.fail(evaluation.key("validation_seed"), str(error))
     scenarios = evaluation.get("scenarios", list, default=["bump", "double_bump", "bank", "corner"])
     for i, s in enumerate(scenarios):
         evaluation.check(f"eval.scenarios[{i}]", s, str, choices=[n for n in SCENARIOS if n != "mixed"])
@@ -273,7 +289,10 @@ def parse(data: dict, source: str = "<dict>", default_name: str = "experiment") 
                         episodes=evaluation.get("episodes", int, 1, 1, 1000),
                         scenarios=list(scenarios), baselines=list(names),
                         figure_scenario=evaluation.get("figure_scenario", str, "bank",
-                                                       choices=[n for n in SCENARIOS if n != "mixed"])),
+                                                       choices=[n for n in SCENARIOS if n != "mixed"]),
+                        validation_episodes=evaluation.get("validation_episodes", int, 16, 1, MAX_EPISODES),
+                        validation_seed=validation_seed,
+                        patience=evaluation.get("patience", int, 0, 0, 10_000)),
         source=source,
     )
 

@@ -1,11 +1,13 @@
 """``aarb eval``'s runner: every policy (``agents.policy_spec``) on every cell of a suite, on the same
 (paired) seeds.
 
-A baseline is designed for the cell's env; a trained agent drives the cells its runs were trained for
-(setup and driver mode) and keeps the observation it was trained with (its ``observation`` and
-``preview_s``); the cell sets the rest. Each cell's seeds drive together in one native vector env (car i
-reset with seed i gives the same episode as a scalar env reset with that seed); with vehicle randomisation
-(one vehicle per fleet) they run one by one. Cells run in worker processes (``workers``); the rows come
+A baseline is designed for the cell's env (a tuned one with its options for the cell's setup and driver
+mode); a trained agent drives the cells its runs were trained for (setup and driver mode) - every run, one
+per training seed (the row's ``train_seed``) - and keeps the observation it was trained with (its
+``observation`` and ``preview_s``); the cell sets the rest. Each cell's seeds drive together in one native
+vector env (car i reset with seed i gives the same episode as a scalar env reset with that seed; a held-out
+cell's car k drives the test split's episode k); with vehicle randomisation (one vehicle per fleet) they run
+one by one. Cells run in worker processes (``workers``); the rows come
 back in suite order, so the numbers do not depend on the number of workers. With a cache directory,
 finished cells are kept (``agents.cell_cache``); the rows are written by ``agents.results``.
 """
@@ -45,61 +47,76 @@ def _cell_keys(cell: Cell) -> dict:
     return {"scenario": cell.scenario, "setup": cell.setup, "driver": cell.driver, "fidelity": cell.fidelity}
 
 
-def _error_rows(spec: PolicySpec, cell: Cell, seeds, status: str, message: str) -> list[dict]:
-    return [{"policy": spec.label, **_cell_keys(cell), "seed": s, "status": status, "error": message} for s in seeds]
+def _error_rows(spec: PolicySpec, cell: Cell, seeds, status: str, message: str, train_seed=None) -> list[dict]:
+    return [{"policy": spec.label, **_cell_keys(cell), "seed": s, "train_seed": train_seed, "status": status,
+             "error": message} for s in seeds]
 
 
-def _drive(env: EnvConfig, make_policy, seeds: list[int]):
-    """KPIs per seed and the first seed's time series, batched when the env allows it."""
+def _drive(env: EnvConfig, make_policy, seeds: list[int], scenarios: list | None = None):
+    """KPIs per seed and the first seed's time series, batched when the env allows it; ``scenarios``: one
+    per seed (a held-out cell's episodes)."""
     if env.randomize:
         scalar = AARBEnv(**env_kwargs(env))
         policy = make_policy(scalar)
-        results = [run_episode(scalar, policy, s, series=(i == 0)) for i, s in enumerate(seeds)]
+        results = [run_episode(scalar, policy, s, series=(i == 0),
+                               options=None if scenarios is None else {"scenario": scenarios[i]})
+                   for i, s in enumerate(seeds)]
         return [results[0][0]] + results[1:], results[0][1]
     venv = AARBVectorEnv(num_envs=len(seeds), **env_kwargs(env))
-    kpis, series = run_episodes(venv, make_policy(venv), seeds, series=True)
+    kpis, series = run_episodes(venv, make_policy(venv), seeds, series=True, scenarios=scenarios)
     return kpis, series[0]
 
 
-def _policy_for_cell(spec: PolicySpec, cell: Cell, env: EnvConfig):
-    """(env, make_policy(env)) of one policy in one cell: a baseline is designed for the cell's env; an agent
-    takes the run trained for the cell's setup and driver, and brings its own observation."""
+def _drivers_for_cell(spec: PolicySpec, cell: Cell, env: EnvConfig) -> list:
+    """[(training seed or None, env, make_policy(env))] of one policy in one cell: a baseline is designed for
+    the cell's env; an agent drives with every run trained for the cell's setup and driver (one per training
+    seed), each with its own observation."""
     if not spec.is_agent:
-        return env, lambda e: baselines.make(spec.label, e)
+        return [(None, env, lambda e: spec.make(e, cell))]
     from agents.policy import AgentPolicy
 
-    run = next((r for r in spec.runs if r.matches(cell)), None)
-    if run is None:
+    runs = [r for r in spec.runs if r.matches(cell)]
+    if not runs:
         trained = sorted({r.trained_for for r in spec.runs})
         raise NotApplicable(f"no run trained for {cell.setup}/{cell.driver} (trained for {trained})")
-    env = dataclasses.replace(env, preview_s=run.env.preview_s, observation=run.env.observation)
-    agent = AgentPolicy.load(run.path)
+    out = []
+    for run in runs:
+        agent = AgentPolicy.load(run.path)
 
-    def make_policy(e):
-        expected = agent.model.observation_space.shape
-        if e.observation_space.shape[-1:] != expected:
-            raise ValueError(f"the model observes {expected[0]} entries, this env {e.observation_space.shape[-1]}")
-        return agent
+        def make_policy(e, agent=agent):
+            expected = agent.model.observation_space.shape
+            if e.observation_space.shape[-1:] != expected:
+                raise ValueError(f"the model observes {expected[0]} entries, this env {e.observation_space.shape[-1]}")
+            return agent
 
-    return env, make_policy
+        out.append((run.seed, dataclasses.replace(env, preview_s=run.env.preview_s, observation=run.env.observation),
+                    make_policy))
+    return out
 
 
 def evaluate_cell(suite: Suite, cell: Cell, specs: list[PolicySpec]) -> tuple[list[dict], dict]:
-    """Rows (one per policy x seed) and the first seed's series per policy, for one cell. A policy that
-    fails is reported in its rows (``status`` error, the message in ``error``); the others still run."""
-    seeds = list(suite.seeds)
+    """Rows (one per policy x training seed x seed) and the first seed's series per policy (of its first
+    run), for one cell. A policy that fails is reported in its rows (``status`` error, the message in
+    ``error``); the others still run."""
+    seeds, scenarios = suite.cell_seeds(cell), suite.cell_scenarios(cell)
     rows, series = [], {}
     for spec in specs:
         try:
-            env, make_policy = _policy_for_cell(spec, cell, suite.cell_env(cell))
-            kpis, series[spec.label] = _drive(env, make_policy, seeds)
+            drivers = _drivers_for_cell(spec, cell, suite.cell_env(cell))
         except NotApplicable as reason:
             rows += _error_rows(spec, cell, seeds, "n/a", str(reason))
             continue
         except Exception as error:  # noqa: BLE001 - one policy's failure is reported in its cell, the rest runs
             rows += _error_rows(spec, cell, seeds, "error", f"{type(error).__name__}: {error}")
             continue
-        rows += [kpi_row(spec.label, _cell_keys(cell), seed, k) for seed, k in zip(seeds, kpis)]
+        for train_seed, env, make_policy in drivers:
+            try:
+                kpis, first = _drive(env, make_policy, seeds, scenarios)
+            except Exception as error:  # noqa: BLE001 - as above
+                rows += _error_rows(spec, cell, seeds, "error", f"{type(error).__name__}: {error}", train_seed)
+                continue
+            series.setdefault(spec.label, first)
+            rows += [kpi_row(spec.label, _cell_keys(cell), seed, k, train_seed) for seed, k in zip(seeds, kpis)]
     return rows, series
 
 

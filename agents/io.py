@@ -152,3 +152,19 @@ def read_checkpoint(run_dir: "str | Path") -> Checkpoint:
     if missing:
         raise ValueError(f"{manifest}: names files that are missing: {missing}")
     return Checkpoint(steps, **paths)
+
+
+SELECTION = "selection.json"
+"""In a run's ``best/``: the split the best model was chosen on (its hash), the step and the validation IQM."""
+
+
+def read_selection(run_dir: "str | Path") -> dict | None:
+    """``best/selection.json`` of a run (None when there is none or it is unreadable)."""
+    try:
+        return json.loads((Path(run_dir) / "best" / SELECTION).read_text())
+    except (OSError, ValueError):
+        return None
+
+
+HISTORY = "validation.json"
+"""In a run directory: the validation split's hash and every evaluation's step, IQM and per-episode scores."""

@@ -1,8 +1,9 @@
 """The policies of an evaluation, from text: a classical baseline by name (``baselines.POLICIES``) or a
 trained agent, a run directory or a model file, optionally labelled (``ppo=runs/ppo-a``) and optionally
-several runs under one label (``ppo=runs/a,runs/b``: in each cell the run trained for the cell's kinematic
-setup and driver mode drives). A trained run is checked when parsed: its training config must validate and
-its model load, so that a bad one fails before any cell runs.
+several runs under one label (``ppo=runs/a,runs/b``: in each cell every run trained for the cell's kinematic
+setup and driver mode drives - one per training seed). A trained run is checked when parsed: its training
+config must validate and its model load, so that a bad one fails before any cell runs. A tuned baseline
+(``agents.tuning``) is a baseline with options per setup and driver mode.
 """
 
 from __future__ import annotations
@@ -29,6 +30,8 @@ class AgentRun:
 
     path: Path
     env: EnvConfig
+    seed: int = 0
+    """The training seed."""
 
     def matches(self, cell) -> bool:
         return all(getattr(self.env, k) == getattr(cell, k) for k in AGENT_MATCH_KEYS)
@@ -44,22 +47,35 @@ class PolicySpec:
 
     label: str
     runs: tuple = field(default_factory=tuple)
+    baseline: str | None = None
+    """The baseline it is (default: the label), for a classical policy."""
+    options: dict = field(default_factory=dict)
+    """A tuned baseline's options per ``"<setup>/<driver>"`` (``baselines.make`` keyword arguments)."""
 
     @property
     def is_agent(self) -> bool:
         return bool(self.runs)
 
+    def make(self, env, cell):
+        """The classical policy designed for ``env`` with its options for the cell's setup and driver mode."""
+        return baselines.make(self.baseline or self.label, env, **self.options.get(f"{cell.setup}/{cell.driver}", {}))
+
 
 def training_env(path: Path) -> EnvConfig:
-    """The env a model trained on: its run directory's config.yaml (next to the model or up to two levels
-    above it), validated as a training config. ValueError naming the path when there is none or it does not
-    validate: without it the env the model trained in is unknown."""
+    """The env a model trained on (see ``training_config``)."""
+    return training_config(path).env
+
+
+def training_config(path: Path):
+    """The training config of a model: its run directory's config.yaml (next to the model or up to two levels
+    above it), validated. ValueError naming the path when there is none or it does not validate: without it
+    the env the model trained in is unknown."""
     folder = path if path.is_dir() else path.parent
     for candidate in (folder, folder.parent, folder.parent.parent):
         config = candidate / "config.yaml"
         if config.is_file():
             try:
-                return parse(read_yaml(config), str(config)).env
+                return parse(read_yaml(config), str(config))
             except ConfigError as error:
                 raise ValueError(f"{config}: not a valid training config ({error})") from None
     raise ValueError(f"{path}: no config.yaml next to the model or up to two levels above it, so the env it "
@@ -89,7 +105,8 @@ def parse_policy(text: str) -> PolicySpec:
                              f"nor an existing run directory or model file")
         if path.is_file() and path.suffix != ".zip":
             raise ValueError(f"policy {text!r}: {str(path)!r} is not a model file (.zip) or a run directory")
-        runs.append(AgentRun(path, training_env(path)))
+        config = training_config(path)
+        runs.append(AgentRun(path, config.env, config.seed))
         _check_loadable(path)
     if label is None:
         label = runs[0].path.stem if runs[0].path.is_file() else runs[0].path.name

@@ -1,6 +1,9 @@
-"""The evaluation report: ``report.md`` with tables per cell and a summary, and figures in the thesis's
+"""The evaluation report: ``report.md`` with the protocol's headline (``agents.protocol``: the IQM of the
+normalised score with 95 % stratified-bootstrap intervals per policy x driver mode x fidelity, the
+aggregates, the probabilities of improvement of every learned agent over every classical baseline, the
+performance profiles and the validation learning curves), then tables per cell, and figures in the thesis's
 style (chapter 5: time series of all policies overlaid), from the rows and series of an evaluation in
-memory (``summarize`` once; the caller prints the same summary).
+memory; ``protocol.json`` holds the protocol's numbers.
 
 Per cell and policy: mean and 95 % interval (Student's t over the seeds) of peak roll, RMS yaw-rate
 error, peak lateral deviation, RMS steering-wheel torque, roll-torque energy and penalised cost (the
@@ -13,6 +16,7 @@ mode x fidelity), the geometric mean over the cells of the penalised cost / clai
 from __future__ import annotations
 
 import io
+import json
 import math
 from collections import defaultdict
 from pathlib import Path
@@ -22,6 +26,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from scipy import stats
 
+from agents import protocol
 from agents.io import write_atomic_bytes
 
 COLUMNS = (("peak_roll_deg", "peak roll [deg]", ".3f"), ("rms_yaw_rate_error_degps", "RMS yaw-rate error [deg/s]", ".4f"),
@@ -214,32 +219,83 @@ def cell_figure(cell: str, by_policy: dict) -> bytes:
     return buffer.getvalue()
 
 
-def write_report(out_dir: "str | Path", summary: dict, series: dict, suite, title: str = "aarb-gym evaluation",
-                 preamble: str = "") -> Path:
-    """report.md and figures/<cell>.png in ``out_dir``, from the ``summarize``d rows, the series
-    ({cell label: {policy: {signal: array}}}) and the suite of an evaluation."""
+def protocol_text(rows: list[dict]) -> str:
+    """The headline table and the probabilities of improvement (over all cells), as printed after a run."""
+    scored = rows if rows and "score" in rows[0] else protocol.score_rows(rows)
+    text = ["IQM [95 % CI] of the normalised score (0 passive, 1 clairvoyant):", "",
+            protocol.headline_markdown(protocol.summary(scored))]
+    gains = protocol.improvement(scored)
+    if gains:
+        text += ["", protocol.improvement_markdown(gains).split("\n\nP(agent > baseline), driver")[0]]
+    return "\n".join(text)
+
+
+def write_report(out_dir: "str | Path", rows: list[dict], series: dict, suite, title: str = "aarb-gym evaluation",
+                 preamble: str = "", histories: dict | None = None) -> Path:
+    """report.md, protocol.json and figures/ in ``out_dir``, from the rows (scored by ``protocol.score_rows``
+    if they are not yet), the series ({cell label: {policy: {signal: array}}}) and the suite of an evaluation,
+    and the validation histories of trained agents ({panel: {label: [history per training seed]}}, for the
+    learning curves)."""
     out_dir = Path(out_dir)
+    scored = rows if rows and "score" in rows[0] else protocol.score_rows(rows)
+    cells = summarize(scored)
+    headline = protocol.summary(scored)
+    gains = protocol.improvement(scored)
+    profiles = protocol.profiles(scored)
+    curves = {panel: protocol.learning_curves(by_label) for panel, by_label in (histories or {}).items()}
+    write_atomic_bytes(out_dir / "figures" / "performance_profiles.png", protocol.profile_figure(profiles))
+    if curves:
+        write_atomic_bytes(out_dir / "figures" / "learning_curves.png", protocol.learning_figure(curves))
+    write_atomic_bytes(out_dir / "protocol.json", json.dumps(protocol.jsonable(
+        {"summary": headline, "improvement": gains, "learning_curves": curves}), indent=1).encode())
     suite = suite.to_dict()
     lines = [f"# {title}", "", preamble, "",
-             f"Suite: scenarios {', '.join(suite['scenarios'])}; setups {', '.join(suite['setups'])}; "
-             f"drivers {', '.join(suite['drivers'])}; fidelities {', '.join(suite['fidelities'])}; "
-             f"seeds {suite['seeds']}; env {suite['env']}.", "",
-             "## Summary", "",
-             "Geometric mean over the cells of each group of the episode's penalised cost (the running cost "
-             "plus any early-termination penalty) as a ratio to the clairvoyant floor's (1 = optimal; the "
-             "number of cells in brackets), the number of cells where the policy is "
-             "the best realisable one (the clairvoyant oracle excluded), and how many of its episodes left the "
-             "lane or rolled past 10 deg (their penalised cost holds the termination penalty).", "",
-             summary_markdown(summary), "",
-             "## Does each cell discriminate?", "",
-             "The passive car's penalised cost as a ratio to the floor (taken per seed, then averaged): near 1 a cell "
-             "cannot tell policies apart; so too where every policy leaves the lane.", "",
-             discrimination_markdown(summary), "",
-             "## Cells", "",
-             "Mean ± 95 % interval over the seeds (Student's t). Penalised cost: the running cost plus any "
-             "early-termination penalty (results.csv has both); the ratios are taken per seed (paired) and "
-             "averaged. Bold: the best realisable policy.", ""]
-    for cell, table in summary.items():
+             f"Suite: scenarios {', '.join(suite['scenarios'])}"
+             + (f" and {suite['heldout']} held-out mixed episodes" if suite.get("heldout") else "")
+             + f"; setups {', '.join(suite['setups'])}; drivers {', '.join(suite['drivers'])}; fidelities "
+             f"{', '.join(suite['fidelities'])}; seeds {suite['seeds']}; env {suite['env']}.", "",
+             "## Headline: the normalised score", "",
+             "Per episode s = (J_passive - J) / (J_passive - J_floor) of the penalised costs (the running cost plus "
+             "any early-termination penalty) on the same cell and seed: the fraction of the passive-to-floor gap a "
+             "policy closes (passive 0, clairvoyant 1, negative: worse than passive). A task is a thesis scenario "
+             "cell or one held-out episode; its runs are a learned agent's training seeds (each the mean over the "
+             "evaluation seeds) or a classical policy's evaluation seeds. IQM over runs x tasks with 95 % "
+             "stratified-bootstrap intervals (Agarwal et al., NeurIPS 2021; 2000 resamples of the runs within each "
+             "task: a deterministic baseline on a held-out episode has one run, so its interval there is the "
+             "tasks' spread only). Tasks whose gap is too small are left out (listed below).", "",
+             protocol.headline_markdown(headline), "",
+             "### Over all cells", "",
+             protocol.aggregates_markdown(headline), ""]
+    if gains:
+        lines += ["## Probability of improvement", "",
+                  "P(learned > classical) paired on the same episodes: each episode of an agent's training seed "
+                  "against the classical policy's on the same cell and evaluation seed (ties 0.5), averaged over "
+                  "the tasks both drive; 95 % stratified paired-bootstrap interval.", "",
+                  protocol.improvement_markdown(gains), ""]
+    lines += ["## Performance profiles", "",
+              "Fraction of a policy's runs x tasks with a normalised score above tau, with bootstrap bands.", "",
+              "![performance profiles](figures/performance_profiles.png)", ""]
+    if curves:
+        lines += ["## Sample efficiency", "",
+                  "Validation IQM (the frozen validation split, never the test) against environment steps, over all "
+                  "training seeds, with 95 % intervals.", "", "![learning curves](figures/learning_curves.png)", ""]
+    lines += ["## Tasks left out", "", protocol.flagged_markdown(headline["flagged"]), "",
+              "## Cost ratios", "",
+              "Geometric mean over the cells of each group of the episode's penalised cost as a ratio to the "
+              "clairvoyant floor's (1 = optimal; the number of cells in brackets), the number of cells where the "
+              "policy is the best realisable one (the clairvoyant oracle excluded), and how many of its episodes "
+              "left the lane or rolled past 10 deg.", "",
+              summary_markdown(cells), "",
+              "## Does each cell discriminate?", "",
+              "The passive car's penalised cost as a ratio to the floor (taken per seed, then averaged): near 1 a cell "
+              "cannot tell policies apart; so too where every policy leaves the lane.", "",
+              discrimination_markdown(cells), "",
+              "## Cells", "",
+              "Mean ± 95 % interval over the seeds (Student's t; a learned agent's over its training x evaluation "
+              "seeds; a held-out cell's over its episodes). Penalised cost: the running cost plus any "
+              "early-termination penalty (results.csv has both); the ratios are taken per seed (paired) and "
+              "averaged. Bold: the best realisable policy.", ""]
+    for cell, table in cells.items():
         figure = None
         if cell in series:
             figure = f"figures/{cell.replace('/', '_')}.png"

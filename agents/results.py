@@ -1,10 +1,13 @@
 """The files of an evaluation: ``results.csv`` and ``results.json`` (one row per policy x cell x seed) and
 ``series.npz`` (the first seed's time series per policy and cell, for the figures), each written atomically.
 
-A row holds the cell, the seed, ``status`` (``ok``, ``n/a`` or ``error`` with the message in ``error``), the
+A row holds the cell, the seed (a held-out cell's: the test episode's index), ``train_seed`` (a learned agent's
+training seed; empty for a classical policy), ``status`` (``ok``, ``n/a`` or ``error`` with the message in ``error``), the
 KPIs of ``aarb_env.metrics`` (units there), ``cost`` = the running cost (the thesis's quadratic cost, no
 termination penalty), ``penalised_cost`` = the running cost plus the early-termination penalty
-r_min / (1 - gamma) if the episode ended early, ``terminated`` and ``return``. ``series.npz`` maps
+r_min / (1 - gamma) if the episode ended early, ``terminated``, ``return``, ``score`` = the normalised score
+(J_passive - J) / (J_passive - J_floor) of the penalised costs on the same cell and seed (empty where the gap is
+too small: ``gap_ratio`` = J_passive / J_floor below 1.3; ``agents.protocol``) and ``gap_ratio``. ``series.npz`` maps
 ``"<cell label>|<policy>|<signal>"`` to the signal's array (SI units; signals: ``aarb_env.metrics.SERIES``).
 """
 
@@ -25,14 +28,14 @@ KPI_KEYS = ("peak_roll_deg", "rms_yaw_rate_error_degps", "peak_lateral_deviation
 """The KPIs a row takes from ``aarb_env.metrics`` (peak roll [deg], RMS yaw-rate error [deg/s], peak lateral
 deviation [m], RMS steering-wheel torque [N m], roll-torque energy [kN^2 m^2 s], the two costs)."""
 
-ROW_KEYS = ("policy", "scenario", "setup", "driver", "fidelity", "seed", "status", "error", *KPI_KEYS,
-            "terminated", "return")
+ROW_KEYS = ("policy", "scenario", "setup", "driver", "fidelity", "seed", "train_seed", "status", "error", *KPI_KEYS,
+            "terminated", "return", "score", "gap_ratio")
 """Columns of results.csv, in order."""
 
 
-def kpi_row(label: str, cell_keys: dict, seed: int, kpis: dict) -> dict:
+def kpi_row(label: str, cell_keys: dict, seed: int, kpis: dict, train_seed: int | None = None) -> dict:
     """The row of one episode that ran."""
-    return {"policy": label, **cell_keys, "seed": seed, "status": "ok", "error": "",
+    return {"policy": label, **cell_keys, "seed": seed, "train_seed": train_seed, "status": "ok", "error": "",
             **{key: kpis[key] for key in KPI_KEYS}, "terminated": bool(kpis["terminated"]), "return": kpis["return"]}
 
 

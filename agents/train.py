@@ -64,8 +64,9 @@ def _raise_keyboard_interrupt(signum, frame):
 
 
 def train(config: ExperimentConfig, run_dir: Path | None = None, resume: bool = False,
-          progress_bar: bool | None = None, log=print) -> Path:
-    """Train (or resume) one run; returns its directory."""
+          progress_bar: bool | None = None, log=print, reference_cache: Path | None = None) -> Path:
+    """Train (or resume) one run; returns its directory. ``reference_cache``: where the validation split's
+    reference costs are kept (default: the run's ``references/``; a benchmark shares one for all its runs)."""
     torch.set_num_threads(1)
     if run_dir is None:
         run_dir = new_run_dir(config.output_dir, config.name)
@@ -79,7 +80,7 @@ def train(config: ExperimentConfig, run_dir: Path | None = None, resume: bool = 
     else:
         model = make_model(config, venv)
     model.set_logger(configure(str(tensorboard_dir / "agent"), ["tensorboard"]))
-    evaluation = EvaluationCallback(config, run_dir, log=log)
+    evaluation = EvaluationCallback(config, run_dir, log=log, reference_cache=reference_cache)
     checkpoints = ManifestCheckpointCallback(run_dir, config.checkpoint_every_steps, config.num_envs)
     callbacks = CallbackList([checkpoints, evaluation])
     remaining = config.total_timesteps - int(model.num_timesteps)
@@ -114,10 +115,11 @@ def train(config: ExperimentConfig, run_dir: Path | None = None, resume: bool = 
     steps = int(model.num_timesteps) - start_steps
     summary = {"steps": int(model.num_timesteps), "wall_time_s": elapsed,
                "env_steps_per_s": steps / elapsed if elapsed > 0 else float("nan"),
-               "best_score": evaluation.best_score}
+               "best_validation_iqm": evaluation.best_score, "validation_sha256": evaluation.split.sha256,
+               "stopped_early": int(model.num_timesteps) < config.total_timesteps}
     write_atomic_text(run_dir / "summary.json", json.dumps(summary, indent=2))
     log(f"done: {summary['steps']} steps in {elapsed:.1f} s ({summary['env_steps_per_s']:.0f} env-steps/s); "
-        f"best score {evaluation.best_score:.3f} (penalised cost / clairvoyant); run {run_dir}")
+        f"best validation IQM {evaluation.best_score:.3f} (normalised score: 0 passive, 1 floor); run {run_dir}")
     return run_dir
 
 

@@ -1,5 +1,13 @@
-# The default benchmark: `aarb bench` (or `make bench`). About 10 minutes on 2 CPU cores.
+# The default benchmark: `aarb bench` (or `make bench`). About 15 minutes on 2 CPU cores.
 #
+# The evaluation protocol: every agent trains with `seeds` training seeds (all of them reported, never the
+# best); its checkpoint is chosen on the frozen `validation` split of mixed episodes; the classical baselines
+# of `tune` also play tuned (their knob chosen on the same validation split); the test is the suite: the
+# thesis's fixed scenarios plus `heldout` frozen mixed episodes that no training or selection saw.
+seeds: 3
+validation: {episodes: 12}
+tune: [lqr, lqi, hinf, preview_lqr]
+
 # suite: where every policy is evaluated (aarb eval --suite configs/benchmark.yaml uses this section).
 # The thesis's fixed scenarios are deterministic; the seeds vary the sensor noise: white, 0.2 % of each
 # signal's nominal scale (0.002 deg/s of yaw rate, 1 mm of lateral deviation: a good sensor). The
@@ -7,6 +15,7 @@
 # doubled from 0 to 0.2 % and grew 150-fold at 2 %).
 suite:
   scenarios: [bump, double_bump, bank, corner]
+  heldout: 8
   setups: [setup1, setup2]
   drivers: [hands_off, in_loop]
   fidelities: [design, nonlinear]
@@ -14,27 +23,33 @@ suite:
   env: {preview_s: 1.0, sensor_noise: 0.002}
   policies: [passive, lqr, lqi, hinf, preview_lqr, clairvoyant]
 
-# agents: trained on the mixed distribution, one run per driver mode and setup (the setup flips the sign of
-# the bar's yaw authority); config paths are relative to this file. Training fidelity: agents trained on the
-# design model did not transfer (frictionless steering; hands-off PPO: bump cost 727x the floor on `full`, 3580x
-# on `nonlinear`, where LQI stayed at 28x), so PPO trains hands off on `full` (linear, as fast as design; 3 M steps) and in the loop on
-# `nonlinear` (4x slower per step; 1 M steps suffice). SAC stays on design: on `nonlinear` it diverged within 10-20 k.
+# agents: trained on the mixed distribution, one run per driver mode, setup and training seed; config paths
+# are relative to this file. Setup 1 only (setup 2 flips the sign of the bar's yaw authority; add it to
+# `setups` for twice the training time): with three seeds per agent the benchmark stays near 15 minutes.
+# Training fidelity: agents trained on the design model did not transfer (hands-off PPO: bump cost 727x the
+# floor on `full`, 3580x on `nonlinear`, where LQI stayed at 28x), so PPO trains hands off on `full` (linear,
+# as fast as design) and in the loop on `nonlinear` (4x slower per step). SAC stays on design: on `nonlinear`
+# it diverged within 10-20 k.
 agents:
-  - {label: ppo, config: ppo_mixed_hands_off.yaml, total_timesteps: 3000000, setups: [setup1, setup2],
+  - {label: ppo, config: ppo_mixed_hands_off.yaml, total_timesteps: 2000000, setups: [setup1],
      set: {env.kwargs.fidelity: full}}
-  - {label: ppo, config: ppo_mixed_in_loop.yaml, total_timesteps: 1000000, setups: [setup1, setup2],
+  - {label: ppo, config: ppo_mixed_in_loop.yaml, total_timesteps: 1000000, setups: [setup1],
      set: {env.kwargs.fidelity: nonlinear}}
   - {label: sac, config: sac_mixed_hands_off.yaml, total_timesteps: 40000, setups: [setup1]}
   - {label: sac, config: sac_mixed_in_loop.yaml, total_timesteps: 40000, setups: [setup1]}
-  - {label: ppo_preview, config: ppo_mixed_hands_off_preview.yaml, total_timesteps: 3000000, setups: [setup1],
+  - {label: ppo_preview, config: ppo_mixed_hands_off_preview.yaml, total_timesteps: 2000000, setups: [setup1],
      set: {env.kwargs.fidelity: full}}
 
 workers: 2
 output_dir: runs
 
-# aarb bench --quick: the same pipeline in about a minute (a smoke test, not a result).
+# aarb bench --quick: the same pipeline in a few minutes (a smoke test, not a result).
 quick:
-  suite: {scenarios: [bump, bank], setups: [setup1], drivers: [hands_off, in_loop], fidelities: [design], seeds: 2}
+  seeds: 2
+  validation: {episodes: 4}
+  tune: [lqr]
+  suite: {scenarios: [bump, bank], heldout: 2, setups: [setup1], drivers: [hands_off, in_loop], fidelities: [design],
+          seeds: 2}
   setups: [setup1]
   set:
     ppo: {total_timesteps: 2048, num_envs: 8, algo.n_steps: 128, algo.batch_size: 256, algo.n_epochs: 2,

@@ -21,7 +21,7 @@ def test_quick_benchmark_runs_end_to_end_and_names_every_policy_and_cell(tmp_pat
     bench_dir = next(tmp_path.glob("bench-*-quick"))
     report = (bench_dir / "report.md").read_text()
     bench = load_benchmark("configs/benchmark.yaml", quick=True)
-    policies = list(bench.suite.policies) + sorted({t.label for t in bench.trainings})
+    policies = list(bench.suite.policies) + [f"{n}_tuned" for n in bench.tune] + sorted({t.label for t in bench.trainings})
     for cell in bench.suite.cells():
         assert f"### {cell.label}" in report
         assert (bench_dir / "figures" / f"{cell.slug}.png").is_file()
@@ -33,14 +33,42 @@ def test_quick_benchmark_runs_end_to_end_and_names_every_policy_and_cell(tmp_pat
     for training in bench.trainings:
         assert (bench_dir / "train" / training.name / "final" / "model.zip").is_file()
         assert list((bench_dir / "train" / training.name / "tb").glob("*/events.out.tfevents.*"))
-    rows = json.loads((bench_dir / "results.json").read_text())["rows"]
+    results = json.loads((bench_dir / "results.json").read_text())
+    rows = results["rows"]
     assert "error" not in {r["status"] for r in rows}
     assert {r["status"] for r in rows if r["policy"] == "ppo_preview" and r["driver"] == "in_loop"} == {"n/a"}
+    # the protocol: every training seed evaluated, per-episode scores kept, the splits' hashes in the report
+    assert len(bench.seeds) >= 2
+    for label in {t.label for t in bench.trainings}:
+        assert {r["train_seed"] for r in rows if r["policy"] == label and r["status"] == "ok"} == set(bench.seeds)
+    assert all(r["score"] == 0.0 for r in rows if r["policy"] == "passive" and r["score"] is not None)
+    assert {r["seed"] for r in rows if r["scenario"] == "heldout"} == set(range(bench.suite.heldout))
+    splits = json.loads((bench_dir / "splits.json").read_text())
+    assert set(splits) == {"validation", "test_fixed", "test_heldout"} and results["splits"] == {
+        name: m["sha256"] for name, m in splits.items()}
+    for name, manifest in splits.items():
+        assert f"`{manifest['sha256'][:16]}`" in report
+    for section in ("## Headline: the normalised score", "## Probability of improvement", "## Performance profiles",
+                    "## Sample efficiency", "## Tuned baselines", "| lqr_tuned |"):
+        assert section in report
+    assert (bench_dir / "figures" / "performance_profiles.png").is_file()
+    assert (bench_dir / "figures" / "learning_curves.png").is_file()
+    protocol = json.loads((bench_dir / "protocol.json").read_text())
+    assert protocol["summary"]["policies"]["clairvoyant"]["groups"]["all"]["iqm"]["point"] == 1.0
+    for training in bench.trainings:
+        selection = json.loads((bench_dir / "train" / training.name / "best" / "selection.json").read_text())
+        assert selection["split_sha256"] == splits["validation"]["sha256"]
 
     # resume: every training is finished, so it only evaluates and reports again
     lines = []
     run_benchmark(resume=bench_dir, log=lines.append)
     assert sum("already trained" in line for line in lines) == len(bench.trainings)
+
+    # a best model chosen on another split is not evaluated
+    first = bench_dir / "train" / bench.trainings[0].name / "best" / "selection.json"
+    first.write_text(first.read_text().replace(splits["validation"]["sha256"], "0" * 64))
+    with pytest.raises(ConfigError, match="its best model was chosen on split 000000000000, not on the benchmark's"):
+        run_benchmark(resume=bench_dir, log=lines.append)
 
 
 def _bench_file(tmp_path, **changes):
@@ -66,8 +94,8 @@ def test_bad_benchmark_files_name_the_key(tmp_path, changes, message):
         load_benchmark(_bench_file(tmp_path, **changes))
 
 
-def test_the_default_benchmark_trains_one_run_per_label_driver_and_setup():
+def test_the_default_benchmark_trains_one_run_per_label_driver_setup_and_seed():
     bench = load_benchmark("configs/benchmark.yaml")
     names = [t.name for t in bench.trainings]
-    assert len(names) == len(set(names)) and "ppo_hands_off_setup2" in names and "ppo_preview_hands_off_setup1" in names
+    assert len(names) == len(set(names)) and "ppo_hands_off_setup1_s2" in names and "ppo_preview_hands_off_setup1_s0" in names
     assert all(t.config["env"]["kwargs"]["setup"] in ("setup1", "setup2") for t in bench.trainings)

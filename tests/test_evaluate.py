@@ -177,7 +177,7 @@ def test_bad_suites_name_the_key(tmp_path, changes, message):
 
 def test_the_default_benchmark_suite_loads():
     suite = load_suite("configs/benchmark.yaml")
-    assert len(suite.cells()) == 4 * 2 * 2 * 2 and "clairvoyant" in suite.policies
+    assert len(suite.cells()) == (4 + 1) * 2 * 2 * 2 and suite.heldout and "clairvoyant" in suite.policies  # + held-out
 
 
 def test_results_are_written_atomically(tmp_path, monkeypatch):

@@ -34,8 +34,11 @@ def test_the_report_is_written_from_memory(tmp_path):
     suite = parse_suite({"scenarios": ["bank"], "setups": ["setup1"], "drivers": ["hands_off"],
                          "fidelities": ["design"], "seeds": 2, "policies": ["passive", "lqr", "clairvoyant"]})
     summary = summarize(ROWS)
-    path = write_report(tmp_path, summary, {}, suite, title="t", preamble="p")
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["report.md"]  # no results.json needed
+    path = write_report(tmp_path, ROWS, {}, suite, title="t", preamble="p")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["figures", "protocol.json", "report.md"]  # no results.json
     text = path.read_text()
     assert summary_markdown(summary) in text and "penalised cost / clairvoyant" in text
     assert "| **lqr** |" in text
+    # the headline: normalised scores (passive 0, clairvoyant 1; lqr (50 - 4) / (50 - 1))
+    assert "| passive | 0 [0, 0] |" in text and "| clairvoyant | 1 [1, 1] |" in text
+    assert f"| lqr | {46 / 49:.3g} [" in text

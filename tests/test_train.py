@@ -17,10 +17,12 @@ from aarb_env.observation import observation_names
 from agents.features import observation_indices
 from agents.policy import AgentPolicy
 from agents.shipped import is_base
+from agents.splits import Split
 from agents.train import resume, train
 
 TINY = ["total_timesteps=2048", "num_envs=8", "eval.every_steps=1024", "eval.scenarios=[bump]",
-        "eval.baselines=[passive, lqr]", "eval.figure_scenario=bump", "checkpoint_every_steps=1024"]
+        "eval.baselines=[passive, lqr]", "eval.figure_scenario=bump", "checkpoint_every_steps=1024",
+        "eval.validation_episodes=4"]
 TINY_PPO = TINY + ["algo.n_steps=64", "algo.batch_size=256", "algo.n_epochs=2"]
 TINY_SAC = TINY + ["algo.learning_starts=256", "algo.batch_size=64", "algo.buffer_size=5000", "num_envs=4"]
 
@@ -44,20 +46,31 @@ def test_tiny_run_writes_kpis_and_reference_lines(tmp_path, config_file, overrid
     agent_tags = _tags(run_dir / "tb" / "agent")
     for tag in ("eval/bump/peak_roll_deg", "eval/bump/rms_yaw_rate_error_degps", "eval/bump/peak_lateral_deviation_m",
                 "eval/bump/rms_steering_wheel_torque_nm", "eval/bump/roll_torque_energy_kn2m2s", "eval/bump/return",
-                "eval/score"):
+                "eval/monitor_ratio", "validation/iqm"):
         assert tag in agent_tags
     assert any(t.startswith("rewards/bump/") for t in agent_tags)
     for reference in ("passive", "lqr", "clairvoyant"):
         assert "eval/bump/peak_roll_deg" in _tags(run_dir / "tb" / f"reference_{reference}")
-    scores = {}
+    ratios, validation = {}, {}
     for reference in ("passive", "clairvoyant"):
         accumulator = EventAccumulator(str(next((run_dir / "tb" / f"reference_{reference}").glob("events.*"))))
         accumulator.Reload()
-        scores[reference] = accumulator.Scalars("eval/score")[0].value
-    assert scores["clairvoyant"] == pytest.approx(1.0) and scores["passive"] > 1.0  # ratios to the floor
+        ratios[reference] = accumulator.Scalars("eval/monitor_ratio")[0].value
+        validation[reference] = accumulator.Scalars("validation/iqm")[0].value
+    assert ratios["clairvoyant"] == pytest.approx(1.0) and ratios["passive"] > 1.0  # ratios to the floor
+    assert validation == {"passive": pytest.approx(0.0), "clairvoyant": pytest.approx(1.0)}  # normalised scores
     assert (run_dir / "final" / "model.zip").is_file() and (run_dir / "best" / "model.zip").is_file()
     summary = json.loads((run_dir / "summary.json").read_text())
     assert summary["steps"] >= 2048 and summary["env_steps_per_s"] > 0
+    split = Split("validation", 4)
+    assert summary["validation_sha256"] == split.sha256
+    # the checkpoint is chosen on the validation split, recorded with its hash; every evaluation is kept
+    selection = json.loads((run_dir / "best" / "selection.json").read_text())
+    history = json.loads((run_dir / "validation.json").read_text())
+    assert selection["split_sha256"] == history["split_sha256"] == split.sha256
+    assert selection["validation_iqm"] == max(e["iqm"] for e in history["evaluations"]) == summary["best_validation_iqm"]
+    assert len(history["evaluations"]) >= 3 and all(len(e["scores"]) == 4 for e in history["evaluations"])
+    assert json.loads((run_dir / "splits.json").read_text())["validation"]["episodes"] == split.manifest()["episodes"]
     AgentPolicy.load(run_dir)  # loadable as a policy
 
 
@@ -74,6 +87,24 @@ def test_resume_continues_from_the_saved_step_count(tmp_path):
     resume(run_dir, progress_bar=False, log=lambda line: None)
     second = json.loads((run_dir / "checkpoints" / "latest.json").read_text())
     assert second["steps"] >= 2048 > first["steps"]
+    assert json.loads((run_dir / "best" / "selection.json").read_text())["split_sha256"] == Split("validation", 4).sha256
+
+
+@pytest.mark.integration
+@pytest.mark.slow
+def test_a_resumed_run_does_not_keep_a_best_model_chosen_on_another_split(tmp_path):
+    config = load("configs/sac_mixed_hands_off.yaml", TINY_SAC + [f"output_dir={tmp_path}", "total_timesteps=1024"])
+    run_dir = train(config, progress_bar=False, log=lambda line: None)
+    other = Split("validation", 4, seed=2**33)
+    text = (run_dir / "config.yaml").read_text().replace("total_timesteps: 1024", "total_timesteps: 1536")
+    (run_dir / "config.yaml").write_text(text.replace("validation_episodes: 4", f"validation_episodes: 4\n  validation_seed: {other.seed}"))
+    lines = []
+    resume(run_dir, progress_bar=False, log=lines.append)
+    assert any("chosen on another split" in line for line in lines)
+    selection = json.loads((run_dir / "best" / "selection.json").read_text())
+    history = json.loads((run_dir / "validation.json").read_text())
+    assert selection["split_sha256"] == history["split_sha256"] == other.sha256 != Split("validation", 4).sha256
+    assert [e["step"] for e in history["evaluations"]] == [1536]  # the other split's history starts afresh
 
 
 @pytest.mark.integration
@@ -114,7 +145,7 @@ def test_policy_observation_feeds_the_network_a_subset(tmp_path):
     config = load("configs/ppo_mixed_in_loop.yaml", TINY_PPO + [f"output_dir={tmp_path}", f"policy.observation={names}"])
     assert config.to_dict()["policy"]["observation"] == names
     run_dir = train(config, progress_bar=False, log=lambda line: None)
-    assert "eval/score" in _tags(run_dir / "tb" / "reference_lqr")  # the env still observes every state
+    assert "eval/monitor_ratio" in _tags(run_dir / "tb" / "reference_lqr")  # the env still observes every state
     agent = AgentPolicy.load(run_dir)
     extractor = agent.model.policy.features_extractor
     full = observation_names(config.env)
