@@ -457,7 +457,8 @@ def profile_figure(profiles: dict) -> bytes:
 
 
 def learning_figure(curves: dict) -> bytes:
-    """PNG: per panel title, the validation IQM vs env steps of each label with its interval band."""
+    """PNG: per panel title, the validation IQM vs env steps of each label with its interval band. The y axis is
+    linear on [-1, 1] (passive to floor) and logarithmic beyond (a policy far worse than the passive car)."""
     titles = list(curves)
     figure, axes = _grid(len(titles))
     for ax, title in zip(axes, titles):
@@ -466,8 +467,11 @@ def learning_figure(curves: dict) -> bytes:
             ax.plot(steps, c["iqm"], label=label, color=f"C{i % 10}", linewidth=1.4)
             ax.fill_between(steps, c["low"], c["high"], color=f"C{i % 10}", alpha=0.2, linewidth=0)
         ax.set_title(str(title), fontsize=10)
+        ax.set_yscale("symlog", linthresh=1.0)
+        ax.axhline(1.0, color="k", linestyle=":", linewidth=1.0)
+        ax.axhline(0.0, color="0.45", linestyle="--", linewidth=1.0)
         ax.set_xlabel("env steps")
-        ax.set_ylabel("validation IQM (normalised score)")
+        ax.set_ylabel("validation IQM (0 passive, 1 clairvoyant; symlog)")
         ax.grid(alpha=0.3)
         if curves[title]:
             ax.legend(fontsize=8, frameon=False)

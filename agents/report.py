@@ -219,11 +219,31 @@ def cell_figure(cell: str, by_policy: dict) -> bytes:
     return buffer.getvalue()
 
 
+def common_setups(rows: list[dict]) -> list[str]:
+    """The kinematic setups every policy drives (a learned agent may be trained for fewer than the suite has)."""
+    by_policy: dict = defaultdict(set)
+    for row in rows:
+        if row["status"] == "ok":
+            by_policy[row["policy"]].add(row["setup"])
+    return sorted(set.intersection(*by_policy.values())) if by_policy else []
+
+
+def _like_for_like(scored: list[dict]) -> list[str]:
+    """The headline again on the setups every policy drives, when some policy drives fewer than the suite."""
+    setups, every = common_setups(scored), sorted({r["setup"] for r in scored})
+    if not setups or setups == every:
+        return []
+    kept = [r for r in scored if r["setup"] in setups]
+    return [f"Like for like - only the cells of {', '.join(setups)}, which every policy drives (the groups above "
+            f"hold {', '.join(s for s in every if s not in setups)} for the classical policies only):", "",
+            protocol.headline_markdown(protocol.summary(kept)), ""]
+
+
 def protocol_text(rows: list[dict]) -> str:
     """The headline table and the probabilities of improvement (over all cells), as printed after a run."""
     scored = rows if rows and "score" in rows[0] else protocol.score_rows(rows)
     text = ["IQM [95 % CI] of the normalised score (0 passive, 1 clairvoyant):", "",
-            protocol.headline_markdown(protocol.summary(scored))]
+            protocol.headline_markdown(protocol.summary(scored)), "", *_like_for_like(scored)]
     gains = protocol.improvement(scored)
     if gains:
         text += ["", protocol.improvement_markdown(gains).split("\n\nP(agent > baseline), driver")[0]]
@@ -264,6 +284,7 @@ def write_report(out_dir: "str | Path", rows: list[dict], series: dict, suite, t
              "task: a deterministic baseline on a held-out episode has one run, so its interval there is the "
              "tasks' spread only). Tasks whose gap is too small are left out (listed below).", "",
              protocol.headline_markdown(headline), "",
+             *_like_for_like(scored),
              "### Over all cells", "",
              protocol.aggregates_markdown(headline), ""]
     if gains:
