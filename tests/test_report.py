@@ -42,3 +42,19 @@ def test_the_report_is_written_from_memory(tmp_path):
     # the headline: normalised scores (passive 0, clairvoyant 1; lqr (50 - 4) / (50 - 1))
     assert "| passive | 0 [0, 0] |" in text and "| clairvoyant | 1 [1, 1] |" in text
     assert f"| lqr | {46 / 49:.3g} [" in text
+
+
+def test_the_headline_is_repeated_like_for_like_when_an_agent_drives_fewer_setups(tmp_path):
+    from agents.report import common_setups
+
+    def agent_row(seed, train_seed, penalised):
+        return {**_row("ppo", seed, penalised, penalised), "train_seed": train_seed}
+
+    rows = [dict(r, setup=setup) for r in ROWS for setup in ("setup1", "setup2")]
+    rows += [agent_row(seed, t, 3.0) for seed in (0, 1) for t in (0, 1)]  # setup1 only
+    assert common_setups(rows) == ["setup1"]
+    suite = parse_suite({"scenarios": ["bank"], "setups": ["setup1", "setup2"], "drivers": ["hands_off"],
+                         "fidelities": ["design"], "seeds": 2, "policies": ["passive", "lqr", "clairvoyant"]})
+    text = write_report(tmp_path, rows, {}, suite).read_text()
+    like = text.split("Like for like - only the cells of setup1")[1].split("###")[0]
+    assert f"| ppo | {47 / 49:.3g} [" in like and f"| lqr | {46 / 49:.3g} [" in like
