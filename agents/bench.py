@@ -24,6 +24,7 @@ import copy
 import dataclasses
 import json
 import multiprocessing
+import shutil
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -43,7 +44,7 @@ from agents.config_files import read_config, read_yaml, set_key_path  # noqa: E4
 from agents.evaluate import evaluate  # noqa: E402
 from agents.io import HISTORY, new_run_dir, read_selection, write_atomic_text  # noqa: E402
 from agents.policy_spec import AgentRun, PolicySpec, parse_policies  # noqa: E402
-from agents.protocol import score_rows  # noqa: E402
+from agents.protocol import learning_curves, score_rows  # noqa: E402
 from agents.report import protocol_text, write_report  # noqa: E402
 from agents.results import write_results  # noqa: E402
 from agents.shipped import default_benchmark, resolve  # noqa: E402
@@ -353,6 +354,22 @@ def _histories(bench: Benchmark, bench_dir: Path) -> dict:
     return out
 
 
+def write_learning_curves(histories: dict, bench_dir: Path) -> None:
+    """The validation learning curves over all seeds as TensorBoard runs ``train/all_seeds/<panel>/<label>``
+    (``validation/iqm`` with ``validation/iqm_low`` and ``_high``, the 95 % interval), next to the runs."""
+    from torch.utils.tensorboard import SummaryWriter
+
+    shutil.rmtree(bench_dir / "train" / "all_seeds", ignore_errors=True)  # a resumed benchmark writes them anew
+    for panel, by_label in histories.items():
+        for label, curve in learning_curves(by_label).items():
+            name = f"{panel}/{label}".replace(" ", "_").replace("(", "").replace(")", "")
+            writer = SummaryWriter(str(bench_dir / "train" / "all_seeds" / name))
+            for step, iqm, low, high in zip(curve["steps"], curve["iqm"], curve["low"], curve["high"]):
+                for tag, value in (("validation/iqm", iqm), ("validation/iqm_low", low), ("validation/iqm_high", high)):
+                    writer.add_scalar(tag, float(value), int(step))
+            writer.close()
+
+
 def run_benchmark(path: "str | Path" = DEFAULT_BENCHMARK, quick: bool = False, output_dir: str | None = None,
                   resume: "str | Path | None" = None, seeds: int | None = None, log=print) -> Path:
     """Train, tune, evaluate and report; returns the report's path."""
@@ -404,14 +421,17 @@ def run_benchmark(path: "str | Path" = DEFAULT_BENCHMARK, quick: bool = False, o
         "Best validation IQM: the normalised score (0 passive, 1 clairvoyant) of the checkpoint evaluated here, on "
         "the validation split of its training fidelity.", "",
         _training_table(bench, summaries) if bench.trainings else "(none)", "",
-        f"TensorBoard: `tensorboard --logdir {bench_dir / 'train'}`.", "",
+        f"TensorBoard: `tensorboard --logdir {bench_dir / 'train'}` (`all_seeds/`: the validation IQM over every "
+        "seed with its 95 % interval).", "",
         "## Tuned baselines", "",
         f"Each knob's grid on the validation split ({TUNING_FIDELITY} fidelity; IQM of the normalised score); the chosen "
         "value drives every test cell of that setup and driver mode.", "",
         _tuning_table(bench_dir),
     ])
+    histories = _histories(bench, bench_dir)
+    write_learning_curves(histories, bench_dir)
     report = write_report(bench_dir, rows, series, bench.suite, title="aarb-gym benchmark", preamble=preamble,
-                          histories=_histories(bench, bench_dir))
+                          histories=histories)
     log("")
     log(protocol_text(rows))
     log(f"\nreport: {report} ({total_s:.0f} s)")

@@ -74,8 +74,9 @@ class ManifestCheckpointCallback(CheckpointCallback):
 
 
 class EvaluationCallback(BaseCallback):
-    """Every ``eval.every_steps`` env steps (and at the start and the end): the agent on each evaluation scenario,
-    logged with the baselines' reference lines; the best score's model (and statistics) saved to ``best/``."""
+    """Every ``eval.every_steps`` env steps (and at the start and the end): the agent on the validation split (the
+    best IQM's model and statistics saved to ``best/``) and on each monitoring scenario, logged with the
+    baselines' reference lines (see the module docstring)."""
 
     def __init__(self, config: ExperimentConfig, run_dir: Path, log=print, reference_cache: "Path | None" = None):
         super().__init__()
@@ -88,6 +89,8 @@ class EvaluationCallback(BaseCallback):
         self.history: list[dict] = []
         self.stale = 0
         """Evaluations since the last better validation IQM (early stopping)."""
+        self.validation_references: dict[str, float] = {}
+        """The baselines' validation IQMs (written into validation.json)."""
         self._last_eval = None
         self.envs = {s: scenario_env(config.env, s) for s in config.eval.scenarios}
         self.references: dict[str, dict[str, list[dict]]] = {}
@@ -109,7 +112,6 @@ class EvaluationCallback(BaseCallback):
                       f"{int(self.validation.valid.sum())} scored; references in {time.perf_counter() - start:.1f} s")
         write_manifests(self.run_dir, {"validation": self.split.manifest()})
         self._restore()
-        self.validation_references = {}
         names = list(dict.fromkeys(["clairvoyant"] + list(self.config.eval.baselines)))  # the floor first: scores divide by it
         for name in names:
             results = {}

@@ -53,6 +53,7 @@ def test_quick_benchmark_runs_end_to_end_and_names_every_policy_and_cell(tmp_pat
         assert section in report
     assert (bench_dir / "figures" / "performance_profiles.png").is_file()
     assert (bench_dir / "figures" / "learning_curves.png").is_file()
+    assert list((bench_dir / "train" / "all_seeds").glob("*/*/*/events.out.tfevents.*"))  # the curves in TensorBoard
     protocol = json.loads((bench_dir / "protocol.json").read_text())
     assert protocol["summary"]["policies"]["clairvoyant"]["groups"]["all"]["iqm"]["point"] == 1.0
     for training in bench.trainings:
