@@ -15,9 +15,9 @@ The two step loops repeat their few lines of bookkeeping around the period on pu
 take the argument tuples cost 60 % of the vector step (numba counts a reference for every array it takes out
 of a tuple, per car).
 
-numba caches each function by its own file: after an edit of ``kernel_nonlinear.py`` delete
-``aarb_env/__pycache__/kernel.*.nb*`` (or touch this file), or ``step_nonlinear`` keeps the old code
-(numba's documented cache limitation).
+numba caches each function by its own file; ``kernel_cache.drop_stale`` (run when ``kernel_nonlinear`` is
+imported, before this module's loops are compiled) drops the cache when either file changed, so that
+``step_nonlinear`` never keeps the old code of the functions it inlines.
 """
 
 from __future__ import annotations

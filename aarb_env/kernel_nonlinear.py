@@ -19,6 +19,10 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from aarb_env.kernel_cache import drop_stale
+
+drop_stale()  # before the functions below are compiled or loaded from the cache
+
 N_TYRE_INPUTS = 12
 """Inputs of the tyres per car: slip angle [rad], camber [rad] and wheel-load change [N] of each wheel."""
 
