@@ -85,6 +85,7 @@ def _eval(args: argparse.Namespace) -> int:
     from agents.io import new_run_dir
     from agents.policy_spec import parse_policies
     from agents.protocol import score_rows
+    from agents.splits import write_manifests
     from agents.report import discrimination_line, protocol_text, summarize, write_report
     from agents.results import write_results
     from agents.shipped import default_benchmark
@@ -114,8 +115,10 @@ def _eval(args: argparse.Namespace) -> int:
               f"with --out-dir {out_dir} to continue", file=sys.stderr)
         return 130
     rows = score_rows(rows)
+    manifests = suite.manifests()
+    write_manifests(out_dir, manifests)
     write_results(out_dir, suite, specs, rows, series, meta={"wall_time_s": time.perf_counter() - start,
-                                                             "splits": {n: m["sha256"] for n, m in suite.manifests().items()}})
+                                                             "splits": {n: m["sha256"] for n, m in manifests.items()}})
     report = write_report(out_dir, rows, series, suite)
     print(protocol_text(rows))
     print(discrimination_line(summarize(rows)))

@@ -82,8 +82,11 @@ def test_the_penalised_cost_is_not_normalised_where_the_return_is():
 def test_eval_writes_the_three_files_and_the_table_matches_results_csv(tmp_path):
     out = tmp_path / "out"
     assert main(["eval", "--suite", str(_suite_file(tmp_path)), "--out-dir", str(out), "--workers", "1"]) == 0
-    for name in ("results.csv", "results.json", "report.md", "figures/bump_setup1_hands_off_design.png"):
+    for name in ("results.csv", "results.json", "report.md", "figures/bump_setup1_hands_off_design.png",
+                 "splits.json", "protocol.json"):
         assert (out / name).is_file(), name
+    assert json.loads((out / "results.json").read_text())["splits"]["test_fixed"] == json.loads(
+        (out / "splits.json").read_text())["test_fixed"]["sha256"]
     with open(out / "results.csv") as handle:
         rows = list(csv.DictReader(handle))
     assert len(rows) == 4 * 2 and {r["status"] for r in rows} == {"ok"}
