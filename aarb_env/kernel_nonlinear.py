@@ -266,3 +266,19 @@ def advance(z, torque, command, target, exo_fine, k):
     work = np.empty(work_length(k))
     torque_next = advance_into(z, torque, command, target, exo_fine, k, work, z_next)
     return z_next, torque_next
+
+
+@njit(cache=True)
+def advance_cars(z, torque, command, target, exo_fine, steps, k):
+    """``NonlinearStepper.transition`` compiled: one control period of every car, a pure function. z (N, n)
+    and torque [N m] (N,) are the states and applied torques, command [N m] and target [rad] (N,) the
+    commanded torque and the driver's target held over the period, exo_fine (N, K + 1, substeps, n_exo) the
+    cars' exogenous inputs and steps (N,) each car's control step in it. Returns (z_next, torque_next)."""
+    num_cars, n = z.shape
+    z_next = np.empty((num_cars, n))
+    torque_next = np.empty(num_cars)
+    work = np.empty(work_length(k))
+    for car in range(num_cars):
+        torque_next[car] = advance_into(z[car], torque[car], command[car], target[car], exo_fine[car, steps[car]], k,
+                                        work, z_next[car])
+    return z_next, torque_next

@@ -50,6 +50,7 @@ class EpisodeILQR:
         self.max_torque_nm = float(fleet.max_torque[car])
         self._lab = Simulator(fleet.params, fidelity="nonlinear", driver=sim.driver, control_period_s=sim.dt,
                               substeps=sim.substeps, num_cars=self.n + 4)
+        self._lab.stepper.compiled = fleet.config.backend == "numba"  # the env's backend steps the lab too
         self._lab.reset([fleet.scenarios[car]] * self._lab.num_cars,
                         passive_yaw_rates=[sim.passive_yaw_rate(car)] * self._lab.num_cars)
         self._cost_rows(fleet)

@@ -151,11 +151,21 @@ class NonlinearStepper:
         """The driver's path layer as ``kernel.step_nonlinear`` takes it (the plant: ``kernel_constants``)."""
         return driver_gain, curvature_gain, delay_steps, in_loop
 
+    compiled = False
+    """Whether ``transition`` runs the compiled plant (``kernel_nonlinear.advance_cars``; equal to this numpy
+    reference to ~1e-12): what the iterative LQR's thousands of linearisation steps take on the numba backend."""
+
     def transition(self, z: np.ndarray, torque: np.ndarray, command: np.ndarray, target: np.ndarray,
                    k: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """One control period from given states, a pure function: the state z (N, n) and applied bar
         torque [N m] (N,) after the period under the commanded torque [N m] and the driver's target angle
         [rad] held over it, with each car's exogenous inputs of step k (N,)."""
+        if self.compiled:
+            from aarb_env.kernel_nonlinear import advance_cars  # numba only for the compiled path
+
+            f = lambda x: np.ascontiguousarray(x, dtype=np.float64)  # noqa: E731
+            return advance_cars(f(z), f(torque), f(command), f(target), f(self._exo_fine),
+                                np.ascontiguousarray(k, dtype=np.int64), self.kernel_constants())
         a = self.params.actuator
         A_T, B_torque, B_target, B_exo_T, B_tyre_T = (self._A_T, self._B_torque, self._B_target, self._B_exo_T,
                                                       self._B_tyre_T)

@@ -124,6 +124,13 @@ def _assert_kernel_is_reference(sim, rng):
     _assert_close(z_next, z_ref, sim.state_names)
     _assert_close(torque_next[:, None], torque_ref[:, None], ["roll_torque"])
     _assert_close(forces, forces_ref, [f"lateral_force_{w}" for w in WHEELS])
+    st.compiled = True  # the batched compiled transition (what the iterative LQR steps on the numba backend)
+    try:
+        z_batch, torque_batch = st.transition(z, torque, command, target, k)
+    finally:
+        st.compiled = False
+    np.testing.assert_array_equal(z_batch, z_next)
+    np.testing.assert_array_equal(torque_batch, torque_next)
     return _reached(sim, z, torque, command, target, k)
 
 
@@ -199,3 +206,22 @@ def test_the_constants_are_built_once_as_contiguous_float64():
         if isinstance(value, np.ndarray):
             assert value.dtype == np.float64 and value.flags["C_CONTIGUOUS"], name
     assert constants.substeps == 10 and constants.h_s * constants.substeps == pytest.approx(0.01, rel=1e-15)
+
+
+@pytest.mark.slow
+def test_the_nonlinear_floor_is_the_same_with_the_compiled_transition():
+    """The iterative LQR steps its linearisation lab with the compiled plant on the numba backend (~6x faster);
+    its floor equals the numpy backend's to 1e-6 (the ~1e-12 differences of a step, through the iterations)."""
+    import baselines
+    from aarb_env.config import make_config
+    from aarb_env.metrics import run_episodes
+    from aarb_env.vector import AARBVectorEnv
+    from agents.envspec import env_kwargs
+
+    costs = {}
+    for backend in ("numba", "numpy"):
+        config = make_config(scenario="bump", driver="in_loop", fidelity="nonlinear", setup="setup1", normalize=False,
+                             info_signals=True, backend=backend)
+        venv = AARBVectorEnv(num_envs=1, **env_kwargs(config))
+        costs[backend] = run_episodes(venv, baselines.make("clairvoyant", venv), [0])[0]["penalised_cost"]
+    assert costs["numba"] == pytest.approx(costs["numpy"], rel=1e-6)
