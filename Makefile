@@ -29,7 +29,7 @@ test-fast: $(STAMP)
 wheel-check: $(STAMP)
 	TORCH_SPEC="$(TORCH_SPEC)" PYTHON="$(PYTHON)" bash .ci/wheel_check.sh
 
-# The benchmark: train the agents, evaluate everything, write runs/bench-<timestamp>/report.md (~20 min on 2 cores).
+# The benchmark: train the agents, evaluate everything, write runs/bench-<timestamp>/report.md (~15 min on 2 cores).
 bench: $(STAMP)
 	$(BIN)/aarb bench
 

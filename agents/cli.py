@@ -231,7 +231,7 @@ def build_parser() -> argparse.ArgumentParser:
     bench = commands.add_parser(
         "bench", help="the benchmark: train PPO/SAC, evaluate them against every baseline, write the report",
         description="Train the benchmark's agents, evaluate them and the classical baselines on the thesis's "
-                    "scenarios, and write runs/bench-<timestamp>/report.md (about 20 minutes on 2 cores).")
+                    "scenarios, and write runs/bench-<timestamp>/report.md (about 15 minutes on 2 cores).")
     bench.add_argument("benchmark", nargs="?", help="a benchmark YAML file or shipped name (default: benchmark)")
     bench.add_argument("--quick", action="store_true", help="tiny budgets and fewer cells: a smoke test of ~1 minute")
     bench.add_argument("--output-dir", help="where the bench-<timestamp> directory goes (default: runs)")

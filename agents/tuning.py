@@ -4,7 +4,7 @@ validation split - never on the test split - as an agent's checkpoint is.
 Per baseline, setup and driver mode, every value of the knob's grid (``GRID``: the torque weight R of LQR,
 LQI and preview LQR, the performance weight W_p of H-infinity; 1 is the default design) drives the validation
 split's episodes (``agents.validation``) on the ``full`` linear model (the nonlinear plant's linear twin: its
-clairvoyant floor is exact and costs milliseconds, where the nonlinear one costs ~12 s per episode); the value
+clairvoyant floor is exact and costs milliseconds, where the nonlinear one costs ~3 s per episode); the value
 with the best IQM of the normalised score is the tuning, and drives every fidelity of the test. A grid point
 whose design fails is recorded and skipped.
 """

@@ -5,7 +5,7 @@ All episodes of the split drive side by side in one native vector env of the giv
 fidelity, gamma and observation; rewards unnormalised, so the costs are the thesis's quadratic cost). Episode
 k is reset with seed ``SEED + k`` (its sensor noise). The references - the passive car's and the clairvoyant
 floor's penalised cost per episode - are computed once (on the nonlinear fidelity the floor is an iterative LQR
-of about 12 s per episode) and kept in ``cache_dir`` when one is given. The score of an episode is the
+of about 3 s per episode) and kept in ``cache_dir`` when one is given. The score of an episode is the
 normalised score s = (J_passive - J) / (J_passive - J_floor) (``agents.aggregates``); episodes whose gap is too
 small (passive < ``MIN_GAP_RATIO`` x floor) are left out; the split's score is the IQM over the others.
 """

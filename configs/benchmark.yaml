@@ -1,4 +1,4 @@
-# The default benchmark: `aarb bench` (or `make bench`). About 20 minutes on 2 CPU cores.
+# The default benchmark: `aarb bench` (or `make bench`). About 15 minutes on 2 CPU cores.
 #
 # The evaluation protocol: every agent trains with `seeds` training seeds (all of them reported, never the
 # best); its checkpoint is chosen on the frozen `validation` split of mixed episodes; the classical baselines
@@ -25,8 +25,8 @@ suite:
 
 # agents: trained on the mixed distribution, one run per driver mode, setup and training seed; config paths
 # are relative to this file. Setup 1 only (setup 2 flips the sign of the bar's yaw authority; add it to
-# `setups` for twice the training time): with three seeds per agent the benchmark takes ~20 minutes
-# (training 12, the held-out episodes' nonlinear clairvoyant floors ~4.5 of the evaluation's 8.5).
+# `setups` for twice the training time): with three seeds per agent the benchmark takes ~15 minutes
+# (training 10, evaluation 4.5, mostly the nonlinear clairvoyant floors).
 # Training fidelity: agents trained on the design model did not transfer (hands-off PPO: bump cost 727x the
 # floor on `full`, 3580x on `nonlinear`, where LQI stayed at 28x), so PPO trains hands off on `full` (linear,
 # as fast as design) and in the loop on `nonlinear` (4x slower per step). SAC stays on design: on `nonlinear`
