@@ -13,13 +13,12 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import multiprocessing
-from concurrent.futures import ProcessPoolExecutor
 
 from threadpoolctl import threadpool_limits
 
 from aarb_env.config import EnvConfig
 from agents import check_baselines_package
+from agents.pool import spawn_map
 from agents.splits import Split
 from agents.validation import ValidationSet
 
@@ -70,11 +69,7 @@ def _tune_task(args):
 def tune_all(names: list[str], envs: dict[str, EnvConfig], split: Split, cache_dir=None, workers: int = 1) -> dict:
     """{name: {"<setup>/<driver>": tune(...)}} for every baseline and env ({"<setup>/<driver>": env})."""
     tasks = [(name, key, (name, tuning_env(env), split, cache_dir)) for name in names for key, env in envs.items()]
-    if workers > 1 and len(tasks) > 1:
-        with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn")) as pool:
-            results = list(pool.map(_tune_task, [t for _, _, t in tasks]))
-    else:
-        results = [_tune_task(t) for _, _, t in tasks]
+    results = spawn_map(_tune_task, [t for _, _, t in tasks], workers)
     out: dict = {}
     for (name, key, _), result in zip(tasks, results):
         out.setdefault(name, {})[key] = result

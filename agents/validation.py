@@ -16,9 +16,11 @@ import dataclasses
 import hashlib
 import json
 import pickle
+import time
 from pathlib import Path
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from aarb_env.config import EnvConfig
 from aarb_env.metrics import run_episodes
@@ -27,6 +29,7 @@ from agents import check_baselines_package
 from agents.aggregates import MIN_GAP_RATIO, gap_ok, iqm, normalised_score
 from agents.envspec import env_kwargs, env_mapping
 from agents.io import write_atomic_bytes
+from agents.pool import spawn_map
 from agents.splits import Split
 
 check_baselines_package()  # before the import below: a foreign package of that name fails clearly
@@ -114,8 +117,6 @@ class ValidationSet:
 
 def _references_task(args):
     env, split, indices = args
-    from threadpoolctl import threadpool_limits
-
     with threadpool_limits(limits=1):
         return reference_costs(env, split, indices)
 
@@ -124,10 +125,6 @@ def prepare_references(envs: list[EnvConfig], split: Split, cache_dir: "str | Pa
     """The references of ``split`` on every env of ``envs`` in ``cache_dir``, computed in ``workers`` processes
     before the trainings that need them start (each nonlinear episode its own task: its floor is an iterative
     LQR)."""
-    import multiprocessing
-    import time
-    from concurrent.futures import ProcessPoolExecutor
-
     envs = list({reference_key(e, split): e for e in envs}.items())
     missing = [(key, env) for key, env in envs if not (Path(cache_dir) / f"{key}.pkl").is_file()]
     if not missing:
@@ -137,9 +134,7 @@ def prepare_references(envs: list[EnvConfig], split: Split, cache_dir: "str | Pa
     for key, env in missing:
         chunks = [[k] for k in range(split.count)] if env.fidelity == "nonlinear" else [list(range(split.count))]
         tasks += [(key, (env, split, chunk)) for chunk in chunks]
-    context = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=max(1, workers), mp_context=context) as pool:
-        results = list(pool.map(_references_task, [t for _, t in tasks]))
+    results = spawn_map(_references_task, [t for _, t in tasks], workers)
     for key, env in missing:
         parts = [r for (k, _), r in zip(tasks, results) if k == key]
         merged = {name: np.concatenate([p[name] for p in parts]) for name in REFERENCES}
