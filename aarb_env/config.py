@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, fields
 
+from aarb_env import randomization
 from aarb_env.driver import DRIVER_MODES
 from aarb_env.rewards import make_weights
 from aarb_env.scenarios import SCENARIOS
@@ -42,19 +43,6 @@ PREVIEW_SCALE_M = 0.05
 BACKENDS = ("numba", "numpy")
 """Stepping cores: compiled, or the plain numpy reference (the same arithmetic)."""
 
-RANDOMIZABLE = {
-    "mass_scale": (0.5, 2.0),
-    "speed_kmh": (20.0, 200.0),
-    "bump_steer_scale": (0.0, 3.0),
-    "max_roll_torque_nm": (1.0, 10000.0),
-    "steering_friction_nm": (0.1, 10.0),
-    "eps_assist_gain": (0.0, 10.0),
-}
-"""Domain-randomisation keys and the bounds their [low, high] ranges must lie in: vehicle mass scale, speed
-[km/h], bump-steer scale, bar torque limit [N m], rack friction's Coulomb level at the steering wheel
-[N m] (``SteeringParams.friction_torque_nm``) and the EPS assist gain [-]."""
-
-
 @dataclass(frozen=True)
 class EnvConfig:
     """Options of an AARB environment (see the README's table)."""
@@ -70,6 +58,7 @@ class EnvConfig:
     """A preset name, a dict of weights, or None for the driver mode's preset."""
     observation: tuple = DEFAULT_OBSERVATION
     randomize: dict = field(default_factory=dict)
+    """Per-episode vehicle and driver distributions by key (``aarb_env.randomization``); each car draws its own."""
     sensor_noise: float = 0.0
     """Gaussian observation noise, standard deviation as a fraction of each signal's nominal scale."""
     max_roll_torque: float | None = None
@@ -128,18 +117,7 @@ class EnvConfig:
             raise ValueError(f"observation={list(observation)!r}: unknown or repeated names {unknown}; "
                              f"allowed (non-empty, no repeats): {sorted(OBSERVATION_SCALES)}")
         object.__setattr__(self, "observation", observation)
-        if not isinstance(self.randomize, dict):
-            raise ValueError(f"randomize={self.randomize!r}; allowed: a dict {{key: [low, high]}} with keys {list(RANDOMIZABLE)}")
-        for key, bounds in self.randomize.items():
-            if key not in RANDOMIZABLE:
-                raise ValueError(f"randomize key {key!r} is not allowed; allowed: {list(RANDOMIZABLE)}")
-            low_bound, high_bound = RANDOMIZABLE[key]
-            ok = (isinstance(bounds, (list, tuple)) and len(bounds) == 2
-                  and all(isinstance(b, (int, float)) and not isinstance(b, bool) for b in bounds)
-                  and low_bound <= bounds[0] <= bounds[1] <= high_bound)
-            if not ok:
-                raise ValueError(f"randomize[{key!r}]={bounds!r}; allowed: [low, high] with "
-                                 f"{low_bound} <= low <= high <= {high_bound}")
+        randomization.parse(self.randomize)  # a bad key, spec or range raises, naming it
 
     @property
     def weights(self) -> dict[str, float]:

@@ -22,7 +22,8 @@ class DesignSpec:
 
     config: EnvConfig
     params: VehicleParams
-    """The vehicle at the env's speed and torque limit (``params.speed_mps`` [m/s])."""
+    """The vehicle at the env's speed and torque limit (``params.speed_mps`` [m/s]); of a randomised env the
+    nominal one, around which its cars are drawn."""
     dt: float
     """Control period [s]."""
     max_torque_nm: float
@@ -45,6 +46,7 @@ class DesignSpec:
 
 
 def design_spec(fleet) -> DesignSpec:
-    """The spec of a fleet's env (its current vehicle)."""
-    return DesignSpec(fleet.config, fleet.params, fleet.dt, float(fleet.max_torque[0]), tuple(fleet.observation_names),
+    """The spec of a fleet's env (its nominal vehicle)."""
+    return DesignSpec(fleet.config, fleet.params, fleet.dt, float(fleet.params.actuator.max_roll_torque_nm),
+                      tuple(fleet.observation_names),
                       np.asarray(fleet.observation_scales, dtype=float).copy(), fleet.num_cars)

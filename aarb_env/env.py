@@ -119,12 +119,12 @@ class AARBEnv(FleetViews, gym.Env):
         from aarb_env.render import FrameRenderer
 
         if self._renderer is None:
-            self._renderer = FrameRenderer(self.fleet.params.track_m,
+            self._renderer = FrameRenderer(self.fleet.vehicle(0).track_m,
                                            max_roll_torque_nm=float(self.fleet.max_torque[0]))
         frame = {key: np.asarray(values) for key, values in self._history.items()}
         road = self.fleet.sim.signals(("road_fl", "road_fr"))[0]
         frame.update(road_left_m=float(road[0]), road_right_m=float(road[1]), scenario=self.fleet.scenarios[0].name,
-                     driver=self.config.driver, fidelity=self.config.fidelity, speed_mps=self.fleet.params.speed_mps)
+                     driver=self.config.driver, fidelity=self.config.fidelity, speed_mps=self.fleet.vehicle(0).speed_mps)
         return self._renderer.draw(frame)
 
     def close(self):

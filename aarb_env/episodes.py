@@ -9,6 +9,7 @@ from typing import Callable
 
 import numpy as np
 
+from aarb_env import randomization
 from aarb_env.config import EnvConfig
 from aarb_env.driver import Driver
 from aarb_env.scenarios import SCENARIOS, Scenario, make_scenario
@@ -24,47 +25,34 @@ REFERENCE_BLOCK = 8
 large fleets: about a thousand episodes are priced per batch)."""
 
 
-def vehicle_for(config: EnvConfig, rng: np.random.Generator | None = None) -> VehicleParams:
-    """The episode's vehicle: the preset at the configured speed and torque, randomised if asked."""
+def vehicle_for(config: EnvConfig) -> VehicleParams:
+    """The configured vehicle: the preset at the configured speed and torque limit (the nominal one of a
+    randomised config)."""
     params = preset(config.vehicle, config.setup)
-    speed_kmh, max_torque = config.speed_kmh, config.max_roll_torque or params.actuator.max_roll_torque_nm
-    changes = {}
-    r = config.randomize
-    if rng is not None and r:
-        draw = {key: float(rng.uniform(*bounds)) for key, bounds in sorted(r.items())}
-        if "mass_scale" in draw:
-            changes["mass_kg"] = params.mass_kg * draw["mass_scale"]
-        speed_kmh = draw.get("speed_kmh", speed_kmh)
-        max_torque = draw.get("max_roll_torque_nm", max_torque)
-        steering = {}
-        if "steering_friction_nm" in draw:
-            steering["friction_torque_nm"] = draw["steering_friction_nm"]
-        if "eps_assist_gain" in draw:
-            steering["assist_gain"] = draw["eps_assist_gain"]
-        if steering:
-            changes["steering"] = replace(params.steering, **steering)
-        if "bump_steer_scale" in draw:
-            kc = params.kinematics
-            changes["kinematics"] = replace(
-                kc, bump_steer_rad_per_m=tuple(draw["bump_steer_scale"] * s for s in kc.bump_steer_rad_per_m))
-    changes["speed_mps"] = speed_kmh * KMH
-    changes["actuator"] = replace(params.actuator, max_roll_torque_nm=max_torque)
-    return params.with_changes(**changes)
+    max_torque = config.max_roll_torque or params.actuator.max_roll_torque_nm
+    return params.with_changes(speed_mps=config.speed_kmh * KMH,
+                               actuator=replace(params.actuator, max_roll_torque_nm=max_torque))
+
+
+def driver_for(config: EnvConfig) -> Driver:
+    """The configured driver."""
+    return Driver(config.driver, reaction_delay_s=config.driver_delay_s)
 
 
 def simulator_for(config: EnvConfig, params: VehicleParams, num_cars: int, fidelity: str | None = None) -> Simulator:
     """The simulator of the configured driver and timing (physics substeps of about 1 ms)."""
     dt = 1.0 / config.control_hz
-    return Simulator(params, fidelity=fidelity or config.fidelity,
-                     driver=Driver(config.driver, reaction_delay_s=config.driver_delay_s), control_period_s=dt,
+    return Simulator(params, fidelity=fidelity or config.fidelity, driver=driver_for(config), control_period_s=dt,
                      substeps=max(1, int(round(dt / PHYSICS_STEP_S))), num_cars=num_cars)
 
 
 @dataclass(frozen=True)
 class EpisodeDraw:
-    """One episode of a car: its vehicle, scenario and normaliser (1 where rewards are not normalised)."""
+    """One episode of a car: its vehicle and driver, scenario and normaliser (1 where rewards are not
+    normalised)."""
 
     params: VehicleParams
+    driver: Driver
     scenario: Scenario
     reference_cost: float
     generator: np.random.Generator
@@ -72,14 +60,18 @@ class EpisodeDraw:
 
 
 class EpisodeSource:
-    """Episodes per car. Episode j of a car is drawn from the j-th generator spawned from its generator
-    (vehicle first, then scenario), so draws ahead of time change nothing; ``price(scenarios, params)``
-    gives the normalisers (the passive car's cost) of episodes drawn ahead in blocks."""
+    """Episodes per car. Episode j of a car is drawn from the j-th generator spawned from its generator:
+    the scenario from that generator, a randomised vehicle from the first generator spawned from it (so
+    that the scenarios do not depend on the randomisation), so draws ahead of time change nothing;
+    ``price(scenarios, vehicles, drivers)`` gives the normalisers (the passive car's cost) of episodes
+    drawn ahead in blocks."""
 
     def __init__(self, config: EnvConfig, num_cars: int, params: VehicleParams,
-                 price: Callable[[list, VehicleParams], np.ndarray]):
+                 price: Callable[[list, list, list], np.ndarray]):
         self.config, self.num_cars, self.params, self._price = config, num_cars, params, price
-        self.randomized = bool(config.randomize)
+        self.driver = driver_for(config)
+        self.distributions = randomization.parse(config.randomize)
+        self.randomized = bool(self.distributions)
         self._rngs: list[np.random.Generator | None] = [None] * num_cars
         self._queues = [deque() for _ in range(num_cars)]
 
@@ -99,8 +91,10 @@ class EpisodeSource:
 
     def _draw(self, car: int) -> EpisodeDraw:
         child = self._rngs[car].spawn(1)[0]
-        params = vehicle_for(self.config, child) if self.randomized else self.params
-        return EpisodeDraw(params, make_scenario(self.config.scenario, child), 1.0, child)
+        params, driver = self.params, self.driver
+        if self.randomized:
+            params, driver = randomization.draw_car(params, driver, self.distributions, child.spawn(1)[0])
+        return EpisodeDraw(params, driver, make_scenario(self.config.scenario, child), 1.0, child)
 
     def _next(self, car: int) -> EpisodeDraw:
         if not self.config.normalized:
@@ -112,12 +106,14 @@ class EpisodeSource:
     def _with_scenario(self, draw: EpisodeDraw, scenario) -> EpisodeDraw:
         if not isinstance(scenario, Scenario):
             scenario = make_scenario(scenario, draw.generator.spawn(1)[0])
-        cost = self._normaliser([scenario], draw.params)[0] if self.config.normalized else 1.0
+        cost = self._normaliser([replace(draw, scenario=scenario)])[0] if self.config.normalized else 1.0
         return replace(draw, scenario=scenario, reference_cost=float(cost))
 
-    def _normaliser(self, scenarios: list[Scenario], params: VehicleParams) -> np.ndarray:
+    def _normaliser(self, draws: list[EpisodeDraw]) -> np.ndarray:
         """The passive cost plus ``normalize_floor`` times the duration (see ``_refill``)."""
-        return self._price(scenarios, params) + self.config.normalize_floor * np.array([s.duration_s for s in scenarios])
+        scenarios = [d.scenario for d in draws]
+        return (self._price(scenarios, [d.params for d in draws], [d.driver for d in draws])
+                + self.config.normalize_floor * np.array([s.duration_s for s in scenarios]))
 
     def _refill(self) -> None:
         """Draw the next episodes of every car ahead (REFERENCE_BLOCK each) and price them all with one
@@ -131,17 +127,16 @@ class EpisodeSource:
         of about the cost of a modest constant torque bounds that amplification and leaves the episodes
         whose passive cost is large (what there is to gain) normalised as before. It changes the training
         signal only: ``info["cost"]`` stays the raw quadratic cost."""
-        block = 1 if self.randomized else max(1, min(REFERENCE_BLOCK, 1024 // self.num_cars))
+        block = max(1, min(REFERENCE_BLOCK, 1024 // self.num_cars))
         drawn = []
         for car in range(self.num_cars):
             if self._rngs[car] is None:
                 continue
-            while len(self._queues[car]) + sum(1 for c, _ in drawn if c == car) < block:
+            for _ in range(block - len(self._queues[car])):
                 drawn.append((car, self._draw(car)))
-        for params in {id(d.params): d.params for _, d in drawn}.values():
-            group = [(car, d) for car, d in drawn if d.params is params]
-            costs = self._normaliser([d.scenario for _, d in group], params)
-            for (car, d), cost in zip(group, costs):
+        if drawn:
+            costs = self._normaliser([d for _, d in drawn])
+            for (car, d), cost in zip(drawn, costs):
                 self._queues[car].append(replace(d, reference_cost=float(cost)))
 
 

@@ -24,6 +24,8 @@ class Fleet:
     """N cars driving AARB episodes; every array has the car as its first axis."""
 
     def __init__(self, config: EnvConfig, num_cars: int = 1, params: VehicleParams | None = None):
+        """``params``: the nominal vehicle (default: the config's); a randomised config draws each car's
+        vehicle per episode around it (``EpisodeSource``)."""
         self.config, self.num_cars = config, int(num_cars)
         self.dt = 1.0 / config.control_hz
         self.params = vehicle_for(config) if params is None else params
@@ -32,14 +34,13 @@ class Fleet:
         self.termination_penalty = self.cost.termination_penalty
         self.observation = ObservationModel(config, self.num_cars, self.dt)
         self.observation_names, self.observation_scales = self.observation.names, self.observation.scales
-        self.episodes = EpisodeSource(config, self.num_cars, self.params, partial(passive_costs, config))
+        self.episodes = EpisodeSource(config, self.num_cars, self.params, partial(passive_costs, config, self.params))
         needed = (("yaw_rate", "yaw_rate_ref", "roll_torque") + termination.SIGNALS + self.observation.signals
                   + self.cost.signals)
         self._read = tuple(dict.fromkeys(needed))
         self._col = {name: i for i, name in enumerate(self._read)}
         self.observation.bind(self._col)
         self._logic = self._kernel_logic()
-        self._readout = None  # (simulator, its readout map of the signals read), built at the first step
         n = self.num_cars
         self.max_torque = np.full(n, self.params.actuator.max_roll_torque_nm)
         self.previous_action = np.zeros(n)
@@ -74,22 +75,23 @@ class Fleet:
         drawn from the car's generator itself, does not shift the episodes. ``scenario`` (a name or a
         ``Scenario``) replaces the drawn scenario of these episodes."""
         draws = self.episodes.next(cars, rngs, scenario)
-        if self.episodes.randomized:
-            if self.num_cars != 1:
-                raise ValueError("randomize needs a fleet of one car per vehicle (the scalar env)")
-            self.params = draws[0].params
-            self.sim = simulator_for(self.config, self.params, 1)
-            self.max_torque[:] = self.params.actuator.max_roll_torque_nm
         scenarios = [draw.scenario for draw in draws]
-        self.sim.reset(scenarios, cars)
+        idx = np.asarray(cars)
+        self.sim.reset(scenarios, cars, vehicles=[d.params for d in draws], drivers=[d.driver for d in draws])
+        self.max_torque[idx] = [d.params.actuator.max_roll_torque_nm for d in draws]
         for car, scenario in zip(cars, scenarios):
             self.scenarios[car] = scenario
-        idx = np.asarray(cars)
         self.previous_action[idx] = self.previous_torque[idx] = 0.0
         self.yaw_rate_error_integral[idx] = 0.0
         self.episode_cost[idx] = 0.0
         self.reference_cost[idx] = [draw.reference_cost for draw in draws]
-        self.observation.load_preview(cars, scenarios, self.params.speed_mps, self.params.track_m, self.sim.capacity)
+        vehicles = [self.sim.vehicle(car) for car in cars]
+        self.observation.load_preview(cars, scenarios, [p.speed_mps for p in vehicles], [p.track_m for p in vehicles],
+                                      self.sim.capacity)
+
+    def vehicle(self, car: int) -> VehicleParams:
+        """The car's vehicle this episode (``params`` unless the fleet is randomised)."""
+        return self.sim.vehicle(car)
 
     # --- stepping ---------------------------------------------------------------------------------------
 
@@ -118,8 +120,7 @@ class Fleet:
         """``_reference_step`` as one compiled loop over the cars (``aarb_env.kernel``)."""
         action = self._action_array(actions)
         sim, n = self.sim, self.num_cars
-        if self._readout is None or self._readout[0] is not sim:
-            self._readout = (sim, np.ascontiguousarray(sim.readout_map(self._read).T))
+        readout = sim.readout_map(self._read)
         constants, columns, term_sources, weights, scales, observation_sources, inverse_scales = self._logic
         observation = self.observation
         logic = (constants, columns, term_sources, weights, scales, observation_sources, inverse_scales,
@@ -133,10 +134,10 @@ class Fleet:
         out = (obs, reward, terminated, truncated, cost, term_cost, target)
         if sim.stepper.linear:
             stepped = kernel.step_linear(action, self.max_torque, sim.kernel_arrays(), sim.kernel_model(),
-                                         self._readout[1], logic, fleet, out)
+                                         readout, logic, fleet, out)
         else:
             stepped = kernel.step_nonlinear(action, self.max_torque, sim.kernel_arrays(), sim.kernel_model(),
-                                            sim.stepper.kernel_constants(), self._readout[1], logic, fleet, out)
+                                            sim.kernel_plants(), readout, logic, fleet, out)
         if not stepped:
             self.check_actions(action)  # raises, naming the bad value
         if not info:

@@ -49,7 +49,7 @@ LOGIC_COLUMNS = ("yaw_rate", "yaw_rate_ref", "roll", "lateral_deviation")
 @njit(cache=True, fastmath=FAST)
 def _driver_target(i, z, k, in_loop, delay_steps, driver_gain, curvature_gain, curvature_ahead, delay_line):
     """The path layer's target over the coming period [rad], ``delay_steps`` periods late (the delay line
-    advances); 0 hands off."""
+    advances); 0 hands off. ``driver_gain`` (n,), ``curvature_gain`` and ``delay_steps`` are car i's."""
     if not in_loop:
         return 0.0
     now = 0.0
@@ -146,14 +146,15 @@ def _finish(i, parts, readout, action, torque, torque_rate, diverged, time_up, l
 def step_linear(actions, max_torque, simulator, model, readout, logic, fleet, out):
     """One control period of every car on a linear fidelity (see the module doc). ``simulator``: (state,
     roll_torque, roll_torque_command, step_index, num_steps, diverged, delay_line, forcing, exo,
-    yaw_rate_ref, curvature_ahead); ``model``: (Phi, Gamma, driver_gain, curvature_gain, delay_steps,
-    in_loop); ``logic``: (constants, columns, term_sources, term_weights, term_scales, observation_sources,
+    yaw_rate_ref, curvature_ahead); ``model``: per-model rows of (Phi, Gamma, driver_gain, curvature_gain,
+    delay_steps), the driver mode (in_loop) and each car's row (model_of_car); ``readout``: per-model rows
+    (models, signals, parts); ``logic``: (constants, columns, term_sources, term_weights, term_scales, observation_sources,
     inverse_scales, preview, preview_on); ``fleet``: (previous_action, previous_torque,
     yaw_rate_error_integral, reference_cost, episode_cost); ``out``: (obs, reward, terminated, truncated,
     cost, term_cost, target). The actions are clipped to [-1, 1]; False (and nothing stepped) if one is not
     finite."""
     state, roll_torque, command, step_index, num_steps, diverged, delay_line, forcing, exo, yaw_ref, curvature = simulator
-    Phi, Gamma, driver_gain, curvature_gain, delay_steps, in_loop = model
+    Phis, Gammas, driver_gains, curvature_gains, delays, in_loop, model_of_car = model
     constants, columns, term_sources, term_weights, term_scales, observation_sources, inverse_scales, preview, \
         preview_on = logic
     previous_action, previous_torque, integral, reference_cost, episode_cost = fleet
@@ -165,10 +166,13 @@ def step_linear(actions, max_torque, simulator, model, readout, logic, fleet, ou
     n_exo = exo.shape[2]
     capacity = exo.shape[1]
     dt = constants[0]
-    parts = np.zeros(readout.shape[1])
-    y = np.zeros(readout.shape[0])
+    parts = np.zeros(readout.shape[2])
+    y = np.zeros(readout.shape[1])
     z_next = np.zeros(n)
     for i in range(state.shape[0]):
+        row = model_of_car[i]
+        Phi, Gamma, driver_gain, curvature_gain, delay_steps = (Phis[row], Gammas[row], driver_gains[row],
+                                                                curvature_gains[row], delays[row])
         a = min(max(actions[i], -1.0), 1.0)
         torque = a * max_torque[i]
         torque_rate = (torque - previous_torque[i]) / dt
@@ -198,7 +202,7 @@ def step_linear(actions, max_torque, simulator, model, readout, logic, fleet, ou
             parts[n + 2 + e] = exo[i, k, e]
         m = n + 2 + n_exo
         parts[m], parts[m + 1], parts[m + 2], parts[m + 3] = torque, yaw_ref[i, k], step_index[i] * dt, 1.0
-        _finish(i, parts, readout, a, torque, torque_rate, diverged[i], step_index[i] >= num_steps[i], constants,
+        _finish(i, parts, readout[row], a, torque, torque_rate, diverged[i], step_index[i] >= num_steps[i], constants,
                 columns, term_sources, term_weights, term_scales, observation_sources, inverse_scales, preview,
                 preview_on, step_index[i], previous_action, previous_torque, integral, reference_cost,
                 episode_cost, y, obs, reward, terminated, truncated, cost, term_cost)
@@ -206,17 +210,18 @@ def step_linear(actions, max_torque, simulator, model, readout, logic, fleet, ou
 
 
 @njit(cache=True, fastmath=FAST)
-def step_nonlinear(actions, max_torque, simulator, model, plant, readout, logic, fleet, out):
+def step_nonlinear(actions, max_torque, simulator, model, plants, readout, logic, fleet, out):
     """One control period of every car on the nonlinear fidelity: ``step_linear``'s arguments, with the
     simulator's forcing replaced by the exogenous inputs per substep (N, K + 1, substeps, n_exo), ``model``
-    the driver's (driver_gain, curvature_gain, delay_steps, in_loop) and ``plant`` the nonlinear plant's
-    constants (``kernel_nonlinear.NonlinearConstants``); the tyre forces join the readout's parts."""
+    the driver's per-model rows (driver_gain, curvature_gain, delay_steps), in_loop and model_of_car, and
+    ``plants`` the nonlinear plants' constants per model (a list of ``kernel_nonlinear.NonlinearConstants``,
+    of one vehicle or one per car); the tyre forces join the readout's parts."""
     for i in range(actions.shape[0]):
         if not np.isfinite(actions[i]):
             return False  # nothing stepped: the caller names the bad action
     state, roll_torque, command, step_index, num_steps, diverged, delay_line, exo_fine, exo, yaw_ref, curvature = \
         simulator
-    driver_gain, curvature_gain, delay_steps, in_loop = model
+    driver_gains, curvature_gains, delays, in_loop, model_of_car = model
     constants, columns, term_sources, term_weights, term_scales, observation_sources, inverse_scales, preview, \
         preview_on = logic
     previous_action, previous_torque, integral, reference_cost, episode_cost = fleet
@@ -225,11 +230,14 @@ def step_nonlinear(actions, max_torque, simulator, model, plant, readout, logic,
     n_exo = exo.shape[2]
     capacity = exo.shape[1]
     dt = constants[0]
-    parts = np.zeros(readout.shape[1])
-    y = np.zeros(readout.shape[0])
+    parts = np.zeros(readout.shape[2])
+    y = np.zeros(readout.shape[1])
     held = np.zeros(12)
-    work = np.empty(work_length(plant))
+    work = np.empty(work_length(plants[0]))
     for i in range(state.shape[0]):
+        row = model_of_car[i]
+        plant = plants[row]
+        driver_gain, curvature_gain, delay_steps = driver_gains[row], curvature_gains[row], delays[row]
         a = min(max(actions[i], -1.0), 1.0)
         torque = a * max_torque[i]
         torque_rate = (torque - previous_torque[i]) / dt
@@ -259,7 +267,7 @@ def step_nonlinear(actions, max_torque, simulator, model, plant, readout, logic,
             parts[m + w] = forces[w]
         m += 4
         parts[m], parts[m + 1], parts[m + 2], parts[m + 3] = torque, yaw_ref[i, k], step_index[i] * dt, 1.0
-        _finish(i, parts, readout, a, torque, torque_rate, diverged[i], step_index[i] >= num_steps[i], constants,
+        _finish(i, parts, readout[row], a, torque, torque_rate, diverged[i], step_index[i] >= num_steps[i], constants,
                 columns, term_sources, term_weights, term_scales, observation_sources, inverse_scales, preview,
                 preview_on, step_index[i], previous_action, previous_torque, integral, reference_cost,
                 episode_cost, y, obs, reward, terminated, truncated, cost, term_cost)

@@ -11,18 +11,21 @@ import numpy as np
 
 from aarb_env import termination
 from aarb_env.config import EnvConfig
+from aarb_env.driver import Driver
 from aarb_env.episodes import simulator_for
 from aarb_env.rewards import CostModel
 from aarb_env.scenarios import Scenario
 from aarb_env.vehicle import VehicleParams
 
 
-def passive_costs(config: EnvConfig, scenarios: list[Scenario], params: VehicleParams) -> np.ndarray:
-    """The passive car's (zero torque) cost of each episode, an early end priced as the env prices it."""
+def passive_costs(config: EnvConfig, nominal: VehicleParams, scenarios: list[Scenario],
+                  vehicles: list[VehicleParams], drivers: list[Driver]) -> np.ndarray:
+    """The passive car's (zero torque) cost of each episode with its vehicle and driver, an early end priced
+    as the env of the ``nominal`` vehicle prices it."""
     fidelity = "full" if config.fidelity == "nonlinear" else config.fidelity
-    sim = simulator_for(config, params, len(scenarios), fidelity)
-    sim.reset(scenarios)
-    cost_model = CostModel(config.weights, sim.dt, params.actuator.max_roll_torque_nm, config.gamma)
+    sim = simulator_for(config, nominal, len(scenarios), fidelity)
+    sim.reset(scenarios, vehicles=vehicles, drivers=drivers)
+    cost_model = CostModel(config.weights, sim.dt, nominal.actuator.max_roll_torque_nm, config.gamma)
     names = tuple(dict.fromkeys(("yaw_rate", "yaw_rate_ref") + termination.SIGNALS + cost_model.signals))
     col = {name: i for i, name in enumerate(names)}
     n = len(scenarios)

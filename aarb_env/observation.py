@@ -52,17 +52,18 @@ class ObservationModel:
         """The road heights ahead [m] per car and control step, (N, steps, 2 * PREVIEW_POINTS)."""
         return self._preview
 
-    def load_preview(self, cars, scenarios, speed_mps: float, track_m: float, steps: int) -> None:
-        """The road heights ahead [m] at every control step of each car's new episode."""
+    def load_preview(self, cars, scenarios, speeds_mps, tracks_m, steps: int) -> None:
+        """The road heights ahead [m] at every control step of each car's new episode; each car's speed
+        [m/s] and track [m] (one per car in ``cars``)."""
         if self.config.preview_s <= 0:
             return
         if self._preview.shape[1] < steps:
             grown = np.zeros((self.num_cars, steps, 2 * PREVIEW_POINTS))
             grown[:, :self._preview.shape[1]] = self._preview
             self._preview = grown
-        distances = speed_mps * self.config.preview_s * np.arange(1, PREVIEW_POINTS + 1) / PREVIEW_POINTS
-        x_front = speed_mps * self.dt * np.arange(steps)
-        for car, scenario in zip(cars, scenarios):
+        for car, scenario, speed_mps, track_m in zip(cars, scenarios, speeds_mps, tracks_m):
+            distances = speed_mps * self.config.preview_s * np.arange(1, PREVIEW_POINTS + 1) / PREVIEW_POINTS
+            x_front = speed_mps * self.dt * np.arange(steps)
             heights = roads.preview(scenario.road, x_front, distances, track_m)  # (steps, 2, P)
             self._preview[car, :steps] = heights.reshape(steps, 2 * PREVIEW_POINTS)
             self._preview[car, steps:] = 0.0  # past a shorter episode's end (a randomised fleet of one)

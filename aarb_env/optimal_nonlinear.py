@@ -45,12 +45,13 @@ class EpisodeILQR:
         self.fleet, self.dt = fleet, fleet.dt
         self.num_steps = int(sim.num_steps[car])
         self.n = len(sim.state_names)
-        self.d = sim.delay_steps if sim.driver.in_loop else 0
+        model = sim.model(car)
+        self.d = model.delay_steps if sim.driver.in_loop else 0
         self.m = self.n + self.d + 2
         self.max_torque_nm = float(fleet.max_torque[car])
-        self._lab = Simulator(fleet.params, fidelity="nonlinear", driver=sim.driver, control_period_s=sim.dt,
+        self._lab = Simulator(model.params, fidelity="nonlinear", driver=model.driver, control_period_s=sim.dt,
                               substeps=sim.substeps, num_cars=self.n + 4)
-        self._lab.stepper.compiled = fleet.config.backend == "numba"  # the env's backend steps the lab too
+        self._lab.compiled_transition = fleet.config.backend == "numba"  # the env's backend steps the lab too
         self._lab.reset([fleet.scenarios[car]] * self._lab.num_cars,
                         passive_yaw_rates=[sim.passive_yaw_rate(car)] * self._lab.num_cars)
         self._cost_rows(fleet)

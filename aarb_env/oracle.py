@@ -31,8 +31,8 @@ class Oracle:
         return self._fleet.scenarios[car]
 
     def episode_key(self, car: int) -> tuple:
-        """What identifies the car's episode for the oracle: (vehicle, scenario)."""
-        return self._fleet.params, self._fleet.scenarios[car]
+        """What identifies the car's episode for the oracle: (vehicle, driver, scenario)."""
+        return self._fleet.vehicle(car), self._fleet.sim.model(car).driver, self._fleet.scenarios[car]
 
     def step_index(self, car: int) -> int:
         """Control steps driven in the car's episode."""
@@ -48,7 +48,8 @@ class Oracle:
         if not self.nonlinear:
             return EpisodeLQ(fleet, car)
         twin = self._twin_simulator()
-        twin.reset([fleet.scenarios[car]], cars=[car], passive_yaw_rates=[fleet.sim.passive_yaw_rate(car)])
+        twin.reset([fleet.scenarios[car]], cars=[car], passive_yaw_rates=[fleet.sim.passive_yaw_rate(car)],
+                   vehicles=[fleet.vehicle(car)], drivers=[fleet.sim.model(car).driver])
         return EpisodeILQR(fleet, car, EpisodeLQ(fleet, car, planner=twin), twin)
 
     def state(self, car: int) -> np.ndarray:
@@ -58,8 +59,9 @@ class Oracle:
         return augmented_state(self._fleet, car)
 
     def _twin_simulator(self):
-        """The nonlinear fleet's linear twin (``full``), on which the episode is first solved."""
+        """The nonlinear fleet's linear twin (``full``), on which the episode is first solved (each car with
+        its own vehicle)."""
         fleet = self._fleet
-        if self._twin is None or self._twin.params is not fleet.params:
+        if self._twin is None:
             self._twin = simulator_for(fleet.config, fleet.params, fleet.num_cars, fidelity="full")
         return self._twin

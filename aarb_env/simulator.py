@@ -23,16 +23,14 @@ from typing import Sequence
 
 import numpy as np
 
-from aarb_env import assembly
+from aarb_env.car_model import FIDELITY_MODELS, CarModel, car_model
 from aarb_env.driver import Driver, make_driver
-from aarb_env.linear import Signals
 from aarb_env.plant import UNITS
 from aarb_env.scenarios import Scenario, exogenous_signals
-from aarb_env.steppers import STEPPERS, LinearTransition
-from aarb_env.tyres import static_wheel_loads
+from aarb_env.steppers import LinearTransition
 from aarb_env.vehicle import WHEELS, VehicleParams
 
-FIDELITIES = ("design", "full", "nonlinear")
+FIDELITIES = tuple(FIDELITY_MODELS)
 
 EXTRA_SIGNALS = ("roll_torque", "roll_torque_command", "yaw_rate_ref", "time") + tuple(f"wheel_load_{w}" for w in WHEELS)
 """Signals beside the assembled model's outputs: applied and commanded bar torque [N m], yaw-rate
@@ -50,14 +48,6 @@ scenarios in evaluation; ``mixed`` draws a new one every time)."""
 
 class SimulationError(ValueError):
     """Bad input to the simulator (names the value and what is allowed)."""
-
-
-FIDELITY_MODELS = {
-    "design": {"full": False, "roll_moment_of_lateral_force": False, "linear_tyres": True},
-    "full": {"full": True, "roll_moment_of_lateral_force": True, "linear_tyres": True},
-    "nonlinear": {"full": True, "roll_moment_of_lateral_force": True, "linear_tyres": False},
-}
-"""What each fidelity assembles (``assembly.vehicle_system``); ``steppers.STEPPERS`` says how it steps."""
 
 
 @dataclass(frozen=True)
@@ -100,7 +90,8 @@ class Episode:
 
 
 class Simulator:
-    """``num_cars`` cars with the same vehicle, fidelity, driver and timing; each drives its own scenario.
+    """``num_cars`` cars with one fidelity, driver mode and timing; each drives its own scenario, with the
+    vehicle the simulator was built with or, per car, one given at reset (``reset(..., vehicles=...)``).
 
     Signals are read by name with ``signal(name)`` (shape ``(num_cars,)``, SI units, see ``units``)."""
 
@@ -119,21 +110,14 @@ class Simulator:
         self.params, self.fidelity, self.driver = params, fidelity, make_driver(driver)
         self.dt, self.substeps, self.num_cars = float(control_period_s), int(substeps), int(num_cars)
         self.h = self.dt / self.substeps
-        self.speed_mps = params.speed_mps
-        self.delay_steps = int(round(self.driver.reaction_delay_s / self.dt)) if self.driver.in_loop else 0
-        model = FIDELITY_MODELS[fidelity]
-        sys = assembly.vehicle_system(params, params.speed_mps, model["full"], self.driver,
-                                      roll_moment_of_lateral_force=model["roll_moment_of_lateral_force"],
-                                      linear_tyres=model["linear_tyres"])
-        self.system = sys
-        """The assembled continuous system (``assembly.vehicle_system``)."""
-        self.state_names = tuple(sys.state_labels)
-        self.output_names = tuple(sys.output_labels)
-        self.exo_names = assembly.exogenous_inputs(model["full"])
-        self.stepper = STEPPERS[fidelity](sys, params, self.dt, self.substeps, len(self.exo_names))
-        self.driver_gain, self.driver_curvature_gain = self._path_layer(params)
-        self._output_index = {name: i for i, name in enumerate(self.output_names)}
-        self._plans: dict = {}
+        self.nominal = car_model(params, fidelity, self.driver, self.dt, self.substeps)
+        """The model of the vehicle the simulator was built with (every car's, unless ``reset`` gives others)."""
+        self.stepper = self.nominal.stepper
+        self.state_names = self.nominal.state_names
+        self.output_names = self.nominal.output_names
+        self.exo_names = self.nominal.exo_names
+        self.compiled_transition = False
+        """Whether ``transition`` runs the compiled plant (the nonlinear clairvoyant's lab, numba backend)."""
         self.units = {**{n: UNITS.get(n, "") for n in self.output_names}, "steering_wheel_angle": "rad",
                       "steering_wheel_rate": "rad/s", "steering_friction_torque": "N m", "lateral_deviation": "m",
                       "heading": "rad", "steering_wheel_torque": "N m", "road_wheel_angle": "rad",
@@ -144,28 +128,67 @@ class Simulator:
                       "prescribed_hand_torque": "N m", "lane_curvature": "1/m"}
         self.signal_names = self.output_names + EXTRA_SIGNALS + self.exo_names
         self._signal_index = {name: i for i, name in enumerate(self.signal_names)}
-        # outputs = [state, roll_torque, driver_target, exogenous (, tyre forces)] @ _output_map.T
-        self._output_map = np.hstack([sys.C, sys.D])
-        self._load_change_rows = [self._output_index[f"wheel_load_change_{w}"] for w in WHEELS]
+        self._load_change_rows = [self.output_names.index(f"wheel_load_change_{w}") for w in WHEELS]
         self._cars = np.arange(num_cars)
+        self._models: list[CarModel] = [self.nominal]
+        self.model_of_car = np.zeros(num_cars, dtype=np.int64)
+        """Each car's row in the per-model arrays: all 0 with one vehicle, the car itself with one per car."""
+        self._stacks: dict = {}
+        """Per-model arrays by key, (rows, ...), one row per model (``_stack``)."""
+        self._plans: dict = {}
         self._snapshot = None
-        self._static_loads = static_wheel_loads(params)
         self._lanes_from_passive_path = True
         self._unit_passive_paths: dict = {}
         self._passive_paths: dict = {}
         self._episode_inputs: dict = {}
-        self._kernel_model = None
         self._allocate(1)
 
-    def _path_layer(self, params: VehicleParams) -> tuple[np.ndarray, float]:
-        """The driver's path layer as gains: target = driver_gain @ state + curvature_gain * curvature ahead."""
-        names = self.state_names
-        if not self.driver.in_loop:
-            return np.zeros(len(names)), 0.0
-        sig = Signals(names + ("curvature_ahead",), ())
-        target = self.driver.target_angle(params, params.speed_mps, sig("lateral_deviation"), sig("heading"),
-                                          sig("curvature_ahead"))
-        return target.X[0, :-1], float(target.X[0, -1])
+    # --- vehicles ----------------------------------------------------------------------------------------
+
+    @property
+    def per_car(self) -> bool:
+        """Whether each car has its own vehicle (one was given at reset)."""
+        return len(self._models) > 1 or self.num_cars == 1 and self._models[0] is not self.nominal
+
+    def model(self, car: int) -> CarModel:
+        """The car's model: its vehicle, driver, matrices and path layer."""
+        return self._models[int(self.model_of_car[car])]
+
+    def vehicle(self, car: int) -> VehicleParams:
+        """The car's vehicle (at its speed and torque limit)."""
+        return self.model(car).params
+
+    def _set_models(self, cars: list[int], models: list[CarModel]) -> None:
+        """Give ``cars`` their own models; the first that differs from the nominal one makes every car's
+        model its own row of the per-model arrays."""
+        if not self.per_car and all(m is self.nominal for m in models):
+            return
+        if len(self._models) != self.num_cars:
+            self._models = [self.nominal] * self.num_cars
+            self.model_of_car = np.arange(self.num_cars, dtype=np.int64)
+            self._stacks = {}
+        for car, model in zip(cars, models):
+            self._models[car] = model
+        for key, (build, rows) in self._stacks.items():
+            for car in cars:
+                rows[car] = build(self._models[car])
+        delay = max(m.delay_steps for m in models)
+        if delay > self._delay_line.shape[1]:
+            grown = np.zeros((self.num_cars, delay))
+            grown[:, :self._delay_line.shape[1]] = self._delay_line
+            self._delay_line = grown
+
+    def _stack(self, key, build) -> np.ndarray:
+        """``build(model)`` of every model as one array (rows, ...), kept up to date at each reset."""
+        if key not in self._stacks:
+            self._stacks[key] = (build, np.ascontiguousarray(np.stack([np.asarray(build(m)) for m in self._models])))
+        return self._stacks[key][1]
+
+    def _groups(self):
+        """(model, cars) for each model in use: one group with one vehicle, else one per car."""
+        if len(self._models) == 1:
+            return [(self._models[0], self._cars)]
+        return [(m, np.array([car])) for car, m in enumerate(self._models)]
 
     # --- episodes ----------------------------------------------------------------------------------------
 
@@ -177,21 +200,24 @@ class Simulator:
         self.diverged = np.zeros(N, dtype=bool)
         self.roll_torque = np.zeros(N)
         self.roll_torque_command = np.zeros(N)
-        self.stepper.allocate(N, steps)
+        self._inputs = np.zeros(self.stepper.inputs_shape(N, steps))
         self._exo = np.zeros((N, steps + 1, len(self.exo_names)))
         self._yaw_rate_ref = np.zeros((N, steps + 1))
         self._curvature_ahead = np.zeros((N, steps + 1))
-        self._delay_line = np.zeros((N, max(self.delay_steps, 1)))
+        self._delay_line = np.zeros((N, max([m.delay_steps for m in self._models] + [1])))
         self.scenarios: list[Scenario | None] = [None] * N
         self._passive_yaw_rate: list[np.ndarray | None] = [None] * N
 
     def reset(self, scenarios: "Scenario | Sequence[Scenario]", cars: Sequence[int] | None = None,
-              passive_yaw_rates: "Sequence[np.ndarray | None] | None" = None) -> None:
+              passive_yaw_rates: "Sequence[np.ndarray | None] | None" = None,
+              vehicles: "Sequence[VehicleParams] | None" = None, drivers: "Sequence[Driver] | None" = None) -> None:
         """Start new episodes: one scenario for all cars, or one per car in ``cars`` (default: all).
 
         ``passive_yaw_rates`` gives the hands-off lanes of scenarios with a prescribed hand torque (one array
         per car, from another simulator's ``passive_yaw_rate``: a linear twin then drives the same lane as
-        the nonlinear car); by default they are computed on this simulator."""
+        the nonlinear car); by default they are computed on this simulator. ``vehicles`` and ``drivers``
+        (one per car, the driver's mode that of the simulator) give these cars their own vehicle and driver;
+        by default they keep theirs."""
         cars = list(range(self.num_cars)) if cars is None else [int(c) for c in cars]
         if isinstance(scenarios, Scenario):
             scenarios = [scenarios] * len(cars)
@@ -200,86 +226,103 @@ class Simulator:
         for scenario in scenarios:
             if not isinstance(scenario, Scenario):
                 raise SimulationError(f"expected a Scenario, got {type(scenario).__name__}")
+        if vehicles is not None or drivers is not None:
+            self._set_models(cars, self._models_for(cars, vehicles, drivers))
         steps = [int(round(s.duration_s / self.dt)) for s in scenarios]
         if max(steps) + 1 > self.capacity:
             if len(cars) != self.num_cars and any(s is not None for s in self.scenarios):
                 self._grow(max(steps))
             else:
                 self._allocate(max(steps))
-        passive = self._passive_yaw_rates(scenarios, steps) if passive_yaw_rates is None else list(passive_yaw_rates)
+        models = [self.model(car) for car in cars]
+        passive = (self._passive_yaw_rates(scenarios, steps, models) if passive_yaw_rates is None
+                   else list(passive_yaw_rates))
         if len(passive) != len(cars):
             raise SimulationError(f"{len(passive)} passive yaw-rate arrays for {len(cars)} cars")
         for car, scenario, n_steps, yaw_rate in zip(cars, scenarios, steps, passive):
             self._load_episode(car, scenario, n_steps, yaw_rate)
             self._passive_yaw_rate[car] = yaw_rate
 
+    def _models_for(self, cars: list[int], vehicles, drivers) -> list[CarModel]:
+        vehicles = [self.vehicle(car) for car in cars] if vehicles is None else list(vehicles)
+        drivers = [self.model(car).driver for car in cars] if drivers is None else list(drivers)
+        if len(vehicles) != len(cars) or len(drivers) != len(cars):
+            raise SimulationError(f"{len(vehicles)} vehicles and {len(drivers)} drivers for {len(cars)} cars")
+        for params, driver in zip(vehicles, drivers):
+            if not isinstance(params, VehicleParams):
+                raise SimulationError(f"vehicles must be VehicleParams, got {type(params).__name__}")
+            if not isinstance(driver, Driver) or driver.mode != self.driver.mode:
+                raise SimulationError(f"drivers must be Drivers in the {self.driver.mode!r} mode, got {driver!r}")
+        return [car_model(p, self.fidelity, d, self.dt, self.substeps) for p, d in zip(vehicles, drivers)]
+
     def passive_yaw_rate(self, car: int) -> np.ndarray | None:
         """The yaw rate [rad/s] per control step of the passive path that defines the car's hands-off lane
         (None where the lane is the scenario's own)."""
         return self._passive_yaw_rate[car]
 
-    def _passive_yaw_rates(self, scenarios: Sequence[Scenario], steps: Sequence[int]) -> list:
+    def _passive_yaw_rates(self, scenarios: Sequence[Scenario], steps: Sequence[int], models: list) -> list:
         """Hands off, a scenario's prescribed hand torque defines the lane: the path of the passive car (this
-        fidelity, zero bar torque, flat road) under that torque (thesis 5.3.2: the driver-out-of-the-loop
-        corner is driven with 1 N m of steering torque). Its yaw rate [rad/s] at every control step, one
-        array per scenario (None where the lane is the scenario's own).
+        fidelity, its vehicle, zero bar torque, flat road) under that torque (thesis 5.3.2: the
+        driver-out-of-the-loop corner is driven with 1 N m of steering torque). Its yaw rate [rad/s] at every
+        control step, one array per scenario (None where the lane is the scenario's own).
 
-        The linear fidelities' path is linear in the torque: it is computed once per torque profile for
-        1 N m and scaled (cached; ``mixed`` draws the amplitude per episode). The nonlinear one's is not
-        (the friction breaks away): it is simulated for each torque profile (the last PASSIVE_PATHS kept)."""
+        The linear fidelities' path is linear in the torque: it is computed once per vehicle and torque
+        profile for 1 N m and scaled (cached; ``mixed`` draws the amplitude per episode). The nonlinear
+        one's is not (the friction breaks away): it is simulated for each torque profile (the last
+        PASSIVE_PATHS kept). The paths missing are simulated together, one car each."""
         wanted = [i for i, s in enumerate(scenarios) if not self.driver.in_loop and s.hand_torque is not None]
         out = [None] * len(scenarios)
         if not wanted or not self._lanes_from_passive_path:
             return out
-        if not self.stepper.linear:
-            keys = [(scenarios[i].hand_torque, steps[i]) for i in wanted]
-            missing = list(dict.fromkeys(key for key in keys if key not in self._passive_paths))
-            if missing:
-                paths = self._simulate_passive([torque for torque, _ in missing], [n for _, n in missing])
-                self._passive_paths.update(zip(missing, paths))
-                while len(self._passive_paths) > PASSIVE_PATHS:
-                    self._passive_paths.pop(next(iter(self._passive_paths)))
-            for i, key in zip(wanted, keys):
-                out[i] = self._passive_paths[key]
-            return out
+        linear = self.stepper.linear
+        cache = self._unit_passive_paths if linear else self._passive_paths
+        keys = {}
         for i in wanted:
             torque = scenarios[i].hand_torque
-            unit = replace(torque, torque_nm=1.0)
-            key = (unit, steps[i])
-            if key not in self._unit_passive_paths:
-                self._unit_passive_paths[key] = self._simulate_passive([unit], [steps[i]])[0]
-            out[i] = torque.torque_nm * self._unit_passive_paths[key]
+            keys[i] = (models[i], replace(torque, torque_nm=1.0) if linear else torque, steps[i])
+        missing = list(dict.fromkeys(key for key in keys.values() if key not in cache))
+        if missing:
+            cache.update(zip(missing, self._simulate_passive(missing)))
+            while len(cache) > PASSIVE_PATHS:
+                cache.pop(next(iter(cache)))
+        for i, key in keys.items():
+            out[i] = scenarios[i].hand_torque.torque_nm * cache[key] if linear else cache[key]
         return out
 
-    def _simulate_passive(self, hand_torques: list, steps: list[int]) -> list[np.ndarray]:
-        """Yaw rate [rad/s] per control step of the passive car hands off under each hand-torque profile."""
-        helper = Simulator(self.params, self.fidelity, self.driver, self.dt, self.substeps, num_cars=len(hand_torques))
+    def _simulate_passive(self, paths: list[tuple]) -> list[np.ndarray]:
+        """Yaw rate [rad/s] per control step of the passive car hands off, for each (model, hand-torque
+        profile, steps)."""
+        models = [m for m, _, _ in paths]
+        helper = Simulator(self.params, self.fidelity, self.driver, self.dt, self.substeps, num_cars=len(paths))
         helper._lanes_from_passive_path = False  # its lane is irrelevant: hands off, nothing steers by it
-        helper.reset([Scenario("passive", hand_torque=t, duration_s=n * self.dt) for t, n in zip(hand_torques, steps)])
-        yaw_rate = np.zeros((len(hand_torques), max(steps) + 1))
+        helper._set_models(list(range(len(paths))), models)
+        helper.reset([Scenario("passive", hand_torque=t, duration_s=n * self.dt) for _, t, n in paths])
+        steps = [n for _, _, n in paths]
+        yaw_rate = np.zeros((len(paths), max(steps) + 1))
         for k in range(yaw_rate.shape[1]):
             yaw_rate[:, k] = helper.signal("yaw_rate")
-            helper.step(np.zeros(len(hand_torques)))
+            helper.step(np.zeros(len(paths)))
         return [yaw_rate[row, :n + 1] for row, n in enumerate(steps)]
 
     def _grow(self, steps: int) -> None:
         extra = steps + 1 - self.capacity
         pad = lambda a: np.concatenate([a, np.zeros(a.shape[:1] + (extra,) + a.shape[2:])], axis=1)  # noqa: E731
-        self.stepper.grow(pad)
+        self._inputs = pad(self._inputs)
         self._exo = pad(self._exo)
         self._yaw_rate_ref, self._curvature_ahead = pad(self._yaw_rate_ref), pad(self._curvature_ahead)
 
     def _load_episode(self, car: int, scenario: Scenario, n_steps: int, passive_yaw_rate: np.ndarray | None) -> None:
-        key = (scenario, n_steps, None if passive_yaw_rate is None else passive_yaw_rate.tobytes())
+        model = self.model(car)
+        key = (model, scenario, n_steps, None if passive_yaw_rate is None else passive_yaw_rate.tobytes())
         inputs = self._episode_inputs.pop(key, None)
         if inputs is None:
-            inputs = self._exogenous_inputs(scenario, n_steps, passive_yaw_rate)
+            inputs = self._exogenous_inputs(model, scenario, n_steps, passive_yaw_rate)
         self._episode_inputs[key] = inputs  # the newest last; the oldest leaves first
         while len(self._episode_inputs) > EPISODE_INPUTS:
             self._episode_inputs.pop(next(iter(self._episode_inputs)))
         exo_fine, yaw_rate_ref, ahead = inputs
         end = n_steps + 1
-        self.stepper.load(car, exo_fine)
+        model.stepper.fill(self._inputs[car], exo_fine)
         self._exo[car] = 0.0
         self._exo[car, :end] = exo_fine[:, 0]
         self._yaw_rate_ref[car, :end] = yaw_rate_ref
@@ -292,17 +335,18 @@ class Simulator:
         self.scenarios[car] = scenario
         self._snapshot = None
 
-    def _exogenous_inputs(self, scenario: Scenario, n_steps: int, passive_yaw_rate: np.ndarray | None) -> tuple:
+    def _exogenous_inputs(self, model: CarModel, scenario: Scenario, n_steps: int,
+                          passive_yaw_rate: np.ndarray | None) -> tuple:
         """An episode's exogenous inputs per control step and substep (K + 1, substeps, n_exo), its yaw-rate
         reference [rad/s] and the lane curvature at the driver's preview point [1/m] per control step."""
-        p, speed = self.params, self.speed_mps
+        p, speed = model.params, model.speed_mps
         t_fine = np.arange((n_steps + 1) * self.substeps) * self.h
         signals = exogenous_signals(scenario, p, speed, t_fine)
         x_cog = speed * t_fine - p.cog_to_front_axle_m
         if self.driver.in_loop:
             signals["prescribed_hand_torque"] = np.zeros_like(t_fine)
             curvature = scenario.lane_curvature(x_cog)
-            ahead = scenario.lane_curvature(x_cog + self.driver.preview_distance_m(speed))
+            ahead = scenario.lane_curvature(x_cog + model.driver.preview_distance_m(speed))
             yaw_rate_ref = scenario.yaw_rate_scale * speed * curvature
         elif passive_yaw_rate is not None:  # the lane is the passive car's path, scaled (thesis fig. 5.33)
             coarse = np.arange(n_steps + 1) * self.dt
@@ -320,31 +364,53 @@ class Simulator:
 
     def episode(self, car: int) -> Episode:
         """One car's loaded episode (see ``Episode``)."""
-        n_steps = int(self.num_steps[car])
+        n_steps, model = int(self.num_steps[car]), self.model(car)
         return Episode(
             num_steps=n_steps, exogenous=self._exo[car, :n_steps + 1],
             yaw_rate_ref=self._yaw_rate_ref[car, :n_steps + 1], curvature_ahead=self._curvature_ahead[car, :n_steps + 1],
-            output_map=self._output_map, driver_gain=self.driver_gain, driver_curvature_gain=self.driver_curvature_gain,
-            delay_steps=self.delay_steps, driver_in_loop=self.driver.in_loop,
-            linear=self.stepper.transition_of(car, n_steps))
+            output_map=model.output_map, driver_gain=model.driver_gain,
+            driver_curvature_gain=model.driver_curvature_gain, delay_steps=model.delay_steps,
+            driver_in_loop=self.driver.in_loop,
+            linear=model.stepper.transition_of(self._inputs[car, :n_steps + 1]))
 
     def kernel_arrays(self) -> tuple:
         """The per-car arrays the compiled step (``aarb_env.kernel``) reads and advances in place, in its order."""
         self._snapshot = None
         return (self.state, self.roll_torque, self.roll_torque_command, self.step_index, self.num_steps, self.diverged,
-                self._delay_line, self.stepper.episode_inputs, self._exo, self._yaw_rate_ref, self._curvature_ahead)
+                self._delay_line, self._inputs, self._exo, self._yaw_rate_ref, self._curvature_ahead)
 
     def kernel_model(self) -> tuple:
-        """The model as the compiled step takes it (the stepper's matrices, the driver's path layer); built once."""
-        if self._kernel_model is None:
-            self._kernel_model = self.stepper.kernel_model(self.driver_gain, float(self.driver_curvature_gain),
-                                                           int(self.delay_steps), bool(self.driver.in_loop))
-        return self._kernel_model
+        """The models as the compiled step takes them: per-model rows of the driver's path layer (and, on the
+        linear fidelities, of the transition matrices), the driver mode, and each car's row."""
+        driver = (self._stack("driver_gain", lambda m: m.driver_gain),
+                  self._stack("curvature_gain", lambda m: m.driver_curvature_gain),
+                  self._stack("delay_steps", lambda m: np.int64(m.delay_steps)), bool(self.driver.in_loop),
+                  self.model_of_car)
+        if not self.stepper.linear:
+            return driver
+        return (self._stack("Phi", lambda m: m.stepper.Phi), self._stack("Gamma", lambda m: m.stepper.Gamma)) + driver
+
+    def kernel_plants(self):
+        """The nonlinear plants' constants per model (``kernel_nonlinear.NonlinearConstants``), a numba list."""
+        if "plants" not in self._stacks:
+            from numba.typed import List  # numba only for the compiled path
+
+            self._stacks["plants"] = (lambda m: m.stepper.kernel_constants(),
+                                      List([m.stepper.kernel_constants() for m in self._models]))
+        return self._stacks["plants"][1]
+
+    def readout_map(self, names: Sequence[str]) -> np.ndarray:
+        """The named signals as one linear map per model of the extended parts vector of a car
+        (``CarModel.readout_map``), transposed: (models, len(names), parts); what the compiled step reads
+        its signals with."""
+        names = tuple(names)
+        return self._stack(("readout", names),
+                           lambda m: np.ascontiguousarray(m.readout_map(names, self.signal_names).T))
 
     def driver_buffer(self, car: int) -> np.ndarray:
         """The driver's pending targets, oldest first: entry 0 is applied at this step, the newest
         (computed from the state now) joins at the end (``delay_steps`` entries)."""
-        d = self.delay_steps
+        d = self.model(car).delay_steps
         if d == 0:
             return np.zeros(0)
         k = int(self.step_index[car])
@@ -371,34 +437,73 @@ class Simulator:
         target = self._driver_target(k)
         self.roll_torque_command = command
         with np.errstate(invalid="ignore", over="ignore"):  # divergence is reported below, not warned
-            self.state, self.roll_torque = self.stepper.advance(self.state, self.roll_torque, command, target, k,
-                                                                self._cars)
+            if len(self._models) == 1:
+                self.state, self.roll_torque = self._models[0].stepper.advance(
+                    self.state, self.roll_torque, command, target, self._inputs[self._cars, k])
+            else:
+                self.state, self.roll_torque = self._advance_per_car(command, target, k)
         self.step_index = self.step_index + 1
         self._snapshot = None
         with np.errstate(invalid="ignore", over="ignore"):
             bad = ~np.isfinite(self.state.sum(axis=1))
         self.diverged |= bad
 
+    def _advance_per_car(self, command, target, k):
+        """One period of cars with their own vehicles: the linear fidelities in one product over the cars'
+        matrices, the nonlinear one car by car."""
+        inputs_k = self._inputs[self._cars, k]
+        if self.stepper.linear:
+            Phi, Gamma = self._stack("Phi", lambda m: m.stepper.Phi), self._stack("Gamma", lambda m: m.stepper.Gamma)
+            controls = np.stack([command, target], axis=1)
+            state = (np.einsum("ij,ikj->ik", self.state, Phi[self.model_of_car])
+                     + np.einsum("ij,ikj->ik", controls, Gamma[self.model_of_car]) + inputs_k)
+            return state, command.copy()
+        state, torque = np.empty_like(self.state), np.empty_like(self.roll_torque)
+        for model, cars in self._groups():
+            state[cars], torque[cars] = model.stepper.advance(self.state[cars], self.roll_torque[cars], command[cars],
+                                                              target[cars], inputs_k[cars])
+        return state, torque
+
+    def _path_terms(self, k: np.ndarray) -> np.ndarray:
+        """The path layer's target now [rad] for every car: driver_gain @ state + curvature_gain * ahead."""
+        ahead = self._curvature_ahead[self._cars, k]
+        if len(self._models) == 1:
+            return self.state @ self._models[0].driver_gain + self._models[0].driver_curvature_gain * ahead
+        gain = self._stack("driver_gain", lambda m: m.driver_gain)[self.model_of_car]
+        curvature_gain = self._stack("curvature_gain", lambda m: m.driver_curvature_gain)[self.model_of_car]
+        return np.einsum("ij,ij->i", self.state, gain) + curvature_gain * ahead
+
+    def _delays(self) -> np.ndarray:
+        """Each car's reaction delay in control periods."""
+        return self._stack("delay_steps", lambda m: np.int64(m.delay_steps))[self.model_of_car]
+
     def _driver_target(self, k: np.ndarray) -> np.ndarray:
-        """The path layer's steering-wheel target, ``delay_steps`` control periods late."""
+        """The path layer's steering-wheel target, each car's ``delay_steps`` control periods late."""
         if not self.driver.in_loop:
             return np.zeros(self.num_cars)
-        cars = np.arange(self.num_cars)
-        now = self.state @ self.driver_gain + self.driver_curvature_gain * self._curvature_ahead[cars, k]
-        if self.delay_steps == 0:
-            return now
-        slot = k % self.delay_steps
-        late = self._delay_line[cars, slot].copy()
-        self._delay_line[cars, slot] = now
+        now = self._path_terms(k)
+        delays = self._delays()
+        late = now.copy()
+        delayed = delays > 0
+        if delayed.any():
+            cars = self._cars[delayed]
+            slot = k[delayed] % delays[delayed]
+            late[delayed] = self._delay_line[cars, slot]
+            self._delay_line[cars, slot] = now[delayed]
         return late
 
     def transition(self, z: np.ndarray, torque: np.ndarray, command: np.ndarray, target: np.ndarray,
                    k: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """One control period of the nonlinear fidelity from given states, a pure function
-        (``NonlinearStepper.transition``): state z (N, n) and applied bar torque [N m] (N,) after the period."""
+        (``NonlinearStepper.transition``) of cars 0..len(z)-1, which must share one vehicle: state z (N, n)
+        and applied bar torque [N m] (N,) after the period."""
         if self.stepper.linear:
             raise SimulationError(f"transition() is the nonlinear fidelity's; this simulator is {self.fidelity!r}")
-        return self.stepper.transition(z, torque, command, target, k)
+        cars = np.arange(len(z))
+        if len({id(self.model(car)) for car in cars}) != 1:
+            raise SimulationError("transition() needs cars of one vehicle")
+        return self.model(0).stepper.transition(z, torque, command, target, self._inputs[cars, k],
+                                                compiled=self.compiled_transition)
 
     # --- signals -----------------------------------------------------------------------------------------
 
@@ -406,10 +511,12 @@ class Simulator:
         """The target the arm pulls towards over the coming period (signals are read at its start)."""
         if not self.driver.in_loop:
             return np.zeros(self.num_cars)
-        cars = np.arange(self.num_cars)
-        if self.delay_steps == 0:
-            return self.state @ self.driver_gain + self.driver_curvature_gain * self._curvature_ahead[cars, k]
-        return self._delay_line[cars, k % self.delay_steps]
+        now = self._path_terms(k)
+        delays = self._delays()
+        delayed = delays > 0
+        if delayed.any():
+            now[delayed] = self._delay_line[self._cars[delayed], k[delayed] % delays[delayed]]
+        return now
 
     def snapshot(self) -> np.ndarray:
         """Every signal now, shape (num_cars, len(signal_names)), SI units; computed once per step."""
@@ -438,8 +545,7 @@ class Simulator:
             only_outputs = bool(is_output.all())
             rows = columns if only_outputs else np.union1d(columns[is_output], self._load_change_rows)
             plan = self._plans[key] = {
-                "columns": columns, "only_outputs": only_outputs, "is_output": is_output,
-                "map": np.ascontiguousarray(self._output_map[rows].T),
+                "key": key, "columns": columns, "only_outputs": only_outputs, "is_output": is_output, "rows": rows,
                 "output_positions": np.searchsorted(rows, columns[is_output]) if not only_outputs else None,
                 "load_positions": np.searchsorted(rows, self._load_change_rows) if not only_outputs else None,
                 "extra_positions": columns[~is_output] - n_out,
@@ -462,45 +568,32 @@ class Simulator:
     def _compute(self, plan: dict, moment: "Moment | None" = None) -> np.ndarray:
         """Model outputs as one product [state, controls, exogenous (, tyre forces)] @ map; then the extras."""
         m = self.moment(copy=False) if moment is None else moment
-        parts = [m.state, m.roll_torque[:, None], m.target[:, None], m.exo,
-                 *self.stepper.output_parts(m.state, m.roll_torque, m.target, m.exo)]
-        y = np.concatenate(parts, axis=1) @ plan["map"]
+        rows = plan["rows"]
+        output_map = self._stack(("map", plan["key"]), lambda model: np.ascontiguousarray(model.output_map[rows].T))
+        if len(self._models) == 1:
+            tyres = self._models[0].stepper.output_parts(m.state, m.roll_torque, m.target, m.exo)
+            y = np.concatenate([m.state, m.roll_torque[:, None], m.target[:, None], m.exo, *tyres], axis=1) \
+                @ output_map[0]
+            static_loads = self._models[0].static_loads
+        else:
+            tyres = [np.empty((self.num_cars, 0))]
+            if not self.stepper.linear:
+                tyres = [np.empty((self.num_cars, 4))]
+                for model, cars in self._groups():
+                    tyres[0][cars] = model.stepper.output_parts(m.state[cars], m.roll_torque[cars], m.target[cars],
+                                                                m.exo[cars])[0]
+            parts = np.concatenate([m.state, m.roll_torque[:, None], m.target[:, None], m.exo, *tyres], axis=1)
+            y = np.einsum("ip,ipr->ir", parts, output_map[self.model_of_car])
+            static_loads = self._stack("static_loads", lambda model: model.static_loads)[self.model_of_car]
         if plan["only_outputs"]:
             return y
-        loads = self._static_loads + y[:, plan["load_positions"]]
+        loads = static_loads + y[:, plan["load_positions"]]
         extras = np.concatenate([m.roll_torque[:, None], m.command[:, None], m.yaw_rate_ref[:, None],
                                  m.time_s[:, None], loads, m.exo], axis=1)
         out = np.empty((self.num_cars, plan["columns"].size))
         out[:, plan["is_output"]] = y[:, plan["output_positions"]]
         out[:, ~plan["is_output"]] = extras[:, plan["extra_positions"]]
         return out
-
-    def readout_map(self, names: Sequence[str]) -> np.ndarray:
-        """The named signals as one linear map of the extended parts vector of a car (``READOUT_PARTS``):
-        signals = [z, torque, target, exogenous (, tyre forces), command, yaw_rate_ref, time, 1] @ map, shape
-        (parts, len(names)); what the compiled step reads its signals with."""
-        n_model = self._output_map.shape[1]
-        command, reference, time, one = n_model, n_model + 1, n_model + 2, n_model + 3
-        exo_start = len(self.state_names) + 2
-        columns = []
-        for name in names:
-            column = np.zeros(n_model + 4)
-            if name in self._output_index:
-                column[:n_model] = self._output_map[self._output_index[name]]
-            elif name.startswith("wheel_load_") and name[len("wheel_load_"):] in WHEELS:
-                wheel = WHEELS.index(name[len("wheel_load_"):])
-                column[:n_model] = self._output_map[self._load_change_rows[wheel]]
-                column[one] = self._static_loads[wheel]
-            elif name in self.exo_names:
-                column[exo_start + self.exo_names.index(name)] = 1.0
-            else:
-                index = {"roll_torque": len(self.state_names), "roll_torque_command": command,
-                         "yaw_rate_ref": reference, "time": time}
-                if name not in index:
-                    raise SimulationError(f"unknown signal {name!r}; known: {list(self.signal_names)}")
-                column[index[name]] = 1.0
-            columns.append(column)
-        return np.ascontiguousarray(np.array(columns).T)
 
     def signal(self, name: str) -> np.ndarray:
         """One named signal now, shape (num_cars,), SI units (``units[name]``)."""

@@ -9,8 +9,10 @@ small matrix-vector product per car.
 magic-formula tyres fed by the wheel loads (eqs. 2.2, 2.4), the rack friction's full Dahl law and the
 actuator's first-order lag, rate limit and saturation.
 
-Both hold the per-car episode arrays they need (``allocate``, ``grow``, ``load``) and add what the
-outputs need beyond the state, torque, target and exogenous inputs (``output_parts``: the tyre forces).
+A stepper belongs to one vehicle (``car_model.CarModel``): it holds that vehicle's matrices, says what
+shape the per-car episode inputs take (``inputs_shape``) and fills one car's (``fill``); the simulator
+holds those arrays. It adds what the outputs need beyond the state, torque, target and exogenous inputs
+(``output_parts``: the tyre forces).
 """
 
 from __future__ import annotations
@@ -68,39 +70,30 @@ class LinearStepper:
         substep_terms = np.stack(terms[::-1])  # term j multiplies the input held over substep j
         self._forcing_map = np.ascontiguousarray(substep_terms.transpose(0, 2, 1).reshape(-1, A.shape[0]))
         """(substeps * n_exo, n): Phi_h^(s-1-j) Gamma_h,exo for substep j, to fold a period at once."""
-        self._forcing = np.zeros((1, 1, A.shape[0]))
 
-    def allocate(self, num_cars: int, steps: int) -> None:
-        self._forcing = np.zeros((num_cars, steps + 1, self.Phi.shape[0]))
+    def inputs_shape(self, num_cars: int, steps: int) -> tuple[int, ...]:
+        """Shape of the exogenous inputs as the step reads them: the forcing per car and control step."""
+        return (num_cars, steps + 1, self.Phi.shape[0])
 
-    def grow(self, pad) -> None:
-        self._forcing = pad(self._forcing)
-
-    def load(self, car: int, exo_fine: np.ndarray) -> None:
-        """One car's exogenous inputs per control step and substep, (K + 1, substeps, n_exo)."""
+    def fill(self, out: np.ndarray, exo_fine: np.ndarray) -> None:
+        """One car's forcing per control step into ``out`` (capacity, n), from its exogenous inputs per
+        control step and substep, (K + 1, substeps, n_exo)."""
         end = exo_fine.shape[0]
-        self._forcing[car, end:] = 0.0
-        fold_forcing(np.ascontiguousarray(exo_fine), self._forcing_map, self._forcing[car, :end])
+        out[end:] = 0.0
+        fold_forcing(np.ascontiguousarray(exo_fine), self._forcing_map, out[:end])
 
-    def advance(self, state, torque, command, target, k, cars):
-        """(state, applied torque) after the period: the torque is the command, held."""
+    def advance(self, state, torque, command, target, inputs_k):
+        """(state, applied torque) after the period: the torque is the command, held; ``inputs_k`` the
+        cars' forcing of this step (N, n)."""
         controls = np.stack([command, target], axis=1)
-        return state @ self.Phi.T + controls @ self.Gamma.T + self._forcing[cars, k], command
+        return state @ self.Phi.T + controls @ self.Gamma.T + inputs_k, command
 
     def output_parts(self, state, torque, target, exo) -> list:
         return []
 
-    def transition_of(self, car: int, num_steps: int) -> LinearTransition:
-        return LinearTransition(self.Phi, self.Gamma, self._forcing[car, :num_steps + 1])
-
-    @property
-    def episode_inputs(self) -> np.ndarray:
-        """The exogenous inputs as the step reads them: the forcing per car and control step, (N, K + 1, n)."""
-        return self._forcing
-
-    def kernel_model(self, driver_gain, curvature_gain, delay_steps, in_loop) -> tuple:
-        """The model as ``kernel.step_linear`` takes it."""
-        return self.Phi, self.Gamma, driver_gain, curvature_gain, delay_steps, in_loop
+    def transition_of(self, forcing: np.ndarray) -> LinearTransition:
+        """One car's episode as a linear discrete system, from its forcing (K + 1, n)."""
+        return LinearTransition(self.Phi, self.Gamma, forcing)
 
 
 class NonlinearStepper:
@@ -127,52 +120,38 @@ class NonlinearStepper:
         self._B_exo_T, self._B_tyre_T = np.ascontiguousarray(B[:, exo].T), np.ascontiguousarray(B[:, tyre_inputs].T)
         self._static_loads = static_wheel_loads(params)
         self._n_exo = n_exo
-        self._exo_fine = np.zeros((1, 1, substeps, n_exo))
 
-    def allocate(self, num_cars: int, steps: int) -> None:
-        self._exo_fine = np.zeros((num_cars, steps + 1, self.substeps, self._n_exo))
+    def inputs_shape(self, num_cars: int, steps: int) -> tuple[int, ...]:
+        """Shape of the exogenous inputs as the step reads them: per car, control step and substep."""
+        return (num_cars, steps + 1, self.substeps, self._n_exo)
 
-    def grow(self, pad) -> None:
-        self._exo_fine = pad(self._exo_fine)
+    def fill(self, out: np.ndarray, exo_fine: np.ndarray) -> None:
+        """One car's exogenous inputs (K + 1, substeps, n_exo) into ``out`` (capacity, substeps, n_exo)."""
+        out[:] = 0.0
+        out[:exo_fine.shape[0]] = exo_fine
 
-    def load(self, car: int, exo_fine: np.ndarray) -> None:
-        self._exo_fine[car] = 0.0
-        self._exo_fine[car, :exo_fine.shape[0]] = exo_fine
-
-    def advance(self, state, torque, command, target, k, cars):
-        return self.transition(state, torque, command, target, k)
-
-    @property
-    def episode_inputs(self) -> np.ndarray:
-        """The exogenous inputs as the step reads them: per car, control step and substep, (N, K + 1, s, n_exo)."""
-        return self._exo_fine
-
-    def kernel_model(self, driver_gain, curvature_gain, delay_steps, in_loop) -> tuple:
-        """The driver's path layer as ``kernel.step_nonlinear`` takes it (the plant: ``kernel_constants``)."""
-        return driver_gain, curvature_gain, delay_steps, in_loop
-
-    compiled = False
-    """Whether ``transition`` runs the compiled plant (``kernel_nonlinear.advance_cars``; equal to this numpy
-    reference to ~1e-12): what the iterative LQR's thousands of linearisation steps take on the numba backend."""
+    def advance(self, state, torque, command, target, inputs_k):
+        return self.transition(state, torque, command, target, inputs_k)
 
     def transition(self, z: np.ndarray, torque: np.ndarray, command: np.ndarray, target: np.ndarray,
-                   k: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+                   inputs_k: np.ndarray, compiled: bool = False) -> tuple[np.ndarray, np.ndarray]:
         """One control period from given states, a pure function: the state z (N, n) and applied bar
         torque [N m] (N,) after the period under the commanded torque [N m] and the driver's target angle
-        [rad] held over it, with each car's exogenous inputs of step k (N,)."""
-        if self.compiled:
+        [rad] held over it, with each car's exogenous inputs of the period per substep, (N, substeps, n_exo).
+        ``compiled``: run the compiled plant (``kernel_nonlinear.advance_cars``; equal to this numpy
+        reference to ~1e-12), what the iterative LQR's thousands of linearisation steps take."""
+        if compiled:
             from aarb_env.kernel_nonlinear import advance_cars  # numba only for the compiled path
 
             f = lambda x: np.ascontiguousarray(x, dtype=np.float64)  # noqa: E731
-            return advance_cars(f(z), f(torque), f(command), f(target), f(self._exo_fine),
-                                np.ascontiguousarray(k, dtype=np.int64), self.kernel_constants())
+            return advance_cars(f(z), f(torque), f(command), f(target), f(inputs_k)[:, None],
+                                np.zeros(len(z), dtype=np.int64), self.kernel_constants())
         a = self.params.actuator
         A_T, B_torque, B_target, B_exo_T, B_tyre_T = (self._A_T, self._B_torque, self._B_target, self._B_exo_T,
                                                       self._B_tyre_T)
         limited = np.clip(command, -a.max_roll_torque_nm, a.max_roll_torque_nm)
         rate_per_s, max_rate = 2 * np.pi * a.bandwidth_hz, a.max_roll_torque_rate_nm_per_s
         rate, friction = self._rate_index, self._friction_index
-        cars = np.arange(len(z))
 
         def derivative(z, torque, held, tyre_held):
             forces = self._tyre_forces_from(z, torque, tyre_held)
@@ -182,7 +161,7 @@ class NonlinearStepper:
 
         h = self.h
         for j in range(self.substeps):
-            exo = self._exo_fine[cars, k, j]
+            exo = inputs_k[:, j]
             held = exo @ B_exo_T + target[:, None] * B_target  # inputs held over the substep
             tyre_held = target[:, None] * self._tyre_map_target + exo @ self._tyre_map_exo
             k1 = derivative(z, torque, held, tyre_held)
@@ -204,7 +183,7 @@ class NonlinearStepper:
         held = target[:, None] * self._tyre_map_target + exo @ self._tyre_map_exo
         return [self._tyre_forces_from(state, torque, held)]
 
-    def transition_of(self, car: int, num_steps: int) -> None:
+    def transition_of(self, inputs: np.ndarray) -> None:
         return None
 
     _kernel_constants = None

@@ -23,7 +23,7 @@ from aarb_env.views import FleetViews
 
 
 class AARBVectorEnv(FleetViews, VectorEnv):
-    """``num_envs`` cars; the options are those of ``AARBEnv`` (except ``randomize``)."""
+    """``num_envs`` cars; the options are those of ``AARBEnv`` (a randomised config draws each car's vehicle)."""
 
     metadata = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
 
@@ -34,9 +34,6 @@ class AARBVectorEnv(FleetViews, VectorEnv):
             raise ValueError(f"render_mode={render_mode!r}: the native vector env does not render; "
                              "use AARBEnv (gymnasium.make) with render_mode='rgb_array'")
         self.config = make_config(**kwargs)
-        if self.config.randomize:
-            raise ValueError("randomize is not supported by the native vector env (one vehicle for all cars); "
-                             "use gymnasium.make_vec(..., vectorization_mode='sync') for domain randomisation")
         self.num_envs = int(num_envs)
         self.render_mode = None
         self.fleet = Fleet(self.config, self.num_envs)

@@ -6,8 +6,7 @@ mode); a trained agent drives the cells its runs were trained for (setup and dri
 per training seed (the row's ``train_seed``) - and keeps the observation it was trained with (its
 ``observation`` and ``preview_s``); the cell sets the rest. Each cell's seeds drive together in one native
 vector env (car i reset with seed i gives the same episode as a scalar env reset with that seed; a held-out
-cell's car k drives the test split's episode k); with vehicle randomisation (one vehicle per fleet) they run
-one by one. Cells run in worker processes (``workers``); the rows come
+cell's car k drives the test split's episode k; with vehicle randomisation each car draws its own). Cells run in worker processes (``workers``); the rows come
 back in suite order, so the numbers do not depend on the number of workers. With a cache directory,
 finished cells are kept (``agents.cell_cache``); the rows are written by ``agents.results``.
 """
@@ -29,8 +28,7 @@ from agents import check_baselines_package
 check_baselines_package()  # before the import below: a foreign package of that name fails clearly
 import baselines  # noqa: E402
 from aarb_env.config import EnvConfig  # noqa: E402
-from aarb_env.env import AARBEnv  # noqa: E402
-from aarb_env.metrics import run_episode, run_episodes  # noqa: E402
+from aarb_env.metrics import run_episodes  # noqa: E402
 from aarb_env.vector import AARBVectorEnv  # noqa: E402
 from agents import cell_cache  # noqa: E402
 from agents.envspec import env_kwargs  # noqa: E402
@@ -53,15 +51,8 @@ def _error_rows(spec: PolicySpec, cell: Cell, seeds, status: str, message: str, 
 
 
 def _drive(env: EnvConfig, make_policy, seeds: list[int], scenarios: list | None = None):
-    """KPIs per seed and the first seed's time series, batched when the env allows it; ``scenarios``: one
+    """KPIs per seed and the first seed's time series, the seeds batched in one vector env; ``scenarios``: one
     per seed (a held-out cell's episodes)."""
-    if env.randomize:
-        scalar = AARBEnv(**env_kwargs(env))
-        policy = make_policy(scalar)
-        results = [run_episode(scalar, policy, s, series=(i == 0),
-                               options=None if scenarios is None else {"scenario": scenarios[i]})
-                   for i, s in enumerate(seeds)]
-        return [results[0][0]] + results[1:], results[0][1]
     venv = AARBVectorEnv(num_envs=len(seeds), **env_kwargs(env))
     kpis, series = run_episodes(venv, make_policy(venv), seeds, series=True, scenarios=scenarios)
     return kpis, series[0]

@@ -19,14 +19,12 @@ from aarb_env.fleet import Fleet
 
 
 class FleetVecEnv(VecEnv):
-    """``num_envs`` cars of the env ``env`` (its info off: SB3 reads none of it); car i is seeded with seed + i."""
+    """``num_envs`` cars of the env ``env`` (its info off: SB3 reads none of it); car i is seeded with seed + i
+    (with ``randomize``, each car draws its own vehicle per episode)."""
 
     def __init__(self, env: EnvConfig, num_envs: int, seed: int = 0):
         if not isinstance(env, EnvConfig):
             raise TypeError(f"env={env!r}; allowed: an aarb_env.config.EnvConfig (agents.envspec.resolve_env)")
-        if env.randomize:
-            raise ValueError(f"randomize={env.randomize!r} is not supported by the batched training env (one "
-                             "vehicle for all cars); allowed: {}")
         config = dataclasses.replace(env, info_signals=False)
         self.config = config
         self.fleet = Fleet(config, num_envs)

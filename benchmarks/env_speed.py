@@ -1,6 +1,6 @@
 """Env speed, side by side in one process on one core: medians of repeats, ratios to anchors of the same run.
 
-    python benchmarks/env_speed.py [--quick] [--only scalar|vector] [--repeats R] [--sizes 64,1024] [--json PATH]
+    python benchmarks/env_speed.py [--quick] [--only scalar|vector|randomised] [--repeats R] [--sizes 64,1024] [--json PATH]
 
 Absolute times on a shared machine vary (~3x from day to day): read the ratios, which divide by an anchor
 measured in the same run, its repeats interleaved with the measured env's.
@@ -18,6 +18,10 @@ measured in the same run, its repeats interleaved with the measured env's.
    fixed number of times inside the episode; "per episode" is the rate over a whole episode with its reset,
    env-steps / (episode steps x step time + reset time). CartPole's episodes end every ~10 steps with a fixed
    action, so its autoresets are inside its stepping rate.
+
+3. Randomised vector envs (``--only randomised``): ``AARB/Mixed-v0`` at N = 1024 with every vehicle and
+   driver key randomised against the same env unrandomised, per fidelity and driver, in continuous runs
+   with their autoresets: env-steps per second and their ratio.
 
 Every thread pool is capped at one thread (BLAS, OpenMP, numba; set before numpy loads), so the numbers are
 single-core. The machine's load average is printed at start and end: a busy machine shows there.
@@ -260,12 +264,65 @@ def run_vector(repeats: int, quick: bool, sizes: list[int]) -> list[dict]:
     return rows
 
 
+# ----------------------------------------------------------------------------------------------- randomised
+
+RANDOMISED = {"mass_scale": [0.8, 1.2], "inertia_scale": [0.8, 1.2], "cog_height_scale": [0.9, 1.1],
+              "speed_kmh": [60, 140], "bump_steer_scale": [0.7, 1.3], "bump_camber_scale": [0.7, 1.3],
+              "cornering_stiffness_scale": [0.8, 1.2], "steering_friction_nm": [1.0, 3.0],
+              "max_roll_torque_nm": [1600, 2400], "actuator_bandwidth_hz": [5, 20], "driver_delay_s": [0.1, 0.5]}
+"""Every randomisable key at once: each car's vehicle and driver are new in every episode."""
+RANDOMISED_SIZE = 1024
+
+
+def run_randomised(repeats: int, quick: bool, n: int) -> list[dict]:
+    """Training throughput with domain randomisation: ``AARB/Mixed-v0`` (info_signals=False), the native
+    vector env of N cars with every key randomised against the same env unrandomised, per fidelity and
+    driver. Each runs continuously from one reset (autoresets inside: a randomised car's new episode builds
+    its vehicle's model and prices its passive normaliser), after a warm-up long enough for the episodes'
+    ends to spread; the repeats are windows of the same run, interleaved between the two."""
+    steps = {"design": 60 if quick else 300, "full": 60 if quick else 300, "nonlinear": 10 if quick else 40}
+    warm = {"design": 300 if quick else 1500, "full": 300 if quick else 1500, "nonlinear": 20 if quick else 100}
+    print()
+    print(f"randomised vector envs, AARB/Mixed-v0, N = {n}, medians of {repeats} windows of a continuous run "
+          "(autoresets inside); ratio = randomised / unrandomised env-steps per second (higher is better)")
+    print(f"{'fidelity':10} {'driver':10} {'unrandomised':>13} {'randomised':>12} {'ratio':>7} {'resets/step':>12}")
+    rows = []
+    for fidelity in FIDELITIES:
+        for driver in ("in_loop", "hands_off"):
+            envs, samples, resets = {}, {"nominal": [], "randomised": []}, {"nominal": 0, "randomised": 0}
+            for label, randomize in (("nominal", {}), ("randomised", RANDOMISED)):
+                env = gym.make_vec("AARB/Mixed-v0", num_envs=n, vectorization_mode="vector_entry_point",
+                                   fidelity=fidelity, driver=driver, info_signals=False, randomize=randomize)
+                env.reset(seed=0)
+                action = np.zeros(env.action_space.shape, dtype=env.action_space.dtype)
+                for _ in range(warm[fidelity]):
+                    env.step(action)
+                envs[label] = (env, action)
+            for _ in range(repeats):
+                for label, (env, action) in envs.items():
+                    start = time.perf_counter()
+                    for _ in range(steps[fidelity]):
+                        _, _, terminated, truncated, _ = env.step(action)
+                        resets[label] += int(np.sum(terminated | truncated))
+                    samples[label].append(n * steps[fidelity] / (time.perf_counter() - start))
+            nominal, randomised = median(samples["nominal"]), median(samples["randomised"])
+            per_step = resets["randomised"] / (repeats * steps[fidelity])
+            print(f"{fidelity:10} {driver:10} {nominal:13,.0f} {randomised:12,.0f} {randomised / nominal:7.3f} "
+                  f"{per_step:12.2f}")
+            rows.append({"num_envs": n, "fidelity": fidelity, "driver": driver, "env_steps_per_s": nominal,
+                         "randomised_env_steps_per_s": randomised, "ratio": randomised / nominal,
+                         "samples": samples, "resets_per_step": per_step})
+            for env, _ in envs.values():
+                env.close()
+    return rows
+
+
 # ----------------------------------------------------------------------------------------------- main
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--quick", action="store_true", help="a smoke run: fewer steps and repeats, N = 64 and 1024")
-    parser.add_argument("--only", choices=("scalar", "vector"), help="run one part")
+    parser.add_argument("--only", choices=("scalar", "vector", "randomised"), help="run one part")
     parser.add_argument("--repeats", type=int, help="repeats per measurement (default 5, quick 2)")
     parser.add_argument("--sizes", help="comma-separated N of the vector envs (default 64,256,1024,4096)")
     parser.add_argument("--json", metavar="PATH", help="also write the numbers to PATH (atomically)")
@@ -285,6 +342,8 @@ def main() -> None:
             result["scalar"] = run_scalar(repeats, args.quick)
         if args.only in (None, "vector"):
             result["vector"] = run_vector(repeats, args.quick, sizes)
+        if args.only in (None, "randomised"):
+            result["randomised"] = run_randomised(repeats, args.quick, RANDOMISED_SIZE)
     finish(result, started, args.json)
 
 

@@ -139,9 +139,10 @@ def test_domain_randomisation_draws_from_the_env_generator():
     speeds = set()
     for seed in (1, 2, 3):
         env.reset(seed=seed)
-        speeds.add(round(env.unwrapped.design_spec.params.speed_mps, 6))
+        speeds.add(round(env.unwrapped.fleet.vehicle(0).speed_mps, 6))
+        assert env.unwrapped.design_spec.params.speed_mps == pytest.approx(100 / 3.6)  # designed on the nominal car
     env.reset(seed=1)
-    again = round(env.unwrapped.design_spec.params.speed_mps, 6)
+    again = round(env.unwrapped.fleet.vehicle(0).speed_mps, 6)
     assert len(speeds) == 3 and again in speeds
     assert all(80 / 3.6 <= s <= 120 / 3.6 for s in speeds)
 
@@ -152,7 +153,7 @@ def test_steering_friction_and_assist_can_be_randomised():
     drawn = set()
     for seed in (1, 2):
         env.reset(seed=seed)
-        steering = env.unwrapped.design_spec.params.steering
+        steering = env.unwrapped.fleet.vehicle(0).steering
         assert 1.0 <= steering.friction_torque_nm <= 3.0 and 1.0 <= steering.assist_gain <= 2.0
         drawn.add((steering.friction_torque_nm, steering.assist_gain))
         env.step(np.zeros(1))

@@ -67,7 +67,7 @@ def _draw(sim, rng):
     # the target near the wheel: the arm (1000 N m/rad) would whip the wheel past ~5 rad/s within a substep,
     # where explicit RK4 at 1 ms is unstable on the Dahl law's sliding term (sigma |omega| / T_c)
     target = z[:, names.index("steering_wheel_angle")] + rng.normal(size=N) * 0.01
-    exo_fine = sim.stepper._exo_fine
+    exo_fine = sim._inputs
     k = np.empty(N, dtype=np.int64)
     for car in range(N):
         n_steps = int(sim.num_steps[car])
@@ -79,7 +79,7 @@ def _draw(sim, rng):
 def _reached(sim, z, torque, command, target, k):
     """Which nonlinearities the draws reach, per car (numpy reference arithmetic)."""
     st, p = sim.stepper, sim.params
-    exo = st._exo_fine[np.arange(sim.num_cars), k, 0]
+    exo = sim._inputs[np.arange(sim.num_cars), k, 0]
     held = target[:, None] * st._tyre_map_target + exo @ st._tyre_map_exo
     v = z @ st._tyre_map_state + torque[:, None] * st._tyre_map_torque + held
     slip, load = v[:, 0:4], st._static_loads + v[:, 8:12]
@@ -111,24 +111,22 @@ def _assert_kernel_is_reference(sim, rng):
     st = sim.stepper
     constants = st.kernel_constants()
     z, torque, command, target, k = _draw(sim, rng)
-    z_ref, torque_ref = st.transition(z, torque, command, target, k)
+    inputs_k = sim._inputs[np.arange(sim.num_cars), k]
+    z_ref, torque_ref = st.transition(z, torque, command, target, inputs_k)
     assert np.isfinite(z_ref).all()
     exo = sim._exo[np.arange(sim.num_cars), k]
     forces_ref = st.output_parts(z, torque, target, exo)[0]
     z_next, torque_next, forces = np.empty_like(z_ref), np.empty_like(torque_ref), np.empty_like(forces_ref)
     for car in range(sim.num_cars):
         z_next[car], torque_next[car] = kn.advance(z[car], torque[car], command[car], target[car],
-                                                   st._exo_fine[car, k[car]], constants)
+                                                   sim._inputs[car, k[car]], constants)
         held = kn.held_tyre_inputs(target[car], exo[car], constants)
         forces[car] = kn.tyre_forces(z[car], torque[car], held, constants)
     _assert_close(z_next, z_ref, sim.state_names)
     _assert_close(torque_next[:, None], torque_ref[:, None], ["roll_torque"])
     _assert_close(forces, forces_ref, [f"lateral_force_{w}" for w in WHEELS])
-    st.compiled = True  # the batched compiled transition (what the iterative LQR steps on the numba backend)
-    try:
-        z_batch, torque_batch = st.transition(z, torque, command, target, k)
-    finally:
-        st.compiled = False
+    # the batched compiled transition (what the iterative LQR steps on the numba backend)
+    z_batch, torque_batch = st.transition(z, torque, command, target, inputs_k, compiled=True)
     np.testing.assert_array_equal(z_batch, z_next)
     np.testing.assert_array_equal(torque_batch, torque_next)
     return _reached(sim, z, torque, command, target, k)
@@ -172,7 +170,7 @@ def test_a_stretch_of_each_episode_steps_as_the_reference(preset_lanes):
         sim.reset([make_scenario(name, np.random.default_rng(i)) for i, name in enumerate(SCENARIOS)],
                   passive_yaw_rates=preset_lanes if driver == "hands_off" else None)
         st, constants = sim.stepper, sim.stepper.kernel_constants()
-        k = np.array([np.flatnonzero(np.abs(st._exo_fine[c]).max(axis=(1, 2)) > 0)[0] for c in range(sim.num_cars)])
+        k = np.array([np.flatnonzero(np.abs(sim._inputs[c]).max(axis=(1, 2)) > 0)[0] for c in range(sim.num_cars)])
         z, torque = np.zeros((sim.num_cars, len(sim.state_names))), np.zeros(sim.num_cars)
         z_kernel, torque_kernel = z.copy(), torque.copy()
         work = np.empty(kn.work_length(constants))
@@ -181,9 +179,9 @@ def test_a_stretch_of_each_episode_steps_as_the_reference(preset_lanes):
         for step in range(100):
             command = rng.uniform(-2500.0, 2500.0, sim.num_cars)
             target = 0.05 * np.sin(2 * np.pi * frequency_hz * step * sim.dt)
-            z, torque = st.transition(z, torque, command, target, k)
+            z, torque = st.transition(z, torque, command, target, sim._inputs[np.arange(sim.num_cars), k])
             for car in range(sim.num_cars):
-                exo = st._exo_fine[car, k[car]]
+                exo = sim._inputs[car, k[car]]
                 z_next, torque_next = kn.advance(z_kernel[car], torque_kernel[car], command[car], target[car], exo,
                                                  constants)
                 torque_kernel[car] = kn.advance_into(z_kernel[car], torque_kernel[car], command[car], target[car],

@@ -50,8 +50,6 @@ def test_vector_env_matches_scalar_envs_across_autoresets(env_id, kwargs):
 
 
 def test_vector_env_rejects_what_it_cannot_do():
-    with pytest.raises(ValueError, match="randomize is not supported by the native vector env"):
-        AARBVectorEnv(num_envs=2, randomize={"speed_kmh": [80, 120]})
     with pytest.raises(ValueError, match=r"num_envs=0; allowed: an integer >= 1"):
         AARBVectorEnv(num_envs=0)
     envs = AARBVectorEnv(num_envs=2)
