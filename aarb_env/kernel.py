@@ -290,3 +290,27 @@ def fold_forcing(exo_fine, forcing_map, out):
             if u != 0.0:
                 for r in range(forcing_map.shape[1]):
                     out[k, r] += u * forcing_map[j, r]
+
+
+@njit(cache=True, fastmath=FAST)
+def linear_response(Phi, forcing, output_state, output_exo, exo, out):
+    """out[k] = output_state . z[k] + output_exo . exo[k] along z[0] = 0, z[k+1] = Phi z[k] + forcing[k]: one
+    output of a linear car under its exogenous inputs alone (no torque, no driver target), for every control
+    step k of ``out``; what defines a hands-off lane (``Simulator._passive_yaw_rates``)."""
+    n = Phi.shape[0]
+    z = np.zeros(n)
+    z_next = np.zeros(n)
+    for k in range(out.shape[0]):
+        acc = 0.0
+        for r in range(n):
+            acc += output_state[r] * z[r]
+        for e in range(exo.shape[1]):
+            acc += output_exo[e] * exo[k, e]
+        out[k] = acc
+        for r in range(n):
+            total = 0.0
+            for c in range(n):
+                total += z[c] * Phi[r, c]
+            z_next[r] = total + forcing[k, r]
+        for r in range(n):
+            z[r] = z_next[r]

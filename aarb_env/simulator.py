@@ -25,6 +25,7 @@ import numpy as np
 
 from aarb_env.car_model import FIDELITY_MODELS, CarModel, car_model
 from aarb_env.driver import Driver, make_driver
+from aarb_env.kernel import linear_response
 from aarb_env.plant import UNITS
 from aarb_env.scenarios import Scenario, exogenous_signals
 from aarb_env.steppers import LinearTransition
@@ -39,6 +40,11 @@ reference [rad/s], time [s], and the wheel loads (static + change) [N]."""
 
 PASSIVE_PATHS = 256
 """Hands-off lanes of the nonlinear fidelity kept per simulator (one per hand-torque profile and length)."""
+
+UNIT_LANES_KEPT = 4096
+"""Hands-off lanes of the linear fidelities kept for 1 N m, by (car model, torque profile, length), shared by
+every simulator: a randomised car's normaliser and its own episode compute it once."""
+_UNIT_LANES: dict = {}
 
 
 EPISODE_INPUTS = 32
@@ -135,10 +141,11 @@ class Simulator:
         """Each car's row in the per-model arrays: all 0 with one vehicle, the car itself with one per car."""
         self._stacks: dict = {}
         """Per-model arrays by key, (rows, ...), one row per model (``_stack``)."""
+        self._kernel_views: dict = {}
+        """What ``kernel_model`` and ``readout_map`` return, built once per layout of the per-model arrays."""
         self._plans: dict = {}
         self._snapshot = None
         self._lanes_from_passive_path = True
-        self._unit_passive_paths: dict = {}
         self._passive_paths: dict = {}
         self._episode_inputs: dict = {}
         self._allocate(1)
@@ -166,7 +173,7 @@ class Simulator:
         if len(self._models) != self.num_cars:
             self._models = [self.nominal] * self.num_cars
             self.model_of_car = np.arange(self.num_cars, dtype=np.int64)
-            self._stacks = {}
+            self._stacks, self._kernel_views = {}, {}
         for car, model in zip(cars, models):
             self._models[car] = model
         for key, (build, rows) in self._stacks.items():
@@ -275,7 +282,8 @@ class Simulator:
         if not wanted or not self._lanes_from_passive_path:
             return out
         linear = self.stepper.linear
-        cache = self._unit_passive_paths if linear else self._passive_paths
+        cache = _UNIT_LANES if linear else self._passive_paths
+        kept = UNIT_LANES_KEPT if linear else PASSIVE_PATHS
         keys = {}
         for i in wanted:
             torque = scenarios[i].hand_torque
@@ -283,7 +291,7 @@ class Simulator:
         missing = list(dict.fromkeys(key for key in keys.values() if key not in cache))
         if missing:
             cache.update(zip(missing, self._simulate_passive(missing)))
-            while len(cache) > PASSIVE_PATHS:
+            while len(cache) > kept:
                 cache.pop(next(iter(cache)))
         for i, key in keys.items():
             out[i] = scenarios[i].hand_torque.torque_nm * cache[key] if linear else cache[key]
@@ -298,6 +306,17 @@ class Simulator:
         helper._set_models(list(range(len(paths))), models)
         helper.reset([Scenario("passive", hand_torque=t, duration_s=n * self.dt) for _, t, n in paths])
         steps = [n for _, _, n in paths]
+        if self.stepper.linear:  # exact and compiled: the same recursion as stepping the helper
+            n_states, n_exo = len(self.state_names), len(self.exo_names)
+            out = []
+            for row, (model, _, n) in enumerate(paths):
+                yaw_row = model.output_map[self.output_names.index("yaw_rate")]
+                yaw_rate = np.empty(n + 1)
+                linear_response(model.stepper.Phi, helper._inputs[row], np.ascontiguousarray(yaw_row[:n_states]),
+                                np.ascontiguousarray(yaw_row[n_states + 2:n_states + 2 + n_exo]), helper._exo[row],
+                                yaw_rate)
+                out.append(yaw_rate)
+            return out
         yaw_rate = np.zeros((len(paths), max(steps) + 1))
         for k in range(yaw_rate.shape[1]):
             yaw_rate[:, k] = helper.signal("yaw_rate")
@@ -382,6 +401,11 @@ class Simulator:
     def kernel_model(self) -> tuple:
         """The models as the compiled step takes them: per-model rows of the driver's path layer (and, on the
         linear fidelities, of the transition matrices), the driver mode, and each car's row."""
+        if "model" not in self._kernel_views:
+            self._kernel_views["model"] = self._kernel_model()
+        return self._kernel_views["model"]
+
+    def _kernel_model(self) -> tuple:
         driver = (self._stack("driver_gain", lambda m: m.driver_gain),
                   self._stack("curvature_gain", lambda m: m.driver_curvature_gain),
                   self._stack("delay_steps", lambda m: np.int64(m.delay_steps)), bool(self.driver.in_loop),
@@ -403,9 +427,11 @@ class Simulator:
         """The named signals as one linear map per model of the extended parts vector of a car
         (``CarModel.readout_map``), transposed: (models, len(names), parts); what the compiled step reads
         its signals with."""
-        names = tuple(names)
-        return self._stack(("readout", names),
-                           lambda m: np.ascontiguousarray(m.readout_map(names, self.signal_names).T))
+        key = ("readout", tuple(names))
+        if key not in self._kernel_views:
+            self._kernel_views[key] = self._stack(
+                key, lambda m: np.ascontiguousarray(m.readout_map(key[1], self.signal_names).T))
+        return self._kernel_views[key]
 
     def driver_buffer(self, car: int) -> np.ndarray:
         """The driver's pending targets, oldest first: entry 0 is applied at this step, the newest

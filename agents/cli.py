@@ -91,9 +91,16 @@ def _eval(args: argparse.Namespace) -> int:
     from agents.shipped import default_benchmark
     from agents.suite import load_suite, parse_suite
 
+    if args.quick and not args.stress:
+        print("aarb eval: error: --quick goes with --stress", file=sys.stderr)
+        return 2
     try:
         from agents.shipped import resolve
-        suite = load_suite(resolve(args.suite, "suite") if args.suite else default_benchmark())
+        if args.stress:
+            from agents.stress import STRESS_SUITE
+            suite = load_suite(resolve(args.suite, "suite")) if args.suite else STRESS_SUITE
+        else:
+            suite = load_suite(resolve(args.suite, "suite") if args.suite else default_benchmark())
         flags = {key: getattr(args, key) for key in ("scenarios", "setups", "drivers", "fidelities", "policies")
                  if getattr(args, key)}
         if args.seeds is not None:
@@ -103,10 +110,21 @@ def _eval(args: argparse.Namespace) -> int:
         if flags:
             suite = parse_suite({**suite.to_dict(), **flags}, "command line")
         specs = parse_policies(suite.policies)
+        if args.stress:
+            from agents.stress import check_references
+            check_references(suite)
     except (ConfigError, ValueError) as error:
         print(f"aarb eval: error: {error}", file=sys.stderr)
         return 2
-    out_dir = Path(args.out_dir) if args.out_dir else new_run_dir("runs", "eval")
+    out_dir = Path(args.out_dir) if args.out_dir else new_run_dir("runs", "stress" if args.stress else "eval")
+    if args.stress:
+        from agents.stress import run, write
+        try:
+            result = run(suite, specs, quick=args.quick, workers=args.workers or default_workers())
+        except KeyboardInterrupt:
+            return 130
+        print(f"stress report: {write(out_dir, result)} ({result['seconds']:.0f} s)")
+        return 0
     start = time.perf_counter()
     try:
         rows, series = evaluate(suite, specs, workers=args.workers or default_workers(), cache_dir=out_dir / "cells")
@@ -224,6 +242,10 @@ def build_parser() -> argparse.ArgumentParser:
     evaluation.add_argument("--seeds", type=int, help="number of seeds (0 .. N-1)")
     evaluation.add_argument("--heldout", type=int, metavar="K", help="held-out mixed episodes of the test split per "
                                                                     "setup x driver x fidelity (0: none)")
+    evaluation.add_argument("--stress", action="store_true",
+                            help="the stress protocol: every policy on perturbed cars (mass, speed, K&C, tyres, "
+                                 "friction, driver delay, sensor noise, actuator; a joint draw); writes stress.md")
+    evaluation.add_argument("--quick", action="store_true", help="with --stress: each property's extreme values only")
     evaluation.add_argument("--workers", type=int, default=None, help="worker processes (default: up to 2)")
     evaluation.add_argument("--out-dir", help="output directory (default runs/eval-<timestamp>)")
     evaluation.set_defaults(handler=_eval)

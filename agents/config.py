@@ -23,6 +23,7 @@ from aarb_env.config import EnvConfig
 from aarb_env.observation import observation_names
 from aarb_env.registration import ENV_IDS
 from aarb_env.scenarios import SCENARIOS
+from aarb_env.simulator import FIDELITIES
 from agents import check_baselines_package
 from agents.config_files import apply_overrides, read_config
 from agents.envspec import env_mapping, resolve_env
@@ -108,11 +109,14 @@ class ExperimentConfig:
     checkpoint_every_steps: int = 100_000
     eval: EvalConfig = field(default_factory=EvalConfig)
     source: str = "<dict>"
+    fidelity_mix: dict | None = None
+    """{fidelity: share of the training cars} (None: all on ``env.fidelity``, which validation always uses)."""
 
     def to_dict(self) -> dict:
         """The resolved config, as a YAML-ready dict (written to the run directory)."""
         return {
-            "name": self.name, "env": {"id": self.env_id, "kwargs": env_mapping(self.env)},
+            "name": self.name, "env": {"id": self.env_id, "kwargs": env_mapping(self.env),
+                                       **({"fidelity_mix": dict(self.fidelity_mix)} if self.fidelity_mix else {})},
             "algo": {"name": self.algo.name, **copy.deepcopy(self.algo.params)},
             "policy": {"net_arch": list(self.policy.net_arch), "activation": self.policy.activation,
                        "log_std_init": self.policy.log_std_init, "actor_bias": self.policy.actor_bias,
@@ -209,6 +213,25 @@ def _resolve_env(top: _Reader, env_id: str, env_kwargs: dict, params: dict) -> E
     return env_config
 
 
+def _fidelity_mix(env: "_Reader", num_envs: int) -> dict | None:
+    """``env.fidelity_mix``: {fidelity: share of the training cars}, shares > 0 summing to 1, each at least
+    one car of ``num_envs`` (None: every car on ``env.kwargs.fidelity``)."""
+    mix = env.get("fidelity_mix", (dict, type(None)), default=None)
+    if mix is None:
+        return None
+    key = env.key("fidelity_mix")
+    if not mix:
+        env.fail(key, "is empty; allowed: {fidelity: share} with shares > 0 summing to 1")
+    for name, share in mix.items():
+        env.check(f"{key}.{name}", name, str, choices=list(FIDELITIES))
+        env.check(f"{key}.{name}", share, (int, float), 1e-6, 1.0)
+        if round(share * num_envs) < 1:
+            env.fail(f"{key}.{name}", f"{share!r} of num_envs={num_envs} is no car; allowed: a share >= {1 / num_envs:.3g}")
+    if abs(sum(mix.values()) - 1.0) > 1e-9:
+        env.fail(key, f"{mix!r}: the shares sum to {sum(mix.values()):g}; allowed: shares summing to 1")
+    return {name: float(share) for name, share in mix.items()}
+
+
 def parse(data: dict, source: str = "<dict>", default_name: str = "experiment") -> ExperimentConfig:
     """Validate a config mapping (already loaded from YAML)."""
     top = _Reader(source, data)
@@ -217,7 +240,7 @@ def parse(data: dict, source: str = "<dict>", default_name: str = "experiment") 
                               "normaliser is `env.kwargs.normalize`")
     top.known(TOP_KEYS)
     env = top.sub("env")
-    env.known(("id", "kwargs"))
+    env.known(("id", "kwargs", "fidelity_mix"))
     env_id = env.get("id", str, required=True, choices=sorted(ENV_IDS))
     env_kwargs = dict(env.get("kwargs", dict, default={}))
     algo = top.sub("algo")
@@ -234,6 +257,7 @@ def parse(data: dict, source: str = "<dict>", default_name: str = "experiment") 
             else:
                 params[key] = algo.check(algo.key(key), value, kind if kind != _NUM else (int, float), low, high)
     env_config = _resolve_env(top, env_id, env_kwargs, params)
+    fidelity_mix = _fidelity_mix(env, top.get("num_envs", int, 16, 1, 4096))
     policy = top.sub("policy")
     policy.known(("net_arch", "activation", "log_std_init", "observation", "actor_bias"))
     net_arch = policy.get("net_arch", list, default=[64, 64])
@@ -271,7 +295,7 @@ def parse(data: dict, source: str = "<dict>", default_name: str = "experiment") 
                                   f"odd only then), got activation {activation!r}")
     return ExperimentConfig(
         name=top.get("name", str, default=default_name),
-        env_id=env_id, env=env_config,
+        env_id=env_id, env=env_config, fidelity_mix=fidelity_mix,
         algo=AlgoConfig(algo_name, params),
         policy=PolicyConfig(net_arch=list(net_arch),
                             activation=activation,

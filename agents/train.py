@@ -40,7 +40,7 @@ ACTIVATION = {"tanh": torch.nn.Tanh, "relu": torch.nn.ReLU, "elu": torch.nn.ELU}
 def make_env(config: ExperimentConfig):
     """The training VecEnv: the config's env on ``num_envs`` cars, monitored, normalised if asked (with the
     experiment's one gamma)."""
-    venv = VecMonitor(FleetVecEnv(config.env, config.num_envs, seed=config.seed))
+    venv = VecMonitor(FleetVecEnv(config.env, config.num_envs, seed=config.seed, fidelity_mix=config.fidelity_mix))
     if config.vec_normalize_observation or config.vec_normalize_reward:
         venv = VecNormalize(venv, norm_obs=config.vec_normalize_observation, norm_reward=config.vec_normalize_reward,
                             gamma=config.env.gamma, clip_obs=1e6)

@@ -278,6 +278,25 @@ def robustness_checks(N: control.StateSpace) -> dict:
             "RP": ns and n11 < 1.0 and n < 1.0}
 
 
+DESIGNS_KEPT = 64
+"""Syntheses kept per process: one generalised plant gives one controller, so an evaluation that designs
+the same controller for many cells (the stress protocol's perturbed cars) synthesises it once."""
+_DESIGNS: dict = {}
+
+
+def _designed(P: control.StateSpace) -> tuple:
+    """(K, gamma_min, N = F_l(P, K), robustness checks) of the generalised plant P, kept by its matrices."""
+    key = tuple(np.ascontiguousarray(m).tobytes() for m in (P.A, P.B, P.C, P.D))
+    if key not in _DESIGNS:
+        with threadpool_limits(limits=1):  # 30-state problems: BLAS threads only contend (12x slower on a busy machine)
+            K, gamma_min = synthesise(P)
+            N = P.lft(K, nu=_N_CON, ny=_N_MEAS)
+            _DESIGNS[key] = (K, gamma_min, N, robustness_checks(N))
+        while len(_DESIGNS) > DESIGNS_KEPT:
+            _DESIGNS.pop(next(iter(_DESIGNS)))
+    return _DESIGNS[key]
+
+
 class HInf(Policy):
     """Robust H-infinity controller with the thesis's weights; see the module docstring."""
 
@@ -300,15 +319,12 @@ class HInf(Policy):
         self.require(REDUCED_STATES + ("yaw_rate_ref",))
         self.scales = np.array([OBSERVATION_SCALES[n] for n in REDUCED_STATES])
         self.P = generalised_plant(self, self.weighted_state, k, a)
-        with threadpool_limits(limits=1):  # 30-state problems: BLAS threads only contend (12x slower on a busy machine)
-            try:
-                self.K, self.gamma_min = synthesise(self.P)
-            except (ValueError, slycot.exceptions.SlycotError, np.linalg.LinAlgError) as error:
-                raise ValueError(f"hinf: the synthesis failed for performance_weight_scale="
-                                 f"{self.performance_weight_scale!r} (W_p = {k:.4g}/(s+{a:g}) on "
-                                 f"{self.weighted_state}; {self.config.driver}, {self.config.setup}): {error}") from error
-            self.N = self.P.lft(self.K, nu=_N_CON, ny=_N_MEAS)
-            self.checks = robustness_checks(self.N)
+        try:
+            self.K, self.gamma_min, self.N, self.checks = _designed(self.P)
+        except (ValueError, slycot.exceptions.SlycotError, np.linalg.LinAlgError) as error:
+            raise ValueError(f"hinf: the synthesis failed for performance_weight_scale="
+                             f"{self.performance_weight_scale!r} (W_p = {k:.4g}/(s+{a:g}) on "
+                             f"{self.weighted_state}; {self.config.driver}, {self.config.setup}): {error}") from error
         self.gamma = self.checks["N"]
         self.K_discrete = control.c2d(self.K, self.dt, "tustin")
         self._yaw = REDUCED_STATES.index("yaw_rate")
