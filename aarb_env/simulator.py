@@ -191,6 +191,12 @@ class Simulator:
             self._stacks[key] = (build, np.ascontiguousarray(np.stack([np.asarray(build(m)) for m in self._models])))
         return self._stacks[key][1]
 
+    def _per_car_rows(self, key, build) -> np.ndarray:
+        """Each car's row of a per-model array, (N, ...): the rows are the cars' own (no copy) with a model per
+        car."""
+        rows = self._stack(key, build)
+        return rows if len(self._models) == self.num_cars else rows[self.model_of_car]
+
     def _groups(self):
         """(model, cars) for each model in use: one group with one vehicle, else one per car."""
         if len(self._models) == 1:
@@ -479,10 +485,10 @@ class Simulator:
         matrices, the nonlinear one car by car."""
         inputs_k = self._inputs[self._cars, k]
         if self.stepper.linear:
-            Phi, Gamma = self._stack("Phi", lambda m: m.stepper.Phi), self._stack("Gamma", lambda m: m.stepper.Gamma)
+            Phi = self._per_car_rows("Phi", lambda m: m.stepper.Phi)
+            Gamma = self._per_car_rows("Gamma", lambda m: m.stepper.Gamma)
             controls = np.stack([command, target], axis=1)
-            state = (np.einsum("ij,ikj->ik", self.state, Phi[self.model_of_car])
-                     + np.einsum("ij,ikj->ik", controls, Gamma[self.model_of_car]) + inputs_k)
+            state = (np.einsum("ij,ikj->ik", self.state, Phi) + np.einsum("ij,ikj->ik", controls, Gamma) + inputs_k)
             return state, command.copy()
         state, torque = np.empty_like(self.state), np.empty_like(self.roll_torque)
         for model, cars in self._groups():
@@ -495,13 +501,13 @@ class Simulator:
         ahead = self._curvature_ahead[self._cars, k]
         if len(self._models) == 1:
             return self.state @ self._models[0].driver_gain + self._models[0].driver_curvature_gain * ahead
-        gain = self._stack("driver_gain", lambda m: m.driver_gain)[self.model_of_car]
-        curvature_gain = self._stack("curvature_gain", lambda m: m.driver_curvature_gain)[self.model_of_car]
+        gain = self._per_car_rows("driver_gain", lambda m: m.driver_gain)
+        curvature_gain = self._per_car_rows("curvature_gain", lambda m: m.driver_curvature_gain)
         return np.einsum("ij,ij->i", self.state, gain) + curvature_gain * ahead
 
     def _delays(self) -> np.ndarray:
         """Each car's reaction delay in control periods."""
-        return self._stack("delay_steps", lambda m: np.int64(m.delay_steps))[self.model_of_car]
+        return self._per_car_rows("delay_steps", lambda m: np.int64(m.delay_steps))
 
     def _driver_target(self, k: np.ndarray) -> np.ndarray:
         """The path layer's steering-wheel target, each car's ``delay_steps`` control periods late."""
@@ -609,8 +615,9 @@ class Simulator:
                     tyres[0][cars] = model.stepper.output_parts(m.state[cars], m.roll_torque[cars], m.target[cars],
                                                                 m.exo[cars])[0]
             parts = np.concatenate([m.state, m.roll_torque[:, None], m.target[:, None], m.exo, *tyres], axis=1)
-            y = np.einsum("ip,ipr->ir", parts, output_map[self.model_of_car])
-            static_loads = self._stack("static_loads", lambda model: model.static_loads)[self.model_of_car]
+            y = np.einsum("ip,ipr->ir", parts, output_map if len(self._models) == self.num_cars
+                          else output_map[self.model_of_car])
+            static_loads = self._per_car_rows("static_loads", lambda model: model.static_loads)
         if plan["only_outputs"]:
             return y
         loads = static_loads + y[:, plan["load_positions"]]
