@@ -8,6 +8,8 @@ from dataclasses import dataclass, field, fields
 from aarb_env.driver import DRIVER_MODES
 from aarb_env.rewards import make_weights
 from aarb_env.scenarios import SCENARIOS
+from aarb_env.sensors import PRESETS as SENSOR_PRESETS
+from aarb_env.sensors import SIGNALS as SENSOR_SIGNALS
 from aarb_env.simulator import FIDELITIES
 from aarb_env.units import DEG
 from aarb_env.vehicle import KINEMATIC_SETUPS, VEHICLES
@@ -68,10 +70,16 @@ class EnvConfig:
     control_hz: float = 100.0
     reward: object = None
     """A preset name, a dict of weights, or None for the driver mode's preset."""
-    observation: tuple = DEFAULT_OBSERVATION
+    observation: tuple | None = None
+    """The observed signals (default ``DEFAULT_OBSERVATION``); with production sensors the signals they
+    measure (``aarb_env.sensors.SIGNALS``, set by ``sensors``: not to be given then)."""
     randomize: dict = field(default_factory=dict)
     sensor_noise: float = 0.0
     """Gaussian observation noise, standard deviation as a fraction of each signal's nominal scale."""
+    sensors: str = "full_state"
+    """``full_state`` (the signals of ``observation``, with ``sensor_noise``) or ``production`` (the
+    production sensors with their own biases, noise, quantisation and latency: ``aarb_env.sensors``);
+    ``production_ideal``: the production sensors without errors."""
     max_roll_torque: float | None = None
     """Bar torque at action +-1 [N m]; default: the vehicle's actuator limit."""
     preview_s: float = 0.0
@@ -122,7 +130,19 @@ class EnvConfig:
             make_weights(self.driver if self.reward is None else self.reward)
         except ValueError as error:
             raise ValueError(f"reward: {error}") from None
-        observation = tuple(self.observation) if not isinstance(self.observation, str) else (self.observation,)
+        choice("sensors", self.sensors if isinstance(self.sensors, str) else repr(self.sensors), SENSOR_PRESETS)
+        observation = self.observation
+        if self.sensors != "full_state":
+            given = observation is not None and tuple(observation) != SENSOR_SIGNALS
+            if given or self.sensor_noise:
+                bad = ("observation", observation) if given else ("sensor_noise", self.sensor_noise)
+                raise ValueError(f"{bad[0]}={bad[1]!r} and sensors={self.sensors!r} are both given: the "
+                                 f"production sensors make the observation and its noise (aarb_env.sensors); "
+                                 f"allowed: leave {bad[0]} out, or sensors='full_state'")
+            observation = SENSOR_SIGNALS
+        elif observation is None:
+            observation = DEFAULT_OBSERVATION
+        observation = tuple(observation) if not isinstance(observation, str) else (observation,)
         unknown = [name for name in observation if name not in OBSERVATION_SCALES]
         if unknown or not observation or len(set(observation)) != len(observation):
             raise ValueError(f"observation={list(observation)!r}: unknown or repeated names {unknown}; "

@@ -16,6 +16,9 @@ Observation
     (z, z_dot, pitch, pitch_rate, roll, roll_rate, v_y, yaw_rate), yaw_rate_ref and the integral of the
     yaw-rate error (what LQR and LQI need), lateral_deviation, heading, steering_wheel_angle,
     steering_wheel_torque, previous_action; with ``preview_s`` > 0, road heights ahead per side.
+    ``sensors="production"``: what a production car's sensors measure instead, with their biases, noise,
+    quantisation and latency (``aarb_env.sensors``: IMU, steering angle and torque, ride heights, wheel
+    speeds, bar torque, the lane-keeping system's yaw-rate request), then the road preview.
 
 Reward
     minus a quadratic cost per step, dt * sum_i w_i (s_i / n_i)^2 (``aarb_env.rewards``); presets

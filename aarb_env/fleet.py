@@ -65,7 +65,7 @@ class Fleet:
                 np.ascontiguousarray(self.cost.weights, dtype=np.float64),
                 np.ascontiguousarray(self.cost.scales, dtype=np.float64),
                 np.array([source(n) for n in self.config.observation], dtype=np.int64),
-                np.ascontiguousarray(1.0 / self.observation.scales))
+                np.ascontiguousarray(1.0 / self.observation.raw_scales))
 
     # --- episodes ---------------------------------------------------------------------------------------
 
@@ -90,6 +90,7 @@ class Fleet:
         self.episode_cost[idx] = 0.0
         self.reference_cost[idx] = [draw.reference_cost for draw in draws]
         self.observation.load_preview(cars, scenarios, self.params.speed_mps, self.params.track_m, self.sim.capacity)
+        self.observation.start_sensors(cars, self.params.speed_mps, self.params.track_m)
 
     # --- stepping ---------------------------------------------------------------------------------------
 
@@ -126,7 +127,7 @@ class Fleet:
                  observation.preview_heights, self.config.preview_s > 0)
         fleet = (self.previous_action, self.previous_torque, self.yaw_rate_error_integral, self.reference_cost,
                  self.episode_cost)
-        obs = np.empty((n, len(self.observation_names)))
+        obs = np.empty((n, len(self.observation.raw_names)))
         reward, cost, target = np.empty(n), np.empty(n), np.empty(n)
         terminated, truncated = np.empty(n, dtype=bool), np.empty(n, dtype=bool)
         term_cost = np.empty((n, len(self.cost.names)))
@@ -201,10 +202,13 @@ class Fleet:
                 "previous_action": self.previous_action}
 
     def observe(self) -> np.ndarray:
-        """The observation of every car now, shape (N, len(observation_names)), float64 in nominal scales."""
+        """The raw observation of every car now (before ``add_noise``), shape (N, len(observation.raw_names)),
+        float64 in nominal scales."""
         y = self.sim.signals(self._read)
         yaw_rate_error = y[:, self._col["yaw_rate"]] - y[:, self._col["yaw_rate_ref"]]
         return self.observation.observe(y, self._derived(yaw_rate_error), self.sim.step_index)
 
-    def add_noise(self, obs: np.ndarray, rngs: list[np.random.Generator]) -> np.ndarray:
-        return self.observation.add_noise(obs, rngs)
+    def add_noise(self, obs: np.ndarray, rngs: list[np.random.Generator], cars=None) -> np.ndarray:
+        """What the policy observes of ``obs`` (rows of ``cars``, default all; one generator each): the
+        sensor noise added, or the production sensors' measurements (``ObservationModel.add_noise``)."""
+        return self.observation.add_noise(obs, rngs, cars)

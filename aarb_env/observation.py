@@ -1,10 +1,11 @@
-"""What a policy observes: named signals in nominal scales, the road preview ahead, and sensor noise."""
+"""What a policy observes: named signals in nominal scales, the road preview ahead, and sensor noise; or,
+with ``sensors="production"``, the production sensors' measurements of those signals (``aarb_env.sensors``)."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from aarb_env import roads
+from aarb_env import roads, sensors
 from aarb_env.config import OBSERVATION_BOUND, OBSERVATION_SCALES, PREVIEW_POINTS, PREVIEW_SCALE_M, EnvConfig
 
 DERIVED = ("yaw_rate_error", "yaw_rate_error_integral", "previous_action", "roll_torque_rate")
@@ -19,24 +20,38 @@ def preview_names(config: EnvConfig) -> tuple[str, ...]:
 
 
 def observation_names(config: EnvConfig) -> tuple[str, ...]:
-    """The names of the observation's entries, in order."""
-    return tuple(config.observation) + preview_names(config)
+    """The names of the observation's entries, in order: the configured signals, or the production
+    sensors' names (``sensors`` other than ``full_state``), then the road preview."""
+    chosen = sensors.sensor_set(config.sensors)
+    names = tuple(config.observation) if chosen is None else tuple(s.name for s in chosen)
+    return names + preview_names(config)
 
 
 class ObservationModel:
     """The observation of N cars: signals by name divided by their nominal scale, clipped to
     +-OBSERVATION_BOUND; then PREVIEW_POINTS road heights per side ahead of the front axle (``preview_s``);
-    Gaussian noise of ``sensor_noise`` nominal scales, drawn from each car's generator (``add_noise``)."""
+    Gaussian noise of ``sensor_noise`` nominal scales, drawn from each car's generator (``add_noise``).
+
+    With production sensors ``observe`` gives the raw observation (the signals the sensors measure,
+    ``raw_names``) and ``add_noise`` turns it into the sensors' (``names``; ``aarb_env.sensors``)."""
 
     def __init__(self, config: EnvConfig, num_cars: int, dt: float):
         self.config, self.num_cars, self.dt = config, num_cars, dt
+        self.raw_names = tuple(config.observation) + preview_names(config)
+        """The entries ``observe`` gives (the stepping cores compute them)."""
+        self.raw_scales = np.array([OBSERVATION_SCALES[n] for n in config.observation]
+                                   + [PREVIEW_SCALE_M] * (len(self.raw_names) - len(config.observation)))
+        chosen = sensors.sensor_set(config.sensors)
+        self.sensors = None if chosen is None else sensors.SensorLayer(chosen, tuple(config.observation),
+                                                                       self.raw_scales, num_cars, dt)
+        """The production sensors (None with ``sensors="full_state"``)."""
         self.names = observation_names(config)
-        self.scales = np.array([OBSERVATION_SCALES[n] for n in config.observation]
-                               + [PREVIEW_SCALE_M] * (len(self.names) - len(config.observation)))
+        self.scales = self.raw_scales if self.sensors is None else np.concatenate(
+            [self.sensors.scales, self.raw_scales[len(config.observation):]])
         """Nominal scale of each entry in its SI unit: physical value = observation * scale."""
         self.signals = tuple(n for n in config.observation if n not in DERIVED)
         """The simulator signals it reads."""
-        self._inverse_scales = 1.0 / self.scales
+        self._inverse_scales = 1.0 / self.raw_scales
         self._preview = np.zeros((num_cars, 1, 2 * PREVIEW_POINTS))
         self._n_signals = len(config.observation)
 
@@ -70,7 +85,7 @@ class ObservationModel:
     def observe(self, y: np.ndarray, derived: dict[str, np.ndarray], step_index: np.ndarray) -> np.ndarray:
         """(N, len(names)) float64 from the signal rows ``y`` (columns as bound), the derived entries by
         name, and each car's step (for the preview)."""
-        obs = np.empty((self.num_cars, len(self.names)))
+        obs = np.empty((self.num_cars, len(self.raw_names)))
         obs[:, self._from_signals] = y[:, self._signal_columns]
         for position, name in self._derived:
             obs[:, position] = derived[name]
@@ -83,8 +98,21 @@ class ObservationModel:
             np.nan_to_num(obs, nan=0.0, copy=False)
         return obs
 
-    def add_noise(self, obs: np.ndarray, rngs: list[np.random.Generator]) -> np.ndarray:
-        """``obs`` (one row per generator) with the sensor noise added."""
+    def start_sensors(self, cars, speed_mps, track_m) -> None:
+        """New episodes for ``cars`` with forward speed V [m/s] and track [m] per car (arrays of
+        len(cars), or floats): their sensors draw new biases (``aarb_env.sensors``)."""
+        if self.sensors is not None:
+            self.sensors.start(cars, speed_mps, track_m)
+
+    def add_noise(self, obs: np.ndarray, rngs: list[np.random.Generator], cars=None) -> np.ndarray:
+        """``obs`` (one row per generator; rows of ``cars``, default all) with the sensor noise added; with
+        production sensors the raw observation measured by them (``SensorLayer.measure``)."""
+        if self.sensors is not None:
+            if cars is None and len(rngs) != self.num_cars:
+                raise ValueError(f"{len(rngs)} generators for {self.num_cars} cars: name the cars (cars=...)")
+            measured = self.sensors.measure(obs, rngs, np.arange(self.num_cars) if cars is None else cars)
+            np.clip(measured, -OBSERVATION_BOUND, OBSERVATION_BOUND, out=measured)
+            return measured
         if self.config.sensor_noise <= 0 or len(rngs) == 0:
             return obs
         noise = np.stack([rng.standard_normal(obs.shape[1]) for rng in rngs])

@@ -71,13 +71,14 @@ class AARBVectorEnv(FleetViews, VectorEnv):
         obs, reward, terminated, truncated, info = self.fleet.step(actions, info=self.config.info_signals)
         restart = np.flatnonzero(self._autoreset).tolist()
         noisy = obs
-        if self.config.sensor_noise > 0:
+        if self.config.sensor_noise > 0 or self.config.sensors != "full_state":
             running = np.flatnonzero(~self._autoreset)
-            noisy[running] = self.fleet.add_noise(obs[running], [self._rngs[i] for i in running])
+            noisy = np.empty((self.num_envs, self.single_observation_space.shape[0]))
+            noisy[running] = self.fleet.add_noise(obs[running], [self._rngs[i] for i in running], running)
         if restart:
             self.fleet.reset_cars(restart, [self._rngs[i] for i in restart])
             fresh = self.fleet.observe()[restart]
-            noisy[restart] = self.fleet.add_noise(fresh, [self._rngs[i] for i in restart])
+            noisy[restart] = self.fleet.add_noise(fresh, [self._rngs[i] for i in restart], restart)
             reward[restart] = 0.0
             terminated[restart] = truncated[restart] = False
         self._autoreset = terminated | truncated

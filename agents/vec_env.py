@@ -63,7 +63,7 @@ class FleetVecEnv(VecEnv):
                 infos[i]["terminal_observation"] = obs[i].astype(np.float32)
                 infos[i]["TimeLimit.truncated"] = bool(truncated[i])
             self.fleet.reset_cars(ended, [self._rngs[i] for i in ended])
-            obs[ended] = self.fleet.add_noise(self.fleet.observe()[ended], [self._rngs[i] for i in ended])
+            obs[ended] = self.fleet.add_noise(self.fleet.observe()[ended], [self._rngs[i] for i in ended], ended)
         return obs.astype(np.float32), reward.astype(np.float32), done, infos
 
     def close(self) -> None:

@@ -7,13 +7,15 @@ import inspect
 from baselines.base import Policy
 from baselines.clairvoyant import Clairvoyant
 from baselines.hinf import HInf
+from baselines.lpv_lqr import LPVLQR
+from baselines.lqg import LQG
 from baselines.lqi import LQI
 from baselines.lqr import LQR
 from baselines.passive import Passive
 from baselines.preview_lqr import PreviewLQR
 
 POLICIES: dict[str, type[Policy]] = {"passive": Passive, "lqr": LQR, "lqi": LQI, "hinf": HInf, "preview_lqr": PreviewLQR,
-                                  "clairvoyant": Clairvoyant}
+                                  "clairvoyant": Clairvoyant, "lqg": LQG, "lpv_lqr": LPVLQR}
 
 
 def make(name: str, env, **options) -> Policy:

@@ -54,8 +54,11 @@ class Policy:
         """Fail clearly when the env's observation lacks what this controller reads."""
         missing = [n for n in names if n not in self.observation_names]
         if missing:
+            production = self.config.sensors != "full_state"
+            hint = ("with production sensors, use a state estimate: 'lqg' or 'lpv_lqr'" if production
+                    else "pass observation=... with them")
             raise ValueError(f"{self.name} needs the observation entries {missing}; the env observes "
-                             f"{list(self.observation_names)} (pass observation=... with them)")
+                             f"{list(self.observation_names)} ({hint})")
 
 
 def design_model(policy: Policy):

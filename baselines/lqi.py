@@ -20,6 +20,31 @@ from baselines.base import Policy, design_model
 from baselines.lqr import THESIS_R, check_scale, check_tuning, reward_weights, thesis_weights
 
 
+def lqi_design(policy: Policy, A: np.ndarray, B: np.ndarray, tuning: str, weighting: str, torque_weight_scale: float):
+    """(Q, R, K, closed-loop poles) of the LQI on the design model (A, B) augmented with the integral of
+    the yaw-rate error (see the module docstring); K acts on the 8 states and the integral."""
+    n = A.shape[0]
+    yaw = REDUCED_STATES.index("yaw_rate")
+    A_aug = np.zeros((n + 1, n + 1))
+    A_aug[:n, :n] = A
+    A_aug[n, yaw] = 1.0  # d/dt integral = yaw-rate error (eq. 3.7)
+    B_aug = np.vstack([B, [[0.0]]])
+    if tuning == "thesis":
+        Q, R = np.diag(thesis_weights(policy.config.driver, policy.config.setup, weighting, "lqi")), THESIS_R
+    else:
+        w = reward_weights(policy)
+        R = w["roll_torque"]
+        q = np.zeros(n + 1)
+        q[REDUCED_STATES.index("roll")] = w.get("roll", 0.0)
+        q[yaw], q[n] = w.get("yaw_rate_error", 0.0), w.get("heading", 0.0)
+        if q[yaw] == 0.0 and q[n] == 0.0:
+            q[yaw], q[n] = 2e6 / THESIS_R * R, 2e4 / THESIS_R * R
+        Q = np.diag(q)
+    R = np.atleast_2d(R) * torque_weight_scale
+    gain, _, poles = control.lqr(A_aug, B_aug, Q, R)
+    return Q, R, np.asarray(gain), poles
+
+
 class LQI(Policy):
     """LQR with integral action on the yaw-rate error; ``torque_weight_scale`` multiplies R."""
 
@@ -30,25 +55,8 @@ class LQI(Policy):
         check_tuning(tuning)
         self.torque_weight_scale = check_scale("torque_weight_scale", torque_weight_scale)
         A, B = design_model(self)
-        n = A.shape[0]
-        yaw = REDUCED_STATES.index("yaw_rate")
-        A_aug = np.zeros((n + 1, n + 1))
-        A_aug[:n, :n] = A
-        A_aug[n, yaw] = 1.0  # d/dt integral = yaw-rate error (eq. 3.7)
-        B_aug = np.vstack([B, [[0.0]]])
-        if tuning == "thesis":
-            Q, R = np.diag(thesis_weights(self.config.driver, self.config.setup, weighting, "lqi")), THESIS_R
-        else:
-            w = reward_weights(self)
-            R = w["roll_torque"]
-            q = np.zeros(n + 1)
-            q[REDUCED_STATES.index("roll")] = w.get("roll", 0.0)
-            q[yaw], q[n] = w.get("yaw_rate_error", 0.0), w.get("heading", 0.0)
-            if q[yaw] == 0.0 and q[n] == 0.0:
-                q[yaw], q[n] = 2e6 / THESIS_R * R, 2e4 / THESIS_R * R
-            Q = np.diag(q)
-        self.Q, self.R = Q, np.atleast_2d(R) * self.torque_weight_scale
-        self.gain, _, self.closed_loop_poles = control.lqr(A_aug, B_aug, Q, self.R)
+        self.Q, self.R, self.gain, self.closed_loop_poles = lqi_design(self, A, B, tuning, weighting,
+                                                                       self.torque_weight_scale)
         self.state_names = REDUCED_STATES + ("yaw_rate_error_integral",)
         self.require(self.state_names + ("yaw_rate_ref",))
 

@@ -62,6 +62,28 @@ def reward_weights(policy: Policy) -> dict[str, float]:
     return w
 
 
+def lqr_design(policy: Policy, A: np.ndarray, B: np.ndarray, speed_mps: float, tuning: str, weighting: str,
+               torque_weight_scale: float, lane: bool = True):
+    """(Q, R, K, closed-loop poles, state names) of the LQR on the design model (A, B) at speed_mps [m/s]
+    (see the module docstring); ``lane=False`` leaves the reward's lane terms out (8 states)."""
+    states = list(REDUCED_STATES)
+    if tuning == "thesis":
+        Q, R = np.diag(thesis_weights(policy.config.driver, policy.config.setup, weighting, "lqr")), THESIS_R
+    else:
+        w = reward_weights(policy)
+        q = np.zeros(len(states))
+        q[states.index("roll")] = w.get("roll", 0.0)
+        q[states.index("yaw_rate")] = w.get("yaw_rate_error", 0.0)
+        if lane and ("lateral_deviation" in w or "heading" in w):
+            A, B = with_lane(A, B, speed_mps)
+            states += ["lateral_deviation", "heading"]
+            q = np.append(q, [w.get("lateral_deviation", 0.0), w.get("heading", 0.0)])
+        Q, R = np.diag(q), w["roll_torque"]
+    R = np.atleast_2d(R) * torque_weight_scale
+    gain, _, poles = control.lqr(A, B, Q, R)
+    return Q, R, np.asarray(gain), poles, tuple(states)
+
+
 class LQR(Policy):
     """LQR state feedback; ``torque_weight_scale`` multiplies R (see the module docstring)."""
 
@@ -72,23 +94,9 @@ class LQR(Policy):
         check_tuning(tuning)
         self.torque_weight_scale = check_scale("torque_weight_scale", torque_weight_scale)
         A, B = design_model(self)
-        states = list(REDUCED_STATES)
-        if tuning == "thesis":
-            Q, R = np.diag(thesis_weights(self.config.driver, self.config.setup, weighting, "lqr")), THESIS_R
-        else:
-            w = reward_weights(self)
-            q = np.zeros(len(states))
-            q[states.index("roll")] = w.get("roll", 0.0)
-            q[states.index("yaw_rate")] = w.get("yaw_rate_error", 0.0)
-            if "lateral_deviation" in w or "heading" in w:
-                A, B = with_lane(A, B, self.params.speed_mps)
-                states += ["lateral_deviation", "heading"]
-                q = np.append(q, [w.get("lateral_deviation", 0.0), w.get("heading", 0.0)])
-            Q, R = np.diag(q), w["roll_torque"]
-        self.Q, self.R = Q, np.atleast_2d(R) * self.torque_weight_scale
-        self.gain, _, self.closed_loop_poles = control.lqr(A, B, Q, self.R)
-        self.state_names = tuple(states)
-        self.require(tuple(n for n in states) + ("yaw_rate_ref",))
+        self.Q, self.R, self.gain, self.closed_loop_poles, self.state_names = lqr_design(
+            self, A, B, self.params.speed_mps, tuning, weighting, self.torque_weight_scale)
+        self.require(self.state_names + ("yaw_rate_ref",))
 
     def feedback_state(self, v: dict) -> np.ndarray:
         x = np.stack([v[n] for n in self.state_names], axis=1)
