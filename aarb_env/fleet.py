@@ -66,7 +66,7 @@ class Fleet:
                 np.ascontiguousarray(self.cost.weights, dtype=np.float64),
                 np.ascontiguousarray(self.cost.scales, dtype=np.float64),
                 np.array([source(n) for n in self.config.observation], dtype=np.int64),
-                np.ascontiguousarray(1.0 / self.observation.scales))
+                np.ascontiguousarray(1.0 / self.observation.raw_scales))
 
     # --- episodes ---------------------------------------------------------------------------------------
 
@@ -86,8 +86,9 @@ class Fleet:
         self.episode_cost[idx] = 0.0
         self.reference_cost[idx] = [draw.reference_cost for draw in draws]
         vehicles = [self.sim.vehicle(car) for car in cars]
-        self.observation.load_preview(cars, scenarios, [p.speed_mps for p in vehicles], [p.track_m for p in vehicles],
-                                      self.sim.capacity)
+        speeds, tracks = [p.speed_mps for p in vehicles], [p.track_m for p in vehicles]
+        self.observation.load_preview(cars, scenarios, speeds, tracks, self.sim.capacity)
+        self.observation.start_sensors(cars, np.array(speeds), np.array(tracks))
 
     def vehicle(self, car: int) -> VehicleParams:
         """The car's vehicle this episode (``params`` unless the fleet is randomised)."""
@@ -127,7 +128,7 @@ class Fleet:
                  observation.preview_heights, self.config.preview_s > 0)
         fleet = (self.previous_action, self.previous_torque, self.yaw_rate_error_integral, self.reference_cost,
                  self.episode_cost)
-        obs = np.empty((n, len(self.observation_names)))
+        obs = np.empty((n, len(self.observation.raw_names)))
         reward, cost, target = np.empty(n), np.empty(n), np.empty(n)
         terminated, truncated = np.empty(n, dtype=bool), np.empty(n, dtype=bool)
         term_cost = np.empty((n, len(self.cost.names)))
@@ -202,10 +203,13 @@ class Fleet:
                 "previous_action": self.previous_action}
 
     def observe(self) -> np.ndarray:
-        """The observation of every car now, shape (N, len(observation_names)), float64 in nominal scales."""
+        """The raw observation of every car now (before ``add_noise``), shape (N, len(observation.raw_names)),
+        float64 in nominal scales."""
         y = self.sim.signals(self._read)
         yaw_rate_error = y[:, self._col["yaw_rate"]] - y[:, self._col["yaw_rate_ref"]]
         return self.observation.observe(y, self._derived(yaw_rate_error), self.sim.step_index)
 
-    def add_noise(self, obs: np.ndarray, rngs: list[np.random.Generator]) -> np.ndarray:
-        return self.observation.add_noise(obs, rngs)
+    def add_noise(self, obs: np.ndarray, rngs: list[np.random.Generator], cars=None) -> np.ndarray:
+        """What the policy observes of ``obs`` (rows of ``cars``, default all; one generator each): the
+        sensor noise added, or the production sensors' measurements (``ObservationModel.add_noise``)."""
+        return self.observation.add_noise(obs, rngs, cars)

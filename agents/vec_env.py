@@ -91,7 +91,7 @@ class FleetVecEnv(VecEnv):
                 infos[i]["terminal_observation"] = obs[i].astype(np.float32)
                 infos[i]["TimeLimit.truncated"] = bool(truncated[i])
             fleet.reset_cars(ended, [rngs[i] for i in ended])
-            obs[ended] = fleet.add_noise(fleet.observe()[ended], [rngs[i] for i in ended])
+            obs[ended] = fleet.add_noise(fleet.observe()[ended], [rngs[i] for i in ended], ended)
         return obs, reward, done, infos
 
     def close(self) -> None:

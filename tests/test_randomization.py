@@ -128,3 +128,16 @@ def test_distributions_draw_within_their_support():
 def test_bad_randomisation_is_refused_before_any_episode(randomize, message):
     with pytest.raises(ValueError, match=message):
         gym.make_vec("AARB/Bump-v0", num_envs=2, vectorization_mode="vector_entry_point", randomize=randomize)
+
+
+def test_production_wheel_speeds_read_each_randomised_car_s_own_speed():
+    env = AARBVectorEnv(num_envs=3, scenario="bump", sensors="production_ideal", randomize={"speed_kmh": [60, 140]})
+    obs, _ = env.reset(seed=1)
+    for _ in range(5):
+        obs, *_ = env.step(np.zeros((3, 1)))
+    wheels = [i for i, name in enumerate(env.observation_names) if name.startswith("wheel_speed_")]
+    speeds = np.array([env.fleet.vehicle(car).speed_mps for car in range(3)])
+    assert len(set(speeds)) == 3
+    # straight ahead on a bump: every wheel at the car's speed, to the sensor's 0.01 km/h quantisation
+    np.testing.assert_allclose(obs[:, wheels] * env.observation_scales[wheels], speeds[:, None] * np.ones((1, 4)),
+                               atol=0.01 / 3.6)
