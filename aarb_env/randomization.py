@@ -112,51 +112,45 @@ def parse(randomize) -> dict[str, Distribution]:
     return out
 
 
-def _wheels(values: tuple, scale: float) -> tuple:
-    return tuple(scale * v for v in values)
+FIELDS: dict[str, tuple[str, tuple[str, ...], bool]] = {
+    "mass_scale": ("", ("mass_kg",), True),
+    "inertia_scale": ("", ("roll_inertia_kgm2", "pitch_inertia_kgm2", "yaw_inertia_kgm2"), True),
+    "cog_height_scale": ("", ("cog_height_m",), True),
+    "cornering_stiffness_scale": ("", ("cornering_stiffness_front_n_per_rad", "cornering_stiffness_rear_n_per_rad"),
+                                  True),
+    "bump_steer_scale": ("kinematics", ("bump_steer_rad_per_m",), True),
+    "bump_camber_scale": ("kinematics", ("bump_camber_rad_per_m",), True),
+    "steering_friction_nm": ("steering", ("friction_torque_nm",), False),
+    "eps_assist_gain": ("steering", ("assist_gain",), False),
+    "max_roll_torque_nm": ("actuator", ("max_roll_torque_nm",), False),
+    "actuator_bandwidth_hz": ("actuator", ("bandwidth_hz",), False),
+    "actuator_rate_nm_per_s": ("actuator", ("max_roll_torque_rate_nm_per_s",), False),
+}
+"""The VehicleParams fields each key sets: (the part holding them, "" for the vehicle itself; the fields;
+whether the value scales the preset's or replaces it). ``speed_kmh`` and ``driver_delay_s`` are set apart."""
+
+
+def _scaled(value, scale: float):
+    return tuple(scale * v for v in value) if isinstance(value, tuple) else scale * value
 
 
 def draw_car(params: VehicleParams, driver: Driver, distributions: dict[str, Distribution],
              rng: np.random.Generator) -> tuple[VehicleParams, Driver]:
     """One episode's vehicle and driver: each key drawn from ``rng`` in sorted order, applied to the
     nominal ``params`` and ``driver``."""
-    v = {key: d.draw(rng) for key, d in distributions.items()}
-    changes: dict = {}
-    if "mass_scale" in v:
-        changes["mass_kg"] = params.mass_kg * v["mass_scale"]
-    if "inertia_scale" in v:
-        for name in ("roll_inertia_kgm2", "pitch_inertia_kgm2", "yaw_inertia_kgm2"):
-            changes[name] = getattr(params, name) * v["inertia_scale"]
-    if "cog_height_scale" in v:
-        changes["cog_height_m"] = params.cog_height_m * v["cog_height_scale"]
-    if "speed_kmh" in v:
-        changes["speed_mps"] = v["speed_kmh"] * KMH
-    if "cornering_stiffness_scale" in v:
-        for name in ("cornering_stiffness_front_n_per_rad", "cornering_stiffness_rear_n_per_rad"):
-            changes[name] = getattr(params, name) * v["cornering_stiffness_scale"]
-    kinematics = {}
-    if "bump_steer_scale" in v:
-        kinematics["bump_steer_rad_per_m"] = _wheels(params.kinematics.bump_steer_rad_per_m, v["bump_steer_scale"])
-    if "bump_camber_scale" in v:
-        kinematics["bump_camber_rad_per_m"] = _wheels(params.kinematics.bump_camber_rad_per_m, v["bump_camber_scale"])
-    if kinematics:
-        changes["kinematics"] = replace(params.kinematics, **kinematics)
-    steering = {}
-    if "steering_friction_nm" in v:
-        steering["friction_torque_nm"] = v["steering_friction_nm"]
-    if "eps_assist_gain" in v:
-        steering["assist_gain"] = v["eps_assist_gain"]
-    if steering:
-        changes["steering"] = replace(params.steering, **steering)
-    actuator = {}
-    if "max_roll_torque_nm" in v:
-        actuator["max_roll_torque_nm"] = v["max_roll_torque_nm"]
-    if "actuator_bandwidth_hz" in v:
-        actuator["bandwidth_hz"] = v["actuator_bandwidth_hz"]
-    if "actuator_rate_nm_per_s" in v:
-        actuator["max_roll_torque_rate_nm_per_s"] = v["actuator_rate_nm_per_s"]
-    if actuator:
-        changes["actuator"] = replace(params.actuator, **actuator)
-    if "driver_delay_s" in v and driver.in_loop:
-        driver = replace(driver, reaction_delay_s=v["driver_delay_s"], preview_time_s=None)
+    drawn = {key: d.draw(rng) for key, d in distributions.items()}
+    parts: dict[str, dict] = {}
+    for key, value in drawn.items():
+        if key not in FIELDS:
+            continue
+        part, names, scales = FIELDS[key]
+        owner = getattr(params, part) if part else params
+        for name in names:
+            parts.setdefault(part, {})[name] = _scaled(getattr(owner, name), value) if scales else value
+    changes = parts.pop("", {})
+    changes.update({part: replace(getattr(params, part), **fields) for part, fields in parts.items()})
+    if "speed_kmh" in drawn:
+        changes["speed_mps"] = drawn["speed_kmh"] * KMH
+    if "driver_delay_s" in drawn and driver.in_loop:
+        driver = replace(driver, reaction_delay_s=drawn["driver_delay_s"], preview_time_s=None)
     return (params.with_changes(**changes) if changes else params), driver

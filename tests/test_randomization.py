@@ -141,3 +141,25 @@ def test_production_wheel_speeds_read_each_randomised_car_s_own_speed():
     # straight ahead on a bump: every wheel at the car's speed, to the sensor's 0.01 km/h quantisation
     np.testing.assert_allclose(obs[:, wheels] * env.observation_scales[wheels], speeds[:, None] * np.ones((1, 4)),
                                atol=0.01 / 3.6)
+
+
+def test_every_key_sets_the_vehicle_or_driver_property_it_names():
+    assert set(randomization.FIELDS) | {"speed_kmh", "driver_delay_s"} == set(randomization.KEYS)
+    nominal, driver = vehicle_for(make_config()), driver_for(make_config())
+    rng = np.random.default_rng(0)
+    for key, (low, high, _) in randomization.KEYS.items():
+        value = 1.1 if key.endswith("_scale") else (low + high) / 2
+        params, drawn_driver = randomization.draw_car(
+            nominal, driver, randomization.parse({key: {"distrib": "constant", "args": [value]}}), rng)
+        changed = {f for f in nominal.__dataclass_fields__ if getattr(params, f) != getattr(nominal, f)}
+        if key == "driver_delay_s":
+            assert changed == set() and drawn_driver.reaction_delay_s == value
+            continue
+        part, names, _ = randomization.FIELDS.get(key, ("", ("speed_mps",), False))
+        assert changed == ({part} if part else set(names)), key
+        owner, base = (getattr(params, part), getattr(nominal, part)) if part else (params, nominal)
+        for name in names:
+            expected = getattr(base, name)
+            expected = (tuple(value * v for v in expected) if isinstance(expected, tuple) else value * expected) \
+                if key.endswith("_scale") else (value / 3.6 if key == "speed_kmh" else value)
+            assert getattr(owner, name) == pytest.approx(expected), key
