@@ -61,7 +61,7 @@ def _drive(env: EnvConfig, make_policy, seeds: list[int], scenarios: list | None
 def _drivers_for_cell(spec: PolicySpec, cell: Cell, env: EnvConfig) -> list:
     """[(training seed or None, env, make_policy(env))] of one policy in one cell: a baseline is designed for
     the cell's env; an agent drives with every run trained for the cell's setup and driver (one per training
-    seed), each with its own observation."""
+    seed), each with its own observation (its signals or sensors, and its road preview)."""
     if not spec.is_agent:
         return [(None, env, lambda e: spec.make(e, cell))]
     from agents.policy import AgentPolicy
@@ -80,9 +80,16 @@ def _drivers_for_cell(spec: PolicySpec, cell: Cell, env: EnvConfig) -> list:
                 raise ValueError(f"the model observes {expected[0]} entries, this env {e.observation_space.shape[-1]}")
             return agent
 
-        out.append((run.seed, dataclasses.replace(env, preview_s=run.env.preview_s, observation=run.env.observation),
+        out.append((run.seed, dataclasses.replace(env, preview_s=run.env.preview_s, observation=run.env.observation,
+                                                  sensors=run.env.sensors, sensor_noise=_agent_noise(env, run.env)),
                     make_policy))
     return out
+
+
+def _agent_noise(cell_env: EnvConfig, trained: EnvConfig) -> float:
+    """The sensor noise an agent drives with: the cell's, unless the agent observes production sensors (which
+    carry their own errors)."""
+    return 0.0 if trained.sensors != "full_state" else cell_env.sensor_noise
 
 
 def evaluate_cell(suite: Suite, cell: Cell, specs: list[PolicySpec]) -> tuple[list[dict], dict]:
