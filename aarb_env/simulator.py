@@ -323,10 +323,17 @@ class Simulator:
                                 yaw_rate)
                 out.append(yaw_rate)
             return out
+        # the nonlinear plant by the compiled transition (equal to the numpy reference to ~1e-12), the cars of
+        # each vehicle together; the yaw rate is a state
+        yaw = self.state_names.index("yaw_rate")
         yaw_rate = np.zeros((len(paths), max(steps) + 1))
-        for k in range(yaw_rate.shape[1]):
-            yaw_rate[:, k] = helper.signal("yaw_rate")
-            helper.step(np.zeros(len(paths)))
+        for model, cars in helper._groups():
+            z, torque, zero = np.zeros((len(cars), len(self.state_names))), np.zeros(len(cars)), np.zeros(len(cars))
+            for k in range(yaw_rate.shape[1]):
+                yaw_rate[cars, k] = z[:, yaw]
+                inputs_k = helper._inputs[cars, min(k, helper.capacity - 1)]
+                with np.errstate(invalid="ignore", over="ignore"):
+                    z, torque = model.stepper.transition(z, torque, zero, zero, inputs_k, compiled=True)
         return [yaw_rate[row, :n + 1] for row, n in enumerate(steps)]
 
     def _grow(self, steps: int) -> None:
