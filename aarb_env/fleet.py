@@ -59,7 +59,7 @@ class Fleet:
         source = lambda name: derived[name] if name in derived else col[name]  # noqa: E731
         constants = {"dt": self.dt, "r_min": self.cost.r_min, "termination_penalty": self.termination_penalty,
                      "roll_limit_rad": termination.ROLL_LIMIT_RAD, "lane_limit_m": termination.LANE_LIMIT_M,
-                     "observation_bound": OBSERVATION_BOUND}
+                     "observation_bound": OBSERVATION_BOUND, "divergence_bound": termination.DIVERGENCE_BOUND}
         return (np.array([constants[n] for n in kernel.LOGIC_CONSTANTS], dtype=np.float64),
                 np.array([col[n] for n in kernel.LOGIC_COLUMNS], dtype=np.int64),
                 np.array([source(TERMS[n].signal) for n in self.cost.names], dtype=np.int64),

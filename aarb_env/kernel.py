@@ -29,7 +29,7 @@ from aarb_env.kernel_nonlinear import advance_into, held_tyre_inputs_into, tyre_
 
 FAST = {"reassoc", "contract", "nsz"}
 """Floating-point licences of the compiled loops: reassociated sums (SIMD) and fused multiply-adds; never
-'nnan'/'ninf' (divergence is detected by NaN and inf)."""
+'nnan'/'ninf' (divergence is detected by NaN, inf and termination.DIVERGENCE_BOUND)."""
 
 SOURCE_YAW_RATE_ERROR = -1
 """yaw_rate - yaw_rate_ref [rad/s]."""
@@ -40,7 +40,8 @@ SOURCE_PREVIOUS_ACTION = -3
 SOURCE_ROLL_TORQUE_RATE = -4
 """The commanded torque's rate [N m/s]."""
 
-LOGIC_CONSTANTS = ("dt", "r_min", "termination_penalty", "roll_limit_rad", "lane_limit_m", "observation_bound")
+LOGIC_CONSTANTS = ("dt", "r_min", "termination_penalty", "roll_limit_rad", "lane_limit_m", "observation_bound",
+                   "divergence_bound")
 """The float64 constants of the episode logic, in order."""
 LOGIC_COLUMNS = ("yaw_rate", "yaw_rate_ref", "roll", "lateral_deviation")
 """The readout columns the episode logic needs by name, in order."""
@@ -188,7 +189,7 @@ def step_linear(actions, max_torque, simulator, model, readout, logic, fleet, ou
         finite = True
         for r in range(n):
             z[r] = z_next[r]
-            finite = finite and np.isfinite(z_next[r])
+            finite = finite and abs(z_next[r]) < constants[6]  # False for NaN: diverged
         roll_torque[i] = torque
         step_index[i] += 1
         diverged[i] = diverged[i] or not finite
@@ -248,7 +249,7 @@ def step_nonlinear(actions, max_torque, simulator, model, plants, readout, logic
         applied = advance_into(z, roll_torque[i], torque, target, exo_fine[i, k], plant, work, z)
         finite = True
         for r in range(n):
-            finite = finite and np.isfinite(z[r])
+            finite = finite and abs(z[r]) < constants[6]  # False for NaN: diverged
         roll_torque[i] = applied
         step_index[i] += 1
         diverged[i] = diverged[i] or not finite

@@ -27,6 +27,7 @@ from aarb_env.car_model import FIDELITY_MODELS, CarModel, car_model
 from aarb_env.driver import Driver, make_driver
 from aarb_env.kernel import linear_response
 from aarb_env.plant import UNITS
+from aarb_env.termination import DIVERGENCE_BOUND
 from aarb_env.scenarios import Scenario, exogenous_signals
 from aarb_env.steppers import LinearTransition
 from aarb_env.vehicle import WHEELS, VehicleParams
@@ -484,7 +485,7 @@ class Simulator:
         self.step_index = self.step_index + 1
         self._snapshot = None
         with np.errstate(invalid="ignore", over="ignore"):
-            bad = ~np.isfinite(self.state.sum(axis=1))
+            bad = ~(np.abs(self.state).max(axis=1) < DIVERGENCE_BOUND)  # NaN compares False: diverged
         self.diverged |= bad
 
     def _advance_per_car(self, command, target, k):

@@ -9,6 +9,11 @@ ROLL_LIMIT_RAD = np.deg2rad(10.0)
 LANE_LIMIT_M = 1.5
 """Lateral deviation from the lane centre beyond which an episode ends (lane departure) [m]; an assumption
 of the benchmark."""
+DIVERGENCE_BOUND = 1e6
+"""A state entry of larger magnitude (in its SI unit: m, rad, m/s, rad/s, N m) than this, or not finite, is a
+diverged simulation: no car's state comes near it (the episode ends at 10 deg of roll or 1.5 m off the lane
+first), but an explicit integrator made unstable (RK4 on a stiff rack friction, ``kernel_nonlinear``) grows past
+it within a step or two, before its cost would overflow."""
 SIGNALS = ("roll", "lateral_deviation")
 """The simulator signals the check reads."""
 

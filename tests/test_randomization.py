@@ -163,3 +163,16 @@ def test_every_key_sets_the_vehicle_or_driver_property_it_names():
             expected = (tuple(value * v for v in expected) if isinstance(expected, tuple) else value * expected) \
                 if key.endswith("_scale") else (value / 3.6 if key == "speed_kmh" else value)
             assert getattr(owner, name) == pytest.approx(expected), key
+
+
+@pytest.mark.parametrize("backend", ["numba", "numpy"])
+@pytest.mark.parametrize("fidelity", ["design", "nonlinear"])
+def test_a_state_grown_past_the_divergence_bound_ends_the_episode_with_a_finite_reward(backend, fidelity):
+    """An unstable integration grows a state to ~1e300 within a step or two: it ends as diverged (priced like a
+    NaN) before its cost overflows float32."""
+    env = AARBVectorEnv(num_envs=2, scenario="bump", fidelity=fidelity, backend=backend, info_signals=False)
+    env.reset(seed=0)
+    env.fleet.sim.state[1, env.fleet.sim.state_names.index("heading")] = 2e6  # an integrator: it stays
+    _, reward, terminated, _, _ = env.step(np.zeros((2, 1), dtype=np.float32))
+    assert terminated.tolist() == [False, True] and env.fleet.sim.diverged.tolist() == [False, True]
+    assert np.all(np.isfinite(reward.astype(np.float32)))
