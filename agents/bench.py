@@ -73,6 +73,14 @@ class AgentTraining:
         """The env it trains on (resolved from the config)."""
         return parse(copy.deepcopy(self.config), self.source).env
 
+    @property
+    def trained_on(self) -> str:
+        """The fidelity it trains on, or its mix of fidelities (``env.fidelity_mix``) with their shares."""
+        config = parse(copy.deepcopy(self.config), self.source)
+        if not config.fidelity_mix:
+            return config.env.fidelity
+        return " + ".join(f"{share:.0%} {name}" for name, share in config.fidelity_mix.items())
+
 
 @dataclass
 class Benchmark:
@@ -267,7 +275,7 @@ def _training_table(bench: Benchmark, summaries: list[dict]) -> str:
              "best validation IQM |", "|---|---|---|---|---|---|---|---|---|---|"]
     for t, s in zip(bench.trainings, summaries):
         env = t.env
-        lines.append(f"| {t.label} | {Path(t.source).name} | {env.driver} | {env.setup} | {t.seed} | {env.fidelity} | "
+        lines.append(f"| {t.label} | {Path(t.source).name} | {env.driver} | {env.setup} | {t.seed} | {t.trained_on} | "
                      f"{s['steps']:,} | {s['wall_time_s']:.0f} | {s['env_steps_per_s']:,.0f} | "
                      f"{s['best_validation_iqm']:.3g} |")
     return "\n".join(lines)

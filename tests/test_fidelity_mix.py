@@ -54,3 +54,11 @@ def test_the_robust_configs_train_on_a_mix_of_randomised_plants(name):
     config = load(shipped_dir() / f"{name}.yaml")
     assert config.fidelity_mix == {"full": 0.75, "nonlinear": 0.25} and config.env.fidelity == "nonlinear"
     assert {"mass_scale", "speed_kmh", "bump_steer_scale", "actuator_bandwidth_hz"} <= set(config.env.randomize)
+
+
+def test_the_benchmark_report_names_a_mix_as_what_an_agent_trained_on():
+    from agents.bench import AgentTraining
+
+    mixed = AgentTraining("ppo_robust", "x", _config(fidelity_mix={"full": 0.75, "nonlinear": 0.25}), "<test>", 0)
+    plain = AgentTraining("ppo", "y", _config(kwargs={"fidelity": "full"}), "<test>", 0)
+    assert mixed.trained_on == "75% full + 25% nonlinear" and plain.trained_on == "full"
