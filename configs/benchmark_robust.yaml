@@ -1,6 +1,7 @@
 # The robustness benchmark: `aarb bench benchmark_robust`. PPO trained once for every plant (configs/ppo_robust_*.yaml:
 # a fidelity mix of `full` and `nonlinear` cars with randomised vehicles) against PPO trained for one fidelity,
-# each on every fidelity of the test split. About 35 minutes on 2 CPU cores.
+# each on every fidelity of the test split. About 35 minutes on 2 CPU cores (from its trainings' times: the
+# nonlinear hands-off ones ~5 minutes each, the rest 1.5-4.5; it was run in three pieces, resumed).
 seeds: 3
 validation: {episodes: 12}
 tune: []
