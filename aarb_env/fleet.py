@@ -77,8 +77,11 @@ class Fleet:
         draws = self.episodes.next(cars, rngs, scenario)
         scenarios = [draw.scenario for draw in draws]
         idx = np.asarray(cars)
-        self.sim.reset(scenarios, cars, vehicles=[d.params for d in draws], drivers=[d.driver for d in draws])
-        self.max_torque[idx] = [d.params.actuator.max_roll_torque_nm for d in draws]
+        if self.episodes.randomized:
+            self.sim.reset(scenarios, cars, vehicles=[d.params for d in draws], drivers=[d.driver for d in draws])
+            self.max_torque[idx] = [d.params.actuator.max_roll_torque_nm for d in draws]
+        else:
+            self.sim.reset(scenarios, cars)
         for car, scenario in zip(cars, scenarios):
             self.scenarios[car] = scenario
         self.previous_action[idx] = self.previous_torque[idx] = 0.0

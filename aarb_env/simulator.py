@@ -153,11 +153,6 @@ class Simulator:
 
     # --- vehicles ----------------------------------------------------------------------------------------
 
-    @property
-    def per_car(self) -> bool:
-        """Whether each car has its own vehicle (one was given at reset)."""
-        return len(self._models) > 1 or self.num_cars == 1 and self._models[0] is not self.nominal
-
     def model(self, car: int) -> CarModel:
         """The car's model: its vehicle, driver, matrices and path layer."""
         return self._models[int(self.model_of_car[car])]
@@ -169,8 +164,8 @@ class Simulator:
     def _set_models(self, cars: list[int], models: list[CarModel]) -> None:
         """Give ``cars`` their own models; the first that differs from the nominal one makes every car's
         model its own row of the per-model arrays."""
-        if not self.per_car and all(m is self.nominal for m in models):
-            return
+        if all(m is self.nominal for m in (*self._models, *models)):
+            return  # every car keeps the nominal vehicle
         if len(self._models) != self.num_cars:
             self._models = [self.nominal] * self.num_cars
             self.model_of_car = np.arange(self.num_cars, dtype=np.int64)
