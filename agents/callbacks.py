@@ -78,8 +78,11 @@ class EvaluationCallback(BaseCallback):
     best IQM's model and statistics saved to ``best/``) and on each monitoring scenario, logged with the
     baselines' reference lines (see the module docstring)."""
 
-    def __init__(self, config: ExperimentConfig, run_dir: Path, log=print, reference_cache: "Path | None" = None):
+    def __init__(self, config: ExperimentConfig, run_dir: Path, log=print, reference_cache: "Path | None" = None,
+                 on_evaluation=None):
         super().__init__()
+        self.on_evaluation = on_evaluation
+        """``on_evaluation(step, validation_iqm) -> bool``: False stops the training (a sweep's pruner)."""
         self.config, self.run_dir, self.log_line = config, Path(run_dir), log
         self.every = config.eval.every_steps
         self.split = Split("validation", config.eval.validation_episodes, config.eval.validation_seed)
@@ -197,7 +200,10 @@ class EvaluationCallback(BaseCallback):
     def _on_step(self) -> bool:
         if self.num_timesteps - self._last_eval >= self.every:
             self._last_eval = self.num_timesteps
-            self.evaluate()
+            score = self.evaluate()
+            if self.on_evaluation is not None and not self.on_evaluation(int(self.num_timesteps), score):
+                self.log_line(f"stopped at step {self.num_timesteps}: pruned (validation IQM {score:.3f})")
+                return False
             patience = self.config.eval.patience
             if patience and self.stale >= patience:
                 self.log_line(f"early stop at step {self.num_timesteps}: no better validation IQM in {patience} "
@@ -207,7 +213,9 @@ class EvaluationCallback(BaseCallback):
 
     def _on_training_end(self) -> None:
         if self._last_eval != self.num_timesteps:
-            self.evaluate()
+            score = self.evaluate()
+            if self.on_evaluation is not None:
+                self.on_evaluation(int(self.num_timesteps), score)
 
     def evaluate(self) -> float:
         start = time.perf_counter()

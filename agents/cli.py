@@ -150,6 +150,12 @@ def _bench(args: argparse.Namespace) -> int:
     return main_args(args)
 
 
+def _sweep(args: argparse.Namespace) -> int:
+    from agents.sweep import main_args
+
+    return main_args(args)
+
+
 def _analyze(args: argparse.Namespace) -> int:
     from aarb_env.analysis import analyze, format_report
 
@@ -261,6 +267,30 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--seeds", type=int, metavar="N", help="training seeds per agent (0 .. N-1; default: the "
                                                               "benchmark file's, 3)")
     bench.set_defaults(handler=_bench)
+
+    sweep = commands.add_parser(
+        "sweep", help="a hyperparameter search on Optuna: workers on one machine or many pull trials from one study",
+        description="One sweep worker: create the study (with --trials N) or join it, and train trials until none "
+                    "is left. Objective: the validation IQM over the space's training seeds (never the test split); "
+                    "a median or Hyperband pruner stops bad trials. Start the same command in several terminals "
+                    "or machines to run workers in parallel.",
+        epilog="examples: aarb sweep ppo_mixed_in_loop --space ppo_in_loop --trials 12; "
+               "aarb sweep --status --study ppo_mixed_in_loop--ppo_in_loop; "
+               "aarb sweep --export ppo_mixed_in_loop--ppo_in_loop")
+    sweep.add_argument("config", nargs="?", help="the experiment config swept (a file or a shipped name)")
+    sweep.add_argument("--space", help="the search-space YAML (a file or a shipped name: configs/sweeps/)")
+    sweep.add_argument("--trials", type=int, help="the study's budget of trials (when it is created)")
+    sweep.add_argument("--storage", help="postgresql://USER:PASSWORD@HOST:PORT/DB for workers on many machines "
+                                         "(default: the embedded journal runs/optuna.journal)")
+    sweep.add_argument("--study", help="the study's name (default: <config>--<space>)")
+    sweep.add_argument("--seeds", type=int, help="training seeds per trial (default: the space's)")
+    sweep.add_argument("--heartbeat", type=int, default=60, metavar="SECONDS",
+                       help="PostgreSQL: a trial silent for 3 heartbeats is failed and queued again (default 60)")
+    sweep.add_argument("--output-dir", help="where sweep-<study>/ goes (default: the config's output_dir)")
+    sweep.add_argument("--status", action="store_true", help="print the study's progress table")
+    sweep.add_argument("--export", metavar="STUDY", help="write the study's best trial as a config file")
+    sweep.add_argument("--output", "-o", help="with --export: the file to write (default <study>-best.yaml)")
+    sweep.set_defaults(handler=_sweep)
     return parser
 
 

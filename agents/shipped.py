@@ -52,6 +52,23 @@ def resolve(name_or_path: "str | Path", what: str = "config") -> Path:
                       f"shipped: {shipped_names()} (`aarb configs`)")
 
 
+SWEEPS = "sweeps"
+
+
+def resolve_space(name_or_path: "str | Path") -> Path:
+    """A search-space file: a path that exists, or a shipped one by name (``configs/sweeps/<name>.yaml``)."""
+    path = Path(name_or_path)
+    if path.is_file():
+        return path
+    stem = path.name[:-len(SUFFIX)] if path.name.endswith(SUFFIX) else path.name
+    folder = shipped_dir() / SWEEPS
+    shipped = sorted(p.stem for p in folder.glob(f"*{SUFFIX}")) if folder.is_dir() else []
+    if path.parent in (Path("."), Path(SWEEPS)) and stem in shipped:
+        return folder / f"{stem}{SUFFIX}"
+    raise ConfigError(f"{name_or_path}: no such search-space file, and no shipped one of that name; shipped: "
+                      f"{shipped} (configs/sweeps/)")
+
+
 def description(path: "str | Path") -> str:
     """A shipped file's one-line description: the text of its first comment line."""
     for line in Path(path).read_text().splitlines():

@@ -64,9 +64,12 @@ def _raise_keyboard_interrupt(signum, frame):
 
 
 def train(config: ExperimentConfig, run_dir: Path | None = None, resume: bool = False,
-          progress_bar: bool | None = None, log=print, reference_cache: Path | None = None) -> Path:
+          progress_bar: bool | None = None, log=print, reference_cache: Path | None = None,
+          on_evaluation=None) -> Path:
     """Train (or resume) one run; returns its directory. ``reference_cache``: where the validation split's
-    reference costs are kept (default: the run's ``references/``; a benchmark shares one for all its runs)."""
+    reference costs are kept (default: the run's ``references/``; a benchmark shares one for all its runs).
+    ``on_evaluation(step, validation_iqm) -> bool``: called after each validation; False stops the training
+    (a sweep's pruner)."""
     torch.set_num_threads(1)
     if run_dir is None:
         run_dir = new_run_dir(config.output_dir, config.name)
@@ -80,7 +83,8 @@ def train(config: ExperimentConfig, run_dir: Path | None = None, resume: bool = 
     else:
         model = make_model(config, venv)
     model.set_logger(configure(str(tensorboard_dir / "agent"), ["tensorboard"]))
-    evaluation = EvaluationCallback(config, run_dir, log=log, reference_cache=reference_cache)
+    evaluation = EvaluationCallback(config, run_dir, log=log, reference_cache=reference_cache,
+                                    on_evaluation=on_evaluation)
     checkpoints = ManifestCheckpointCallback(run_dir, config.checkpoint_every_steps, config.num_envs)
     callbacks = CallbackList([checkpoints, evaluation])
     remaining = config.total_timesteps - int(model.num_timesteps)
