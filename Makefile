@@ -7,7 +7,7 @@ TORCH_SPEC ?= torch==2.13.0
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: venv test test-fast wheel-check bench bench-quick clean
+.PHONY: venv test test-fast test-postgres wheel-check bench bench-quick clean
 
 venv: $(STAMP)
 
@@ -24,6 +24,11 @@ test: $(STAMP)
 # The unit tier (under a minute): everything not marked slow or integration (markers in pyproject.toml).
 test-fast: $(STAMP)
 	$(BIN)/python -m pytest -m "not slow and not integration"
+
+# The distributed sweep and benchmark tests against a throw-away PostgreSQL server (as CI runs them).
+test-postgres: $(STAMP)
+	bash -c 'source .ci/postgres.sh && trap postgres_stop EXIT && postgres_start && \
+		AARB_REQUIRE_POSTGRES=1 $(BIN)/python -m pytest tests/test_distributed_postgres.py'
 
 # Build the sdist and wheel, install the wheel into a fresh venv and run aarb from outside the repository.
 wheel-check: $(STAMP)

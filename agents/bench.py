@@ -204,21 +204,13 @@ def load_benchmark(path: "str | Path" = DEFAULT_BENCHMARK, quick: bool = False, 
 def _train_task(args) -> dict:
     """Train (or resume, or skip when finished) one agent in a worker process; its log goes to train.log."""
     config_dict, run_dir, reference_cache = args
-    from agents.train import train
+    from agents.train import train_in
 
     run_dir = Path(run_dir)
     summary_file = run_dir / "summary.json"
     if summary_file.is_file():
         return {**json.loads(summary_file.read_text()), "run_dir": str(run_dir), "skipped": True}
-    config = parse(config_dict, str(run_dir / "config.yaml"), default_name=run_dir.name)
-    resume = (run_dir / "checkpoints" / "latest.json").is_file()
-    run_dir.mkdir(parents=True, exist_ok=True)
-    with open(run_dir / "train.log", "a") as log_file:
-        def log(line: str) -> None:
-            log_file.write(line + "\n")
-            log_file.flush()
-
-        train(config, run_dir=run_dir, resume=resume, progress_bar=False, log=log, reference_cache=Path(reference_cache))
+    train_in(parse(config_dict, str(run_dir / "config.yaml"), default_name=run_dir.name), run_dir, reference_cache)
     return {**json.loads(summary_file.read_text()), "run_dir": str(run_dir), "skipped": False}
 
 
@@ -378,6 +370,15 @@ def write_learning_curves(histories: dict, bench_dir: Path) -> None:
             writer.close()
 
 
+def resolved_dict(bench: Benchmark, quick: bool) -> dict:
+    """The benchmark as resolved (written to ``benchmark.yaml``; what identifies a distributed benchmark)."""
+    return {"source": bench.source, "quick": quick, "suite": bench.suite.to_dict(), "workers": bench.workers,
+            "seeds": list(bench.seeds), "tune": list(bench.tune),
+            "validation": {"episodes": bench.validation.count, "seed": bench.validation.seed},
+            "trainings": [{"label": t.label, "name": t.name, "seed": t.seed, "source": t.source, "config": t.config}
+                          for t in bench.trainings]}
+
+
 def run_benchmark(path: "str | Path" = DEFAULT_BENCHMARK, quick: bool = False, output_dir: str | None = None,
                   resume: "str | Path | None" = None, seeds: int | None = None, log=print) -> Path:
     """Train, tune, evaluate and report; returns the report's path."""
@@ -389,12 +390,7 @@ def run_benchmark(path: "str | Path" = DEFAULT_BENCHMARK, quick: bool = False, o
         bench = load_benchmark(path, quick=quick, seeds=seeds)
         root = Path(output_dir or bench.output_dir)
         bench_dir = new_run_dir(root, "bench", tag="quick" if quick else "")
-        resolved = {"source": bench.source, "quick": quick, "suite": bench.suite.to_dict(), "workers": bench.workers,
-                    "seeds": list(bench.seeds), "tune": list(bench.tune),
-                    "validation": {"episodes": bench.validation.count, "seed": bench.validation.seed},
-                    "trainings": [{"label": t.label, "name": t.name, "seed": t.seed, "source": t.source,
-                                   "config": t.config} for t in bench.trainings]}
-        write_atomic_text(bench_dir / "benchmark.yaml", yaml.safe_dump(resolved, sort_keys=False))
+        write_atomic_text(bench_dir / "benchmark.yaml", yaml.safe_dump(resolved_dict(bench, quick), sort_keys=False))
     manifests = bench.manifests()
     write_manifests(bench_dir, manifests)
     log(f"benchmark {bench_dir}: {len(bench.trainings)} trainings ({len(bench.seeds)} seeds each), "
@@ -409,16 +405,26 @@ def run_benchmark(path: "str | Path" = DEFAULT_BENCHMARK, quick: bool = False, o
     specs = policy_specs(bench, bench_dir, tuned)
     rows, series = evaluate(bench.suite, specs, workers=bench.workers, log=log, cache_dir=bench_dir / "cells")
     eval_s = time.perf_counter() - eval_start
+    return write_benchmark_report(bench, bench_dir, quick, summaries, specs, rows, series,
+                                  {"training": train_s, "evaluation": eval_s, "total": time.perf_counter() - start},
+                                  log=log)
+
+
+def write_benchmark_report(bench: Benchmark, bench_dir: Path, quick: bool, summaries: list[dict], specs: list,
+                           rows: list[dict], series: dict, wall_s: dict, log=print, how: str = "") -> Path:
+    """Score the rows and write results.csv/json, the learning curves and report.md; returns the report's path.
+    ``wall_s``: {training, evaluation, total} seconds; ``how``: how it ran (e.g. on several workers)."""
+    manifests = bench.manifests()
     rows = score_rows(rows)
-    total_s = time.perf_counter() - start
-    meta = {"wall_time_s": {"training": train_s, "evaluation": eval_s, "total": total_s},
+    train_s, eval_s, total_s = wall_s["training"], wall_s["evaluation"], wall_s["total"]
+    meta = {"wall_time_s": dict(wall_s),
             "splits": {n: m["sha256"] for n, m in manifests.items()}, "training_seeds": list(bench.seeds),
             "trainings": [{"label": t.label, "name": t.name, "seed": t.seed, **s}
                           for t, s in zip(bench.trainings, summaries)]}
     write_results(bench_dir, bench.suite, specs, rows, series, meta=meta)
     preamble = "\n".join([
         f"`aarb bench{' --quick' if quick else ''}` ({bench.source}); wall time {total_s:.0f} s "
-        f"(training {train_s:.0f} s, tuning and evaluation {eval_s:.0f} s, {bench.workers} workers); "
+        f"(training {train_s:.0f} s, tuning and evaluation {eval_s:.0f} s, {how or f'{bench.workers} workers'}); "
         f"{len(bench.seeds)} training seeds per agent ({', '.join(map(str, bench.seeds))}), every one reported.", "",
         "## Splits", "",
         "Training draws `mixed` episodes from the cars' own generators; checkpoints are selected and the tuned "

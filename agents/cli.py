@@ -145,6 +145,13 @@ def _eval(args: argparse.Namespace) -> int:
 
 
 def _bench(args: argparse.Namespace) -> int:
+    if args.storage or args.worker or args.report or args.status:  # the benchmark as jobs shared by workers
+        if not (args.worker or args.report or args.status):
+            print("aarb bench: error: --storage goes with --worker, --report or --status", file=sys.stderr)
+            return 2
+        from agents.bench_jobs import main_args as distributed
+
+        return distributed(args)
     from agents.bench import main_args
 
     return main_args(args)
@@ -266,6 +273,16 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--resume", metavar="BENCH_DIR", help="finish an interrupted benchmark")
     bench.add_argument("--seeds", type=int, metavar="N", help="training seeds per agent (0 .. N-1; default: the "
                                                               "benchmark file's, 3)")
+    bench.add_argument("--storage", help="run the benchmark as jobs in an Optuna storage shared by workers: "
+                                         "postgresql://USER:PASSWORD@HOST:PORT/DB (default with --worker: the "
+                                         "embedded journal runs/optuna.journal)")
+    bench.add_argument("--worker", action="store_true", help="take the benchmark's jobs (trainings, tuning, cells) "
+                                                             "until every one is done; start one per machine or core")
+    bench.add_argument("--report", action="store_true", help="write the report once every job is done")
+    bench.add_argument("--status", action="store_true", help="the distributed benchmark's progress")
+    bench.add_argument("--study", help="the study's name (default: bench-<hash of the resolved benchmark>)")
+    bench.add_argument("--heartbeat", type=int, default=60, metavar="SECONDS",
+                       help="PostgreSQL: a job silent for 3 heartbeats is failed and queued again (default 60)")
     bench.set_defaults(handler=_bench)
 
     sweep = commands.add_parser(

@@ -244,6 +244,11 @@ def work(study, objective, log=print, poll_s: float = POLL_S) -> int:
         time.sleep(poll_s)
 
 
+def pending(study) -> bool:
+    """Whether a trial waits or runs."""
+    return bool(_states(study, "WAITING") or _states(study, "RUNNING"))
+
+
 def progress(study) -> dict:
     """Counts of the study's trials by state (a surplus trial counted apart)."""
     counts: dict = {}

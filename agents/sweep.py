@@ -15,6 +15,7 @@ seed k, so a median or Hyperband pruner compares like with like and stops bad tr
 from __future__ import annotations
 
 import copy
+import dataclasses
 import hashlib
 import json
 import os
@@ -92,7 +93,7 @@ class Objective:
 
     def __call__(self, trial) -> float:
         import optuna
-        from agents.train import train
+        from agents.train import train_in
 
         origin = studies.claim(trial)
         for p in self.space.params:
@@ -116,15 +117,7 @@ class Objective:
                         return False
                     return True
 
-                resume = (run_dir / "checkpoints" / "latest.json").is_file()
-                run_dir.mkdir(parents=True, exist_ok=True)
-                with open(run_dir / "train.log", "a") as log_file:
-                    def log(line: str) -> None:
-                        log_file.write(line + "\n")
-                        log_file.flush()
-
-                    train(config, run_dir=run_dir, resume=resume, progress_bar=False, log=log,
-                          reference_cache=self.reference_cache, on_evaluation=report)
+                train_in(config, run_dir, self.reference_cache, on_evaluation=report)
                 if pruned:
                     trial.set_user_attr("pruned_at", {"seed": seed, "step": pruned[0]})
                     self.log(f"trial {trial.number}: pruned at seed {seed}, step {pruned[0]:,}")
@@ -168,7 +161,7 @@ def run(config_path: Path, space_path: Path, trials: int | None, storage_url: st
     if seeds is not None:
         if not 1 <= seeds <= 100:
             raise ConfigError(f"--seeds {seeds}: allowed 1 .. 100")
-        space = SearchSpace(**{**space.__dict__, "seeds": seeds})
+        space = dataclasses.replace(space, seeds=seeds)
     name = study or study_name(config_path, space_path)
     storage = studies.open_storage(storage_url, heartbeat_s)
     ident = identity(config_data, space)

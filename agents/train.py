@@ -157,8 +157,24 @@ def resume(run_dir: "str | Path", progress_bar: bool | None = None, log=print) -
     return train(config, run_dir=run_dir, resume=True, progress_bar=progress_bar, log=log)
 
 
+def train_in(config: ExperimentConfig, run_dir: "str | Path", reference_cache: "str | Path",
+             on_evaluation=None) -> Path:
+    """Train ``config`` in ``run_dir`` (resumed when it holds a checkpoint), its log lines appended to
+    ``run_dir/train.log``: a benchmark's or a sweep's training, with no output of its own."""
+    run_dir = Path(run_dir)
+    resume = (run_dir / CHECKPOINTS / "latest.json").is_file()
+    run_dir.mkdir(parents=True, exist_ok=True)
+    with open(run_dir / "train.log", "a") as log_file:
+        def log(line: str) -> None:
+            log_file.write(line + "\n")
+            log_file.flush()
+
+        return train(config, run_dir=run_dir, resume=resume, progress_bar=False, log=log,
+                     reference_cache=Path(reference_cache), on_evaluation=on_evaluation)
+
+
 def train_file(path: str, overrides: list[str] | None = None, progress_bar: bool | None = None, log=print) -> Path:
     return train(load(path, overrides), progress_bar=progress_bar, log=log)
 
 
-__all__ = ["train", "train_file", "resume", "make_env", "make_model", "load_checkpoint"]
+__all__ = ["train", "train_in", "train_file", "resume", "make_env", "make_model", "load_checkpoint"]

@@ -1,0 +1,103 @@
+"""Sweeps and the benchmark on a real PostgreSQL server (.ci/run starts one and sets AARB_TEST_POSTGRES):
+two workers share one study, a worker killed mid-trial has its trial retried by the other through Optuna's
+heartbeat, and a benchmark run by two workers equals the same benchmark on one machine."""
+
+import csv
+import os
+import signal
+import time
+import uuid
+
+import optuna
+import pytest
+
+from agents import studies
+from agents.errors import ConfigError
+from agents.sweep import load as load_study
+from distributed import aarb, finish, postgres_url, write_benchmark, write_sweep_files
+
+pytestmark = [pytest.mark.slow, pytest.mark.integration]
+TIMING_COLUMNS = ("wall_time_s",)
+
+
+@pytest.fixture
+def url():
+    return postgres_url()
+
+
+def _complete(study):
+    return study.get_trials(states=(optuna.trial.TrialState.COMPLETE,))
+
+
+def test_two_workers_finish_the_budget_with_no_trial_lost_or_run_twice(tmp_path, url):
+    config, space = write_sweep_files(tmp_path)
+    name = f"pair-{uuid.uuid4().hex[:8]}"
+    args = ("sweep", str(config), "--space", str(space), "--storage", url, "--study", name)
+    first = aarb(*args, "--trials", "6", cwd=tmp_path)
+    time.sleep(1.0)
+    second = aarb(*args, "--trials", "6", cwd=tmp_path)  # the same budget given again is accepted
+    logs = finish(first), finish(second)
+    study = load_study(url, name)
+    complete = _complete(study)
+    assert len(complete) == 6 and sorted(t.user_attrs[studies.ORIGIN] for t in complete) == list(range(6))
+    workers = {t.user_attrs[studies.WORKER]["pid"] for t in complete}
+    assert workers == {first.pid, second.pid}, "both workers ran trials"
+    assert all("surplus" not in t.user_attrs for t in complete) and all("worker done" in log for log in logs)
+
+
+def test_a_worker_killed_mid_trial_has_its_trial_retried_by_the_other(tmp_path, url):
+    config, space = write_sweep_files(tmp_path, steps=4096)
+    name = f"kill-{uuid.uuid4().hex[:8]}"
+    args = ("sweep", str(config), "--space", str(space), "--storage", url, "--study", name, "--heartbeat", "1")
+    victim = aarb(*args, "--trials", "3", cwd=tmp_path)
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline:
+        time.sleep(0.5)
+        try:
+            running = load_study(url, name, heartbeat_s=1).get_trials(states=(optuna.trial.TrialState.RUNNING,))
+        except ConfigError:
+            continue
+        checkpoints = list(tmp_path.glob("runs/sweep-*/trial-*/seed-0/checkpoints/latest.json"))
+        if running and studies.WORKER in running[0].user_attrs and checkpoints:
+            break  # in the middle of its first trial's training
+    else:
+        pytest.fail("the first worker never started a trial")
+    os.kill(victim.pid, signal.SIGKILL)  # no chance to clean up: only the heartbeat tells
+    victim.wait()
+    survivor = aarb(*args, cwd=tmp_path)
+    finish(survivor)
+    study = load_study(url, name, heartbeat_s=1)
+    complete = _complete(study)
+    failed = study.get_trials(states=(optuna.trial.TrialState.FAIL,))
+    assert len(complete) == 3 and sorted(t.user_attrs[studies.ORIGIN] for t in complete) == [0, 1, 2]
+    assert [t.user_attrs[studies.WORKER]["pid"] for t in failed] == [victim.pid]
+    retry = next(t for t in complete if t.user_attrs[studies.ORIGIN] == failed[0].number)
+    assert retry.number != failed[0].number and retry.params == failed[0].params
+    assert retry.user_attrs[studies.WORKER]["pid"] == survivor.pid
+
+
+def _rows(path):
+    with open(path) as f:
+        return [{k: v for k, v in row.items() if k not in TIMING_COLUMNS} for row in csv.DictReader(f)]
+
+
+def test_a_benchmark_run_by_two_workers_equals_the_single_machine_benchmark(tmp_path, url):
+    benchmark = write_benchmark(tmp_path)
+    single = tmp_path / "single"
+    finish(aarb("bench", str(benchmark), "--output-dir", str(single), cwd=tmp_path))
+    name = f"bench-{uuid.uuid4().hex[:8]}"
+    args = ("bench", str(benchmark), "--storage", url, "--study", name, "--output-dir", str(tmp_path / "shared"))
+    workers = [aarb(*args, "--worker", cwd=tmp_path), aarb(*args, "--worker", cwd=tmp_path)]
+    logs = [finish(w) for w in workers]
+    assert sum("done in" in log for log in logs) >= 2 and all("worker done" in log for log in logs)
+    finish(aarb(*args, "--report", cwd=tmp_path))
+    [single_dir] = list(single.glob("bench-*"))
+    shared_dir = tmp_path / "shared" / name
+    assert (shared_dir / "report.md").is_file()
+    expected, got = _rows(single_dir / "results.csv"), _rows(shared_dir / "results.csv")
+    assert len(expected) > 0 and got == expected
+    study = optuna.load_study(study_name=name, storage=studies.open_storage(url))
+    keys = {t.user_attrs["job"] for t in _complete(study) if not t.user_attrs.get("duplicate")}
+    expected_jobs = {f"train:ppo_hands_off_setup1_s{s}" for s in (0, 1)} | {
+        f"cell:{scenario}/setup1/hands_off/design" for scenario in ("bump", "bank")}
+    assert keys == expected_jobs, keys  # every job done; the rows above hold each once
