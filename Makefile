@@ -7,7 +7,7 @@ TORCH_SPEC ?= torch==2.13.0
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: venv test test-fast test-postgres wheel-check bench bench-quick clean
+.PHONY: venv test test-fast test-postgres mutate wheel-check bench bench-quick clean
 
 venv: $(STAMP)
 
@@ -29,6 +29,14 @@ test-fast: $(STAMP)
 test-postgres: $(STAMP)
 	bash -c 'source .ci/postgres.sh && trap postgres_stop EXIT && postgres_start && \
 		AARB_REQUIRE_POSTGRES=1 $(BIN)/python -m pytest tests/test_distributed_postgres.py'
+
+# Mutation testing of the physics and the controllers (mutmut; scope in pyproject.toml [tool.mutmut]), about
+# 30 minutes on 2 cores: the score, with the equivalent mutants of tools/equivalent_mutants.txt left out, and the
+# survivors in mutants/survivors.txt. Not part of `make test`.
+mutate: $(STAMP)
+	rm -rf mutants
+	$(BIN)/mutmut run --max-children 2 > mutants.log 2>&1 || (tail -30 mutants.log; exit 1)
+	$(BIN)/python tools/mutation_report.py
 
 # Build the sdist and wheel, install the wheel into a fresh venv and run aarb from outside the repository.
 wheel-check: $(STAMP)

@@ -1,0 +1,68 @@
+"""The mutation score of ``make mutate``: mutmut's results, the mutants listed as equivalent (with their reasons)
+left out, the survivors written to ``mutants/survivors.txt``.
+
+    python tools/mutation_report.py     # after `mutmut run` (make mutate runs both)
+
+Equivalent mutants are listed in ``tools/equivalent_mutants.txt``, one per line: the mutant's name, then
+`` # `` and why no test can tell it from the original (e.g. a change to a default argument every caller sets).
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+EQUIVALENT = ROOT / "tools" / "equivalent_mutants.txt"
+
+
+def equivalents() -> dict[str, str]:
+    """{mutant name: reason} of the listed equivalent mutants."""
+    if not EQUIVALENT.is_file():
+        return {}
+    out = {}
+    for line in EQUIVALENT.read_text().splitlines():
+        if line.strip() and not line.startswith("#"):
+            name, _, reason = line.partition(" # ")
+            out[name.strip()] = reason.strip()
+    return out
+
+
+def main() -> int:
+    mutmut = Path(sys.executable).with_name("mutmut")
+    results = subprocess.run([str(mutmut), "results", "--all", "true"], cwd=ROOT, capture_output=True, text=True)
+    status = {}
+    for line in results.stdout.splitlines():
+        name, sep, state = line.strip().rpartition(": ")
+        if sep:
+            status[name] = state
+    if not status:
+        print("no mutmut results: run `mutmut run` first (make mutate)", file=sys.stderr)
+        return 2
+    listed = equivalents()
+    counts: dict[str, int] = {}
+    for state in status.values():
+        counts[state] = counts.get(state, 0) + 1
+    survivors = sorted(n for n, s in status.items() if s == "survived" and n not in listed)
+    equivalent = sorted(n for n, s in status.items() if s == "survived" and n in listed)
+    killed = counts.get("killed", 0) + counts.get("timeout", 0)
+    tested = killed + counts.get("survived", 0)
+    score = killed / max(tested - len(equivalent), 1)
+    (ROOT / "mutants").mkdir(exist_ok=True)
+    (ROOT / "mutants" / "survivors.txt").write_text("\n".join(survivors) + "\n")
+    summary = {"mutants": len(status), "by_state": counts, "equivalent": len(equivalent),
+               "score": score, "raw_score": killed / max(tested, 1)}
+    (ROOT / "mutants" / "score.json").write_text(json.dumps(summary, indent=1))
+    print(f"mutants: {len(status)} {counts}; equivalent (tools/equivalent_mutants.txt): {len(equivalent)}")
+    print(f"mutation score: {score:.1%} (killed / (killed + survived - equivalent)); raw {summary['raw_score']:.1%}")
+    print(f"{len(survivors)} survivors: mutants/survivors.txt (`mutmut show NAME` shows one)")
+    stale = sorted(set(listed) - set(status))
+    if stale:
+        print(f"listed as equivalent but not found (the code changed?): {stale[:5]}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
