@@ -19,7 +19,8 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 test: $(STAMP)
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest --cov=aarb_env --cov=baselines --cov=agents --cov-report=
+	@echo "coverage (lines of aarb_env, baselines, agents run in the test process): $$($(BIN)/python -m coverage report --format=total) %"
 
 # The unit tier (under a minute): everything not marked slow or integration (markers in pyproject.toml).
 test-fast: $(STAMP)
@@ -30,8 +31,8 @@ test-postgres: $(STAMP)
 	bash -c 'source .ci/postgres.sh && trap postgres_stop EXIT && postgres_start && \
 		AARB_REQUIRE_POSTGRES=1 $(BIN)/python -m pytest tests/test_distributed_postgres.py'
 
-# Mutation testing of the physics and the controllers (mutmut; scope in pyproject.toml [tool.mutmut]), about
-# 30 minutes on 2 cores: the score, with the equivalent mutants of tools/equivalent_mutants.txt left out, and the
+# Mutation testing of the physics and the controllers (mutmut; scope in pyproject.toml [tool.mutmut]): 6818
+# mutants at about 0.9 a second, some 2 hours on 2 cores; the score, with the equivalent mutants of tools/equivalent_mutants.txt left out, and the
 # survivors in mutants/survivors.txt. Not part of `make test`.
 mutate: $(STAMP)
 	rm -rf mutants

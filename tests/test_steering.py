@@ -174,3 +174,18 @@ def test_kingpin_moment_by_hand():
     * 1000 = -6.590 N m (load difference): -107.05 N m, steering right."""
     moment = steering.kingpin_moment(preset(), 1000.0, 1000.0, 500.0, -500.0, 0.01)
     assert moment == pytest.approx(-100.0 - 0.4643 - 6.590, abs=2e-3)
+
+
+def test_column_acceleration_is_newtons_law_for_the_steering_column():
+    """J * domega/dt = (1 + k_assist) T_hand + T_kingpin / i_s - c omega - T_friction, term by term: the
+    hand torque and the kingpin moment drive the wheel, damping and friction oppose its motion."""
+    params = preset()
+    s = params.steering
+    accel = lambda **kw: steering.column_acceleration(params, **{"hand_torque": 0.0, "kingpin": 0.0, "rate": 0.0,
+                                                                   "friction": 0.0, **kw})
+    assert accel(hand_torque=1.0) == pytest.approx((1.0 + s.assist_gain) / s.inertia_kgm2, rel=1e-12)
+    assert accel(kingpin=1.0) == pytest.approx(1.0 / (s.ratio * s.inertia_kgm2), rel=1e-12)
+    assert accel(rate=1.0) == pytest.approx(-s.damping_nms_per_rad / s.inertia_kgm2, rel=1e-12)
+    assert accel(friction=1.0) == pytest.approx(-1.0 / s.inertia_kgm2, rel=1e-12)
+    assert accel(hand_torque=2.0, kingpin=3.0, rate=-0.5, friction=0.7) == pytest.approx(
+        accel(hand_torque=2.0) + accel(kingpin=3.0) + accel(rate=-0.5) + accel(friction=0.7), rel=1e-12)

@@ -45,10 +45,11 @@ def main() -> int:
     counts: dict[str, int] = {}
     for state in status.values():
         counts[state] = counts.get(state, 0) + 1
-    survivors = sorted(n for n, s in status.items() if s == "survived" and n not in listed)
-    equivalent = sorted(n for n, s in status.items() if s == "survived" and n in listed)
+    alive = ("survived", "no tests")  # a mutant no test reaches survives too
+    survivors = sorted(n for n, s in status.items() if s in alive and n not in listed)
+    equivalent = sorted(n for n, s in status.items() if s in alive and n in listed)
     killed = counts.get("killed", 0) + counts.get("timeout", 0)
-    tested = killed + counts.get("survived", 0)
+    tested = killed + sum(counts.get(s, 0) for s in alive)
     score = killed / max(tested - len(equivalent), 1)
     (ROOT / "mutants").mkdir(exist_ok=True)
     (ROOT / "mutants" / "survivors.txt").write_text("\n".join(survivors) + "\n")
@@ -56,7 +57,8 @@ def main() -> int:
                "score": score, "raw_score": killed / max(tested, 1)}
     (ROOT / "mutants" / "score.json").write_text(json.dumps(summary, indent=1))
     print(f"mutants: {len(status)} {counts}; equivalent (tools/equivalent_mutants.txt): {len(equivalent)}")
-    print(f"mutation score: {score:.1%} (killed / (killed + survived - equivalent)); raw {summary['raw_score']:.1%}")
+    print(f"mutation score: {score:.1%} (killed / (killed + survived + not reached - equivalent)); raw "
+          f"{summary['raw_score']:.1%}; not checked: {counts.get('not checked', 0)}")
     print(f"{len(survivors)} survivors: mutants/survivors.txt (`mutmut show NAME` shows one)")
     stale = sorted(set(listed) - set(status))
     if stale:
