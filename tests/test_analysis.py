@@ -10,13 +10,14 @@ import pytest
 from aarb_env import analysis, assembly, plant
 from aarb_env.driver import Driver
 from aarb_env.vehicle import preset
+from mutation import shared_scope
 
 THESIS_TXT = Path(os.environ.get("AARB_THESIS_TXT", Path(__file__).resolve().parents[2] / "shared" / "thesis"
                                   / "000_04770ffa29ff0750.txt"))
 """The thesis's text: the project's shared folder beside the clone, or AARB_THESIS_TXT."""
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture(scope=shared_scope)
 def report(tmp_path_factory):
     return analysis.analyze("sedan", "setup1", 100.0, out_dir=str(tmp_path_factory.mktemp("analysis")))
 

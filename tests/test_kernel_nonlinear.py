@@ -13,6 +13,7 @@ from aarb_env import kernel_nonlinear as kn
 from aarb_env.scenarios import make_scenario
 from aarb_env.simulator import Simulator
 from aarb_env.vehicle import WHEELS, ActuatorParams, preset
+from mutation import shared_scope
 
 SCENARIOS = ("bump", "bank", "corner", "gust")
 DRIVERS = ("in_loop", "hands_off")
@@ -31,7 +32,7 @@ LARGE = {"zu_fl": 0.03, "zu_rr": 0.03, "v_y": 4.0, "steering_wheel_angle": 3.0}
 """Spreads of the cars drawn large [state units]: wheels lift (k_t * 0.03 m > F_z0), tyres pass their peak."""
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture(scope=shared_scope)
 def preset_lanes():
     """The hands-off lanes of the preset car per scenario (its passive path: simulated once, then reused)."""
     sim = Simulator(preset(), "nonlinear", "hands_off", num_cars=len(SCENARIOS))

@@ -7,12 +7,13 @@ import pytest
 from aarb_env.plant import (FULL_INPUTS, FULL_STATES, REDUCED_INPUTS, REDUCED_STATES, SIGNALS, UNITS,
                             full_model, reduced_model, thesis_reference_model)
 from aarb_env.vehicle import KMH, preset
+from mutation import shared_scope
 
 # A(8,3) and A(8,5): the published yaw row is not consistent with one-track lever arms (see plant.py).
 INCONSISTENT_PUBLISHED = {(7, 2), (7, 4)}
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture(scope=shared_scope)
 def reduced():
     return reduced_model(preset("sedan", "setup1"), 100 * KMH)
 
