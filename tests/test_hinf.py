@@ -8,6 +8,9 @@ import pytest
 import slycot
 
 import aarb_env  # noqa: F401  (registers the IDs)
+from aarb_env import roads
+from aarb_env.config import OBSERVATION_SCALES
+from aarb_env.plant import ROAD_INPUTS, ROAD_RATE_INPUTS, reduced_model
 from baselines import hinf
 from baselines.base import design_model
 from baselines.hinf import HInf
@@ -127,6 +130,7 @@ def test_closed_loop_with_the_design_model_is_stable(driver, setup, weighting):
 def test_gamma_min_agrees_with_a_bisection_on_sb10ad():
     """hinfsyn's gamma iteration and an independent bisection on SB10AD's suboptimal mode agree."""
     env, policy = _policy("hands_off", "setup1", "yaw_rate")
+    assert policy.gamma_min == control.hinfsyn(policy.P, 8, 1)[2]  # hinfsyn's own, its closed loop agreeing
     assert hinf._bisect(policy.P, rtol=1e-4) == pytest.approx(policy.gamma_min, rel=2e-3)
     with pytest.raises(slycot.exceptions.SlycotError):  # below gamma_min there is no controller
         hinf._sb10ad(policy.P, 0.99 * policy.gamma_min)
@@ -281,3 +285,55 @@ def test_vector_env_cars_keep_their_own_controller_across_autoresets():
         first, restart = restart, terminated | truncated
     assert {i for i, _ in resets} == set(range(n))
     assert len({t for _, t in resets}) == len(resets)  # the cars restart at different steps
+
+
+def _response(sys: control.StateSpace, w_radps: float) -> np.ndarray:
+    """C (jw - A)^-1 B + D."""
+    return sys.C @ np.linalg.solve(1j * w_radps * np.eye(sys.nstates) - sys.A, sys.B) + sys.D
+
+
+@pytest.mark.parametrize("driver,setup,weighting", [("in_loop", "setup1", "roll"), ("hands_off", "setup2", "yaw_rate")])
+def test_generalised_plant_is_eq_3_11_built_from_the_reduced_model(driver, setup, weighting):
+    """Every block of P at three frequencies against eq. 3.11 assembled here from the reduced model's inputs
+    (SI, then divided by the observation scales): torque u (per unit of T_max) and its uncertainty W_im u_delta;
+    each wheel's road height with its rate s h and the cross slope's gravity (the Jacobian of
+    roads.lateral_gravity by central differences), low-passed; the front steer; the yaw-rate reference; the
+    noise; W_u on the perturbed input and W_p on the states' errors."""
+    _, policy = _policy(driver, setup, weighting)
+    P, p, t_max = policy.P, policy.params, policy.max_torque_nm
+    model = reduced_model(p, p.speed_mps)
+    col = list(model.input_labels).index
+    scales = np.array([OBSERVATION_SCALES[n] for n in hinf.REDUCED_STATES])
+    eps = 1e-6
+    gravity = [(roads.lateral_gravity(eps * np.eye(4)[i][None], p.track_m)[0]
+                - roads.lateral_gravity(-eps * np.eye(4)[i][None], p.track_m)[0]) / (2 * eps) for i in range(4)]
+    state, k, a = hinf.THESIS_WP[(driver, setup, weighting)]
+    j = hinf.REDUCED_STATES.index(state)
+    n_w = 2 + 4 + 1 + 8
+    for w in (0.3, 3.0, 30.0):
+        s = 1j * w
+        to_x = lambda b: np.linalg.solve(s * np.eye(8) - model.A, b)  # noqa: E731  state per SI input
+        lowpass = lambda hz: 1.0 / (s / (2 * np.pi * hz) + 1.0)  # noqa: E731
+        y = np.zeros((8, n_w + 1), dtype=complex)  # measurements per input [w, u]
+        y[:, -1] = to_x(model.B[:, col("roll_torque")]) * t_max / scales
+        y[:, 0] = hinf.W_IM * y[:, -1]
+        y[-1, 1] = -hinf.REF_RADPS / scales[-1] * lowpass(hinf.REF_HZ)
+        for i, (height, rate) in enumerate(zip(ROAD_INPUTS, ROAD_RATE_INPUTS)):
+            b = model.B[:, col(height)] + model.B[:, col("lateral_gravity")] * gravity[i] + s * model.B[:, col(rate)]
+            y[:, 2 + i] = to_x(b) / scales * hinf.ROAD_M * lowpass(hinf.ROAD_HZ)
+        steer = (model.B[:, col("steer_fl")] + model.B[:, col("steer_fr")]) * OBSERVATION_SCALES[
+            "steering_wheel_angle"] / p.steering.ratio
+        y[:, 6] = to_x(steer) / scales * lowpass(hinf.STEER_HZ)
+        y[:, 7:7 + 8] = hinf.NOISE * np.eye(8)
+        errors = y.copy()
+        errors[:, 7:7 + 8] = 0.0  # W_p weighs the states' errors, not the noise
+        weights = np.array([(k * scales[i] / (s + a)) if i == j else scales[i] for i in range(8)]) / t_max
+        W_u = hinf.makeweight(hinf.WU_DC, p.actuator.max_roll_torque_rate_nm_per_s / t_max, hinf.WU_HF)(s)
+        expected = np.zeros((2 + 8 + 8, n_w + 1), dtype=complex)
+        expected[0, -1] = 1.0  # y_delta = u
+        expected[1, -1], expected[1, 0] = W_u, W_u * hinf.W_IM
+        expected[2:10] = weights[:, None] * errors
+        expected[10:] = y
+        got = _response(P, w)
+        np.testing.assert_allclose(got, expected, rtol=1e-6, atol=1e-9 * np.abs(expected).max())
+

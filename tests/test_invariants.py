@@ -214,18 +214,9 @@ class Recording:
         return action, state
 
 
-@pytest.mark.slow
-@pytest.mark.invariant
-@SETTINGS
-@given(car=vehicles(), road=bumps, fidelity=st.sampled_from(["design", "full"]),
-       driver=st.sampled_from(["hands_off", "in_loop"]), seed=st.integers(0, 1000))
-def test_no_perturbation_of_the_clairvoyants_actions_costs_less(car, road, fidelity, driver, seed):
-    """The clairvoyant's action sequence is the episode's optimum on the linear fidelities: replayed open
-    loop with any perturbation (smooth or white, small or large) it costs no less; unperturbed it costs
-    what it cost closed loop (the replay is faithful), which is what its Riccati recursion predicted."""
-    scenario = Scenario("invariant", road=road, duration_s=3.0)
-    kwargs = dict(fidelity=fidelity, driver=driver, setup=car.setup, randomize=car.randomize, normalize=False,
-                  info_signals=True)
+def replay_perturbed(kwargs: dict, scenario: Scenario, seed: int):
+    """The clairvoyant's episode (its cost and plan) and the costs of its action sequence replayed open loop
+    with six perturbations (the first zero: a faithful replay; smooth or white, small or large)."""
     venv = AARBVectorEnv(num_envs=1, **kwargs)
     clairvoyant = Recording(baselines.make("clairvoyant", venv))
     [best] = run_episodes(venv, clairvoyant, [0], scenarios=[scenario])
@@ -238,7 +229,46 @@ def test_no_perturbation_of_the_clairvoyants_actions_costs_less(car, road, fidel
     replay_env = AARBVectorEnv(num_envs=len(perturbations), **kwargs)
     replayed = run_episodes(replay_env, Replay(actions + np.array(perturbations)), list(range(len(perturbations))),
                             scenarios=[scenario] * len(perturbations))
-    costs = np.array([k["cost"] for k in replayed])
-    assert costs[0] == pytest.approx(best["cost"], rel=1e-9)
-    assert clairvoyant.policy.predicted_cost(0) == pytest.approx(best["cost"], rel=1e-6)  # its own value function
-    assert np.all(costs[1:] > best["cost"] * (1 + 1e-6)), (best["cost"], costs)  # strictly: the cost is convex
+    return best["cost"], clairvoyant.policy, actions[0], np.array([k["cost"] for k in replayed])
+
+
+@pytest.mark.slow
+@pytest.mark.invariant
+@SETTINGS
+@given(car=vehicles(), road=bumps, fidelity=st.sampled_from(["design", "full"]),
+       driver=st.sampled_from(["hands_off", "in_loop"]), seed=st.integers(0, 1000))
+def test_no_perturbation_of_the_clairvoyants_actions_costs_less(car, road, fidelity, driver, seed):
+    """The clairvoyant's action sequence is the episode's optimum on the linear fidelities: replayed open
+    loop with any perturbation it costs no less; unperturbed it costs what it cost closed loop (the replay
+    is faithful), which is what its Riccati recursion predicted."""
+    kwargs = dict(fidelity=fidelity, driver=driver, setup=car.setup, randomize=car.randomize, normalize=False,
+                  info_signals=True)
+    best, policy, _, costs = replay_perturbed(kwargs, Scenario("invariant", road=road, duration_s=3.0), seed)
+    assert costs[0] == pytest.approx(best, rel=1e-9)
+    assert policy.predicted_cost(0) == pytest.approx(best, rel=1e-6)  # its own value function
+    assert np.all(costs[1:] > best * (1 + 1e-6)), (best, costs)  # strictly: the cost is convex
+
+
+@pytest.mark.invariant
+@pytest.mark.parametrize("driver,delay_s", [("hands_off", 0.2), ("in_loop", 0.0), ("in_loop", 0.01)])
+def test_the_clairvoyant_stays_optimal_when_its_torque_limit_binds(driver, delay_s):
+    """A limit below the unconstrained law's peak torque: the clairvoyant then plays the box-constrained
+    optimum open loop, within the limit, at the cost it predicted, and no perturbation (clipped to the
+    limit by the env) costs less. The driver's delay of 0 and of one control period are the two special
+    cases of its shift register (no register; a register of one)."""
+    scenario = Scenario("invariant", road=roads.Bump(height_m=0.03, length_m=1.0, position_m=10.0, side="left"),
+                        duration_s=3.0)
+    kwargs = dict(driver=driver, driver_delay_s=delay_s, normalize=False, info_signals=True)
+    free_best, free, free_actions, free_costs = replay_perturbed(kwargs, scenario, seed=1)
+    assert free.plan(0).open_loop is None and np.all(free_costs[1:] > free_best * (1 + 1e-6))
+    assert free.predicted_cost(0) == pytest.approx(free_best, rel=1e-6)
+    peak_nm = np.max(np.abs(free_actions)) * preset().actuator.max_roll_torque_nm
+    limit_nm = 0.5 * peak_nm
+    best, policy, actions, costs = replay_perturbed(dict(kwargs, max_roll_torque=limit_nm), scenario, seed=1)
+    plan = policy.plan(0)
+    assert plan.open_loop is not None and plan.max_torque_nm == limit_nm
+    assert np.max(np.abs(plan.open_loop)) <= limit_nm * (1 + 1e-12)
+    assert np.sum(np.abs(actions) > 1 - 1e-6) >= 2  # the limit binds
+    assert costs[0] == pytest.approx(best, rel=1e-9) and policy.predicted_cost(0) == pytest.approx(best, rel=1e-6)
+    assert np.all(costs[1:] >= best * (1 - 1e-7)), (best, costs)
+    assert np.all(costs[[1, 2, 5]] > best * (1 + 1e-6))  # the free directions cost strictly more

@@ -161,3 +161,38 @@ def test_bad_options_raise_naming_them():
         partial, baselines.make("passive", partial), seed=0)["cost"]
     with pytest.raises(ValueError, match="needs some of the design model's states"):
         baselines.make("lqg", gym.make("AARB/Bump-v0", observation=["yaw_rate_ref", "roll_torque"]))
+
+
+def test_between_design_speeds_the_torque_is_the_neighbours_mean():
+    """At 90 km/h, halfway between the design speeds 80 and 100 km/h, the scheduled gain is the two LQR gains'
+    mean, and the torque, linear in the gain on the same measured state, the mean of the two LQRs' torques."""
+    env = gym.make("AARB/Bump-v0", driver="in_loop", speed_kmh=90.0)
+    lpv = baselines.make("lpv_lqr", env)
+    neighbours = [baselines.make("lqr", gym.make("AARB/Bump-v0", driver="in_loop", speed_kmh=kmh)) for kmh in (80, 100)]
+    obs, _ = env.reset(seed=0)
+    torques = []
+    for _ in range(150):
+        action, _ = lpv.predict(obs)
+        expected = np.mean([policy.predict(obs)[0] for policy in neighbours], axis=0)
+        np.testing.assert_allclose(action, expected, rtol=1e-5, atol=1e-7)
+        torques.append(abs(float(action[0])))
+        obs, *_ = env.step(action)
+    assert max(torques) > 0.01  # the bump was met
+
+
+@pytest.mark.parametrize("name", ["lqg", "lpv_lqr"])
+def test_an_episode_start_restarts_only_its_own_car(name):
+    """Two cars on production sensors: after 120 periods car 0's episode starts again. Its filter, offsets,
+    calibration and torque history restart (it acts as a new controller would on the same readings); car 1
+    goes on as if nothing happened."""
+    venv = gym.make_vec("AARB/Bump-v0", num_envs=2, vectorization_mode="vector_entry_point", sensors="production")
+    restarted, fresh, untouched = (baselines.make(name, venv) for _ in range(3))
+    obs, _ = venv.reset(seed=0)
+    for k in range(200):
+        starts = np.array([k == 120, False])
+        action, _ = restarted.predict(obs, episode_start=starts)
+        if k >= 120:
+            np.testing.assert_array_equal(action[0], fresh.predict(obs)[0][0])
+        np.testing.assert_array_equal(action[1], untouched.predict(obs)[0][1])
+        obs, *_ = venv.step(action)
+    assert np.abs(action).max() > 0.0

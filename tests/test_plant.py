@@ -158,3 +158,19 @@ def test_roll_moment_of_lateral_force_option_couples_roll_to_lateral():
 def test_bad_speed_is_rejected(speed):
     with pytest.raises(ValueError, match=r"speed_mps = .* out of range; allowed \[0\.5, 100\] m/s"):
         reduced_model(preset(), speed)
+
+
+@pytest.mark.parametrize("setup,kmh", [("setup1", 60.0), ("setup1", 100.0), ("setup2", 140.0)])
+def test_steady_yaw_rate_gain_is_the_bicycle_models(setup, kmh):
+    """V / (L + K_us V^2) against the steady state of the linear bicycle model solved here (Gillespie 1992,
+    eqs. 6-15/6-16: lateral and yaw equilibrium of two axles with two tyres each, road-wheel angle delta)."""
+    from aarb_env.plant import steady_state_yaw_rate_gain, understeer_gradient
+
+    p = preset("sedan", setup)
+    V, a, b, m = kmh * KMH, p.cog_to_front_axle_m, p.cog_to_rear_axle_m, p.mass_kg
+    cf, cr = 2 * p.cornering_stiffness_front_n_per_rad, 2 * p.cornering_stiffness_rear_n_per_rad
+    # unknowns (v_y, r): m (v_y' + V r) = F_f + F_r, I r' = a F_f - b F_r; F_f = cf (delta - (v_y + a r)/V)
+    A = np.array([[-(cf + cr) / V, -(a * cf - b * cr) / V - m * V], [-(a * cf - b * cr) / V, -(a * a * cf + b * b * cr) / V]])
+    v_y, r = np.linalg.solve(A, -np.array([cf, a * cf]))
+    assert steady_state_yaw_rate_gain(p, V) == pytest.approx(r, rel=1e-12)
+    assert understeer_gradient(p) > 0  # both presets understeer

@@ -262,3 +262,31 @@ def test_aarb_scenarios_prints_every_scenario_and_the_mixed_table(capsys):
         for parameter in spec.parameters.values():
             assert str(parameter) in out
     assert "Bank(slope=0.04" in out and "Crown(slope=0.02" in out
+
+
+RANGES = {  # documented ranges: (field, low, high, low included); the high end is always included
+    Bump: [("height_m", -0.2, 0.2, True), ("length_m", 0.0, 100.0, False), ("position_m", 0.0, 1e5, True)],
+    DoubleBump: [("height_m", -0.2, 0.2, True), ("length_m", 0.0, 100.0, False),
+                 ("first_position_m", 0.0, 1e5, True), ("spacing_m", 0.0, 1e5, False)],
+    Bank: [("slope", 0.0, 0.3, True), ("start_m", 0.0, 1e5, True), ("transition_m", 0.0, 1e4, False)],
+    Crown: [("slope", 0.0, 0.3, True), ("start_m", 0.0, 1e5, True), ("transition_m", 0.0, 1e4, False)],
+    RoughRoad: [("length_m", 100.0, 1e5, True), ("coherence_length_m", 0.0, 1e3, False)],
+    Gust: [("peak_force_n", 0.0, 1e5, True), ("start_s", 0.0, 1e5, True), ("duration_s", 0.0, 1e3, False),
+           ("yaw_arm_m", -3.0, 3.0, True)],
+}
+
+
+@pytest.mark.parametrize("cls, field, low, high, low_included",
+                         [(cls, *entry) for cls, entries in RANGES.items() for entry in entries])
+def test_each_range_holds_at_its_ends(cls, field, low, high, low_included):
+    """The ends of a field's range: the high end and an included low end are accepted; a value just beyond
+    either end, or an excluded low end, raises naming the class, the field and the range."""
+    step = 1e-9 * max(abs(low), abs(high), 1.0)
+    bracket = "[" if low_included else "("
+    message = rf"{cls.__name__}\.{field} = .* out of range; allowed \{bracket}{low}, {high}\]"
+    assert getattr(cls(**{field: high}), field) == high
+    for bad in (high + step, low - step) + (() if low_included else (low,)):
+        with pytest.raises(ValueError, match=message):
+            cls(**{field: bad})
+    if low_included:
+        assert getattr(cls(**{field: low}), field) == low
