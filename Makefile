@@ -19,8 +19,8 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 test: $(STAMP)
-	$(BIN)/python -m pytest --cov=aarb_env --cov=baselines --cov=agents --cov-report=
-	@echo "coverage (lines of aarb_env, baselines, agents run in the test process): $$($(BIN)/python -m coverage report --format=total) %"
+	$(BIN)/python -m pytest --cov=aarb_env --cov=baselines --cov=agents --cov-branch --cov-report=
+	@$(BIN)/python tools/coverage_line.py
 
 # The unit tier (under a minute): everything not marked slow or integration (markers in pyproject.toml).
 test-fast: $(STAMP)

@@ -41,7 +41,9 @@ def lqi_design(policy: Policy, A: np.ndarray, B: np.ndarray, tuning: str, weight
             q[yaw], q[n] = 2e6 / THESIS_R * R, 2e4 / THESIS_R * R
         Q = np.diag(q)
     R = np.atleast_2d(R) * torque_weight_scale
-    gain, _, poles = control.lqr(A_aug, B_aug, Q, R)
+    # scipy's ARE solver: with the roll-weighted tables (Q from 1 to 5e7) SLICOT's SB02MD leaves a relative
+    # residual of 2e-6 and a gain 7e-4 off; scipy's Schur solution's residual is 3e-14
+    gain, _, poles = control.lqr(A_aug, B_aug, Q, R, method="scipy")
     return Q, R, np.asarray(gain), poles
 
 

@@ -80,7 +80,7 @@ def lqr_design(policy: Policy, A: np.ndarray, B: np.ndarray, speed_mps: float, t
             q = np.append(q, [w.get("lateral_deviation", 0.0), w.get("heading", 0.0)])
         Q, R = np.diag(q), w["roll_torque"]
     R = np.atleast_2d(R) * torque_weight_scale
-    gain, _, poles = control.lqr(A, B, Q, R)
+    gain, _, poles = control.lqr(A, B, Q, R, method="scipy")  # as lqi (its note on the solvers)
     return Q, R, np.asarray(gain), poles, tuple(states)
 
 

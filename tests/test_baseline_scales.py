@@ -4,6 +4,7 @@ design; bad scales are refused by name; ``baselines.make`` passes the knobs thro
 
 import control
 import numpy as np
+import scipy.linalg
 import pytest
 
 import baselines
@@ -54,8 +55,9 @@ def test_lqr_with_twice_the_torque_weight_solves_the_riccati_equation_with_2R(tu
     A, B = design_model(default)
     if len(default.state_names) > A.shape[0]:  # the lane states were appended
         A, B = with_lane(A, B, default.params.speed_mps)
-    K, _, _ = control.lqr(A, B, default.Q, 2.0 * default.R)
-    np.testing.assert_allclose(doubled.gain, K, rtol=1e-9, atol=0.0)
+    R = 2.0 * default.R
+    K = np.linalg.solve(R, B.T @ scipy.linalg.solve_continuous_are(A, B, default.Q, R))
+    np.testing.assert_allclose(doubled.gain, K, rtol=1e-9, atol=1e-12 * np.abs(K).max())
 
 
 @pytest.mark.parametrize("name", list(TORQUE_WEIGHTED))

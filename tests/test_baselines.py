@@ -20,6 +20,68 @@ def test_lqr_gain_is_the_riccati_solution():
     np.testing.assert_allclose(policy.gain, np.linalg.solve(policy.R, B.T @ P), rtol=1e-6, atol=1e-9)
 
 
+
+THESIS_LQI_Q = {  # thesis 3.3, tables 3.3.1-3.3.6: the LQI's Q on (z, z', pitch, pitch', roll, roll', v_y, r, int r)
+    ("in_loop", "setup1", "roll"): {4: 5e7, 8: 1.0}, ("in_loop", "setup1", "yaw_rate"): {7: 2e6, 8: 2e4},
+    ("in_loop", "setup2", "roll"): {4: 5e7, 8: 1.0}, ("in_loop", "setup2", "yaw_rate"): {7: 2e6, 8: 2e4},
+    ("hands_off", "setup1", "yaw_rate"): {7: 5e4, 8: 5e6}, ("hands_off", "setup2", "yaw_rate"): {7: 5e4, 8: 5e4},
+}
+
+
+def _augmented(A, B):
+    """The design model with the integral of the yaw-rate error appended (thesis eqs. 3.5-3.7)."""
+    A_aug = np.zeros((9, 9))
+    A_aug[:8, :8], A_aug[8, 7] = A, 1.0  # yaw_rate is the 8th state
+    return A_aug, np.vstack([B, [[0.0]]])
+
+
+@pytest.mark.parametrize("driver,setup,weighting", sorted(THESIS_LQI_Q))
+def test_thesis_lqi_gain_is_the_riccati_solution_on_the_tables_weights(driver, setup, weighting):
+    from baselines.base import design_model
+    env = gym.make("AARB/Bump-v0", driver=driver, setup=setup)
+    policy = baselines.make("lqi", env, tuning="thesis", weighting=weighting, torque_weight_scale=2.0)
+    q = np.ones(9)
+    for i, value in THESIS_LQI_Q[(driver, setup, weighting)].items():
+        q[i] = value
+    np.testing.assert_array_equal(np.diag(policy.Q), q)
+    np.testing.assert_array_equal(policy.R, [[2.0 * 0.001]])  # R = 0.001 (3.3), times the scale
+    A, B = _augmented(*design_model(policy))
+    P = scipy.linalg.solve_continuous_are(A, B, np.diag(q), policy.R)
+    np.testing.assert_allclose(policy.gain, np.linalg.solve(policy.R, B.T @ P), rtol=1e-6, atol=1e-9)
+    assert np.all(np.linalg.eigvals(A - B @ policy.gain).real < 0)
+
+
+@pytest.mark.parametrize("driver", ["hands_off", "in_loop"])
+def test_reward_lqi_weights_are_the_rewards_and_its_torque_acts_on_the_yaw_rate_error(driver):
+    """Q from the reward's roll, yaw-rate-error and heading weights (the heading on the integral of the yaw-rate
+    error); a reward without yaw terms takes the thesis's ratios 2e6/0.001 and 2e4/0.001 times its R. The torque
+    is -K [x with the yaw rate minus its reference; the env's integral]."""
+    from aarb_env.rewards import quadratic_weights
+    from baselines.base import design_model
+    env = gym.make("AARB/Bump-v0", driver=driver)
+    policy = baselines.make("lqi", env)
+    w = quadratic_weights(policy.config.weights)
+    R = w["roll_torque"]
+    expected = np.zeros(9)
+    expected[4], expected[7], expected[8] = w.get("roll", 0.0), w.get("yaw_rate_error", 0.0), w.get("heading", 0.0)
+    if expected[7] == expected[8] == 0.0:
+        expected[7], expected[8] = 2e6 / 0.001 * R, 2e4 / 0.001 * R
+    assert expected[7] > 0 and expected[8] > 0
+    np.testing.assert_allclose(np.diag(policy.Q), expected, rtol=1e-12)
+    A, B = _augmented(*design_model(policy))
+    P = scipy.linalg.solve_continuous_are(A, B, policy.Q, policy.R)
+    np.testing.assert_allclose(policy.gain, np.linalg.solve(policy.R, B.T @ P), rtol=1e-6, atol=1e-9)
+    obs, _ = env.reset(seed=0)
+    for _ in range(120):
+        action, _ = policy.predict(obs)
+        v = dict(zip(policy.observation_names, obs * policy.observation_scales))
+        x = np.array([v[n] for n in policy.state_names])
+        x[7] -= v["yaw_rate_ref"]
+        np.testing.assert_allclose(action[0], np.clip(-(policy.gain @ x) / policy.max_torque_nm, -1, 1), rtol=1e-5,
+                                   atol=1e-7)
+        obs, *_ = env.step(action)
+    assert abs(float(action[0])) > 1e-4
+
 @pytest.mark.slow
 @pytest.mark.parametrize("speed_kmh", [60, 100, 140])
 @pytest.mark.parametrize("setup", ["setup1", "setup2"])

@@ -1,17 +1,22 @@
 """Preview LQR (baselines.preview_lqr): its gains, its road memory, its reduction to LQR on a flat road,
-its errors, and that the preview pays on the bump scenarios."""
+its road inputs against quadrature, its errors, and that the preview pays on the bump scenarios."""
 
 from dataclasses import replace
 
 import gymnasium as gym
 import numpy as np
 import pytest
+import scipy.linalg
+from scipy.integrate import quad_vec
 
 import aarb_env  # noqa: F401  (registers the IDs)
+from aarb_env import roads
+from aarb_env.plant import ROAD_INPUTS, ROAD_RATE_INPUTS, reduced_model
+from aarb_env.scenarios import Scenario
+from baselines.base import design_model, with_lane
 from baselines.lqr import LQR
 from baselines.passive import Passive
 from baselines.preview_lqr import PreviewLQR
-
 
 def _episode_reward(env, policy, seed=0):
     obs, _ = env.reset(seed=seed)
@@ -142,3 +147,73 @@ def test_needs_the_preview():
         PreviewLQR(without_one)
     with pytest.raises(ValueError, match="road_hold"):
         PreviewLQR(env, road_hold="cubic")
+
+
+class _Ramps:
+    """A road level up to x0, then a constant grade per side (left and right differ): piecewise linear, so
+    linear interpolation between samples is exact wherever both samples lie on the same side of the kink."""
+
+    x0_m, grade_left, grade_right = 40.0, 2e-3, 1e-3
+
+    def profile(self, x_m, track_m):
+        x = np.asarray(x_m, dtype=float)
+        beyond = np.maximum(x - self.x0_m, 0.0)
+        on = (x > self.x0_m).astype(float)
+        return self.grade_left * beyond, self.grade_right * beyond, self.grade_left * on, self.grade_right * on
+
+
+def test_the_road_ahead_is_exact_on_a_piecewise_linear_road():
+    """On ramps the stored previews, interpolated, give the road under all four wheels now to round-off
+    (the rear wheels 10.75 steps behind the front, between samples), except within one step of the kink; the
+    law's feed-forward then prices the cross slope's gravity as well as the heights."""
+    env = gym.make("AARB/Bump-v0", preview_s=1.0, driver="in_loop")
+    policy = PreviewLQR(env)
+    road = _Ramps()
+    obs, _ = env.reset(seed=0, options={"scenario": Scenario("ramps", road=road, duration_s=4.0)})
+    policy.reset()
+    p = env.unwrapped.fleet.params
+    step_m = p.speed_mps * env.unwrapped.fleet.dt
+    road_now, distance_m, errors, checked = np.zeros(4), 0.0, [], 0
+    while True:
+        action, _ = policy.predict(obs)
+        estimate = policy.road_ahead(0)[:, 0]
+        front_x, rear_x = distance_m, distance_m - p.wheelbase_m
+        near_kink = min(abs(front_x - road.x0_m), abs(rear_x - road.x0_m)) < 1.5 * step_m
+        if not near_kink:
+            errors.append(np.abs(estimate - road_now).max())
+            checked += rear_x > road.x0_m
+        obs, _, terminated, truncated, info = env.step(action)
+        road_now = np.array([np.ravel(info["signals"][f"road_{w}"])[0] for w in ("fl", "fr", "rl", "rr")])
+        distance_m += step_m
+        if terminated or truncated:
+            break
+    assert road_now.min() > 0.02 and checked > 100  # the rear wheels climbed for more than a second
+    assert max(errors) < 1e-7  # the observation's float32 round-off of heights < 0.1 m; one step off: 5e-4 m
+
+
+@pytest.mark.parametrize("road_hold", ["ramp", "zoh"])
+def test_the_discrete_road_inputs_are_the_integrals_of_the_reduced_models(road_hold):
+    """E against quadrature: over a period, x[k+1] - A_d x[k] - B_d u[k] = int_0^dt e^{A(dt-s)} (B_h z(s) +
+    B_r r) ds with z(s) = z_k + s r_k (ramp) or z_k (zoh). B_h: the reduced model's road-height inputs plus its
+    lateral gravity times the Jacobian of roads.lateral_gravity (central differences), B_r its rate inputs."""
+    env = gym.make("AARB/Bank-v0", preview_s=1.0, driver="hands_off")
+    policy = PreviewLQR(env, road_hold=road_hold)
+    p, dt, n = policy.params, policy.dt, policy.A.shape[0]
+    model = reduced_model(p, p.speed_mps)
+    col = list(model.input_labels).index
+    eps = 1e-6
+    jacobian = [(roads.lateral_gravity(eps * np.eye(4)[i][None], p.track_m)[0]
+                 - roads.lateral_gravity(-eps * np.eye(4)[i][None], p.track_m)[0]) / (2 * eps) for i in range(4)]
+    B_h, B_r = np.zeros((n, 4)), np.zeros((n, 4))
+    B_h[:8] = model.B[:, [col(h) for h in ROAD_INPUTS]] + np.outer(model.B[:, col("lateral_gravity")], jacobian)
+    B_r[:8] = model.B[:, [col(r) for r in ROAD_RATE_INPUTS]]
+    A_c, _ = design_model(policy)
+    if n > A_c.shape[0]:  # the lane states, as LQR appends them
+        A_c, _ = with_lane(A_c, np.zeros((A_c.shape[0], 1)), p.speed_mps)
+    np.testing.assert_allclose(policy.A, scipy.linalg.expm(A_c * dt), rtol=1e-9, atol=1e-12)
+    ramp = 1.0 if road_hold == "ramp" else 0.0
+    E_z = quad_vec(lambda s: scipy.linalg.expm(A_c * (dt - s)) @ B_h, 0.0, dt, epsabs=1e-14)[0]
+    E_r = quad_vec(lambda s: scipy.linalg.expm(A_c * (dt - s)) @ (ramp * s * B_h + B_r), 0.0, dt,
+                   epsabs=1e-14)[0]
+    expected = np.hstack([E_z, E_r])
+    np.testing.assert_allclose(policy.E, expected, rtol=1e-7, atol=1e-9 * np.abs(expected).max())

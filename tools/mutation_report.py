@@ -60,6 +60,13 @@ def main() -> int:
     print(f"mutation score: {score:.1%} (killed / (killed + survived + not reached - equivalent)); raw "
           f"{summary['raw_score']:.1%}; not checked: {counts.get('not checked', 0)}")
     print(f"{len(survivors)} survivors: mutants/survivors.txt (`mutmut show NAME` shows one)")
+    print("\n| module | mutants | killed | survived | equivalent | score |\n|---|---|---|---|---|---|")
+    for module in sorted({name.split(".x")[0] for name in status}):
+        names = [n for n in status if n.split(".x")[0] == module]
+        dead = sum(status[n] in ("killed", "timeout") for n in names)
+        alive_here = sum(status[n] in alive and n not in listed for n in names)
+        same = sum(status[n] in alive and n in listed for n in names)
+        print(f"| `{module}` | {len(names)} | {dead} | {alive_here} | {same} | {dead / max(dead + alive_here, 1):.1%} |")
     stale = sorted(set(listed) - set(status))
     if stale:
         print(f"listed as equivalent but not found (the code changed?): {stale[:5]}")
