@@ -17,7 +17,7 @@ from aarb_env import assembly, roads
 from aarb_env.driver import make_driver
 from aarb_env.metrics import run_episodes
 from aarb_env.randomization import draw_car, parse
-from aarb_env.scenarios import Scenario
+from aarb_env.scenarios import Scenario, make_scenario
 from aarb_env.simulator import Simulator
 from aarb_env.vector import AARBVectorEnv
 from aarb_env.vehicle import preset
@@ -272,3 +272,18 @@ def test_the_clairvoyant_stays_optimal_when_its_torque_limit_binds(driver, delay
     assert costs[0] == pytest.approx(best, rel=1e-9) and policy.predicted_cost(0) == pytest.approx(best, rel=1e-6)
     assert np.all(costs[1:] >= best * (1 - 1e-7)), (best, costs)
     assert np.all(costs[[1, 2, 5]] > best * (1 + 1e-6))  # the free directions cost strictly more
+
+
+@pytest.mark.invariant
+@pytest.mark.parametrize("driver,delay_s", [("hands_off", 0.2), ("in_loop", 0.0), ("in_loop", 0.01), ("in_loop", 0.2)])
+def test_the_clairvoyant_is_optimal_in_a_corner(driver, delay_s):
+    """The corner: hands off, the hand torque's lane and the yaw-rate-error term on its reference; in the loop,
+    the curvature ahead for the driver's path layer, without a delay, with one period and with 0.2 s. The
+    clairvoyant's Riccati recursion predicts what its actions cost, and no perturbation of them costs less."""
+    corner = make_scenario("corner")
+    scenario = replace(corner, duration_s=4.0)
+    kwargs = dict(scenario="corner", driver=driver, driver_delay_s=delay_s, normalize=False, info_signals=True)
+    best, policy, actions, costs = replay_perturbed(kwargs, scenario, seed=2)
+    assert np.abs(actions).max() > 1e-3  # it acts in the corner
+    assert costs[0] == pytest.approx(best, rel=1e-9) and policy.predicted_cost(0) == pytest.approx(best, rel=1e-6)
+    assert np.all(costs[1:] > best * (1 + 1e-6)), (best, costs)
