@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from mutation import clear_caches, collecting_statistics, mutating
+from mutation import clear_caches, collecting_statistics, forking_for_mutmut, mutating, warm_kernels
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
 
@@ -16,6 +16,11 @@ def pytest_sessionstart(session) -> None:
     os.chdir(REPO_ROOT)
     if mutating():
         clear_caches()
+
+
+def pytest_collection_finish(session) -> None:
+    if forking_for_mutmut(session.config):
+        warm_kernels()
 
 
 @pytest.fixture(autouse=True)

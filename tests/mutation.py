@@ -6,6 +6,10 @@ lane, a split's scenarios, a test module's ``_CACHE``, a module-scoped fixture) 
 test, whose checks then never see the mutant. So in the statistics run every test starts with empty caches and
 the shared fixtures are built per test (``scope=shared_scope``). A mutant's own run starts with empty caches
 once (``tests/conftest.py``), then shares them: what its tests cache was built with the mutant.
+
+mutmut forks each mutant's run from a process that has collected the tests (``pytest --collect-only``). There
+the compiled kernels (``aarb_env.kernel``, not mutated) are loaded once (``warm_kernels``), so that no mutant's
+run loads them from numba's disk cache again (0.7 s for the linear fidelities, 1.5 s for the nonlinear one).
 """
 
 import os
@@ -15,6 +19,24 @@ import sys
 def mutating() -> bool:
     """Whether mutmut runs this process (its statistics run or a mutant's run)."""
     return bool(os.environ.get("MUTANT_UNDER_TEST"))
+
+
+def forking_for_mutmut(config) -> bool:
+    """Whether this is the collection mutmut's mutant runs are forked from."""
+    return "mutmut" in sys.modules and bool(config.option.collectonly)
+
+
+def warm_kernels() -> None:
+    """Load the compiled kernels of every fidelity into this process (one step of a two-car fleet each)."""
+    import numpy as np
+
+    from aarb_env.vector import AARBVectorEnv
+
+    for fidelity in ("design", "full", "nonlinear"):
+        venv = AARBVectorEnv(num_envs=2, fidelity=fidelity)
+        venv.reset(seed=0)
+        venv.step(np.zeros((2, 1), dtype=np.float32))
+    clear_caches()
 
 
 def collecting_statistics() -> bool:
