@@ -94,7 +94,7 @@ class EpisodeLQ:
         self.max_torque_nm = float(fleet.max_torque[car])
         self.open_loop = None
         """The constrained optimal torque sequence [N m], or None while the feedback law stays in the limit."""
-        u, _ = self._rollout(A, B, f, H, G, h, W)
+        u = self._rollout(A, B, f)
         if np.max(np.abs(u)) > self.max_torque_nm:
             self._solve_constrained(A, B, f, H, G, h, W, np.clip(u, -self.max_torque_nm, self.max_torque_nm))
 
@@ -102,15 +102,13 @@ class EpisodeLQ:
         self.K, self.kff, self.cost_from_rest = riccati_backward(A, B, f, H, G, h, W)
         """The optimal episode cost from the rest state (the env's raw cost, before any normalisation)."""
 
-    def _rollout(self, A, B, f, H, G, h, W):
-        """The feedback law's torques and cost from rest."""
-        xi, u, cost = np.zeros(self.m), np.zeros(self.num_steps), 0.0
+    def _rollout(self, A, B, f) -> np.ndarray:
+        """The feedback law's torques [N m] from rest."""
+        xi, u = np.zeros(self.m), np.zeros(self.num_steps)
         for k in range(self.num_steps):
             u[k] = -(self.K[k] @ xi)[0] - self.kff[k]
-            e = H @ xi + G[:, 0] * u[k] + h[k]
-            cost += e @ W @ e
             xi = A @ xi + B[:, 0] * u[k] + f[k]
-        return u, cost
+        return u
 
     def _solve_constrained(self, A, B, f, H, G, h, W, start: np.ndarray) -> None:
         K_steps, w = self.num_steps, np.diag(W)
