@@ -164,8 +164,9 @@ class _Ramps:
 
 def test_the_road_ahead_is_exact_on_a_piecewise_linear_road():
     """On ramps the stored previews, interpolated, give the road under all four wheels now to round-off
-    (the rear wheels 10.75 steps behind the front, between samples), except within one step of the kink; the
-    law's feed-forward then prices the cross slope's gravity as well as the heights."""
+    (the rear wheels 10.75 steps behind the front, between samples), except within one step of the kink, and
+    the front wheels' road at every step up to the farthest preview sample, except near the kink, and held at
+    that sample's height beyond it."""
     env = gym.make("AARB/Bump-v0", preview_s=1.0, driver="in_loop")
     policy = PreviewLQR(env)
     road = _Ramps()
@@ -173,15 +174,25 @@ def test_the_road_ahead_is_exact_on_a_piecewise_linear_road():
     policy.reset()
     p = env.unwrapped.fleet.params
     step_m = p.speed_mps * env.unwrapped.fleet.dt
-    road_now, distance_m, errors, checked = np.zeros(4), 0.0, [], 0
+    spacing_m = p.speed_mps * 1.0 / 10  # between the preview points
+    ahead = np.arange(int(policy.sample_steps[-1]) + 1)  # the steps ahead up to the farthest sample
+    road_now, distance_m, errors, errors_ahead, checked = np.zeros(4), 0.0, [], [], 0
     while True:
         action, _ = policy.predict(obs)
-        estimate = policy.road_ahead(0)[:, 0]
+        estimate = policy.road_ahead(0)
         front_x, rear_x = distance_m, distance_m - p.wheelbase_m
         near_kink = min(abs(front_x - road.x0_m), abs(rear_x - road.x0_m)) < 1.5 * step_m
         if not near_kink:
-            errors.append(np.abs(estimate - road_now).max())
+            errors.append(np.abs(estimate[:, 0] - road_now).max())
             checked += rear_x > road.x0_m
+        x_ahead = front_x + ahead * step_m  # the front wheels' road ahead, between preview samples
+        clear = np.abs(x_ahead - road.x0_m) > spacing_m + step_m
+        if distance_m > 2 * p.wheelbase_m:  # the memory no longer starts from the level road at rest
+            z_left, z_right, _, _ = road.profile(x_ahead, p.track_m)
+            errors_ahead.append(np.abs(np.stack([z_left, z_right]) - estimate[:2, ahead])[:, clear].max(initial=0.0))
+            far_left, far_right, _, _ = road.profile(front_x + policy.sample_steps[-1] * step_m, p.track_m)
+            beyond = estimate[:2, ahead[-1] + 1:]  # held at the farthest sample's height
+            errors_ahead.append(np.abs(beyond - np.array([[far_left], [far_right]])).max())
         obs, _, terminated, truncated, info = env.step(action)
         road_now = np.array([np.ravel(info["signals"][f"road_{w}"])[0] for w in ("fl", "fr", "rl", "rr")])
         distance_m += step_m
@@ -189,6 +200,7 @@ def test_the_road_ahead_is_exact_on_a_piecewise_linear_road():
             break
     assert road_now.min() > 0.02 and checked > 100  # the rear wheels climbed for more than a second
     assert max(errors) < 1e-7  # the observation's float32 round-off of heights < 0.1 m; one step off: 5e-4 m
+    assert max(errors_ahead) < 1e-7
 
 
 @pytest.mark.parametrize("road_hold", ["ramp", "zoh"])
