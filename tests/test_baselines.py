@@ -179,3 +179,21 @@ def test_nonlinear_clairvoyant_improves_on_its_linear_twin_and_predicts_its_cost
     assert law.twin_cost > passive
     assert floor["cost"] == pytest.approx(clairvoyant.predicted_cost(), rel=1e-9)
     assert floor["cost"] < passive / 1.3
+
+
+def test_the_clairvoyant_reads_through_the_wrappers_and_defaults_to_car_0():
+    """Made on gym.make's wrapped env it finds the oracle under the wrappers, and drives the episode the native
+    vector env's car 0 drives at the same cost; the planner's and the state's car default to 0."""
+    from aarb_env.optimal import EpisodeLQ, augmented_state
+    from aarb_env.vector import AARBVectorEnv
+
+    env = gym.make("AARB/Mixed-v0", driver="hands_off")
+    wrapped = run_episode(env, baselines.make("clairvoyant", env), seed=3)["cost"]
+    venv = AARBVectorEnv(num_envs=2, scenario="mixed", driver="hands_off")
+    policy = baselines.make("clairvoyant", venv)
+    venv.reset(seed=[3, 4])
+    fleet = venv.fleet
+    np.testing.assert_array_equal(augmented_state(fleet), augmented_state(fleet, 0))
+    assert EpisodeLQ(fleet).cost_from_rest == EpisodeLQ(fleet, 0).cost_from_rest == policy.predicted_cost()
+    assert policy.predicted_cost() != policy.predicted_cost(1)
+    assert wrapped == pytest.approx(policy.predicted_cost(), rel=1e-6)
