@@ -193,7 +193,10 @@ def test_the_clairvoyant_reads_through_the_wrappers_and_defaults_to_car_0():
     policy = baselines.make("clairvoyant", venv)
     venv.reset(seed=[3, 4])
     fleet = venv.fleet
-    np.testing.assert_array_equal(augmented_state(fleet), augmented_state(fleet, 0))
     assert EpisodeLQ(fleet).cost_from_rest == EpisodeLQ(fleet, 0).cost_from_rest == policy.predicted_cost()
     assert policy.predicted_cost() != policy.predicted_cost(1)
     assert wrapped == pytest.approx(policy.predicted_cost(), rel=1e-6)
+    for _ in range(150):  # the two cars' episodes part
+        venv.step(np.zeros((2, 1), dtype=np.float32))
+    np.testing.assert_array_equal(augmented_state(fleet), augmented_state(fleet, 0))
+    assert not np.array_equal(augmented_state(fleet), augmented_state(fleet, 1))
