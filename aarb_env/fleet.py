@@ -101,10 +101,10 @@ class Fleet:
 
     def _action_array(self, actions) -> np.ndarray:
         """The actions as (N,) float64 (a wrong shape raises; the values are checked where they are used)."""
-        a = np.asarray(actions, dtype=np.float64).reshape(self.num_cars, -1)
-        if a.shape[1] != 1:
+        a = np.asarray(actions, dtype=np.float64)
+        if a.size != self.num_cars:
             raise ValueError(f"action must have shape ({self.num_cars}, 1) (or (1,) per env), got {np.shape(actions)}")
-        return a[:, 0]
+        return a.reshape(self.num_cars)
 
     def check_actions(self, actions) -> np.ndarray:
         """The actions as (N,) float64 in [-1, 1] (clipped); a wrong shape or a NaN/inf raises."""

@@ -16,7 +16,7 @@ ISO_GD_N0 = {"A": 16e-6, "C": 256e-6, "D": 1024e-6}
 ISO_BAND = (0.011, 2.83)
 
 EVERY_PROFILE = [
-    Flat(), Bump(), Bump(side="left", height_m=-0.03), Bump(side="both"), DoubleBump(), Bank(),
+    Flat(), Bump(), Bump(side="left", height_m=-0.03, length_m=2.5), Bump(side="both"), DoubleBump(), Bank(),
     Bank(high_side="right", transition_m=5.0), Crown(), RoughRoad(), RoughRoad("E", seed=7, length_m=300.0),
     Sum((Bank(), RoughRoad("B"))),
 ]
@@ -73,12 +73,13 @@ def test_bump_is_under_the_named_side_only(side, bumped):
             assert np.all(z[track] == 0.0)
 
 
-def test_double_bump_right_first_then_left():
-    road = DoubleBump()  # thesis 5.1, fig. 5.1
+@pytest.mark.parametrize("first_side, first, second", [("right", 1, 0), ("left", 0, 1)])
+def test_double_bump_first_side_then_the_other(first_side, first, second):
+    road = DoubleBump(first_side=first_side)  # thesis 5.1, fig. 5.1: right first, then left
     x = np.array([30.5, 60.5])
-    z_left, z_right = road.profile(x, TRACK_M)[:2]
-    np.testing.assert_allclose(z_right, [0.05, 0.0], rtol=1e-12, atol=0)
-    np.testing.assert_allclose(z_left, [0.0, 0.05], rtol=1e-12, atol=0)
+    z = road.profile(x, TRACK_M)[:2]
+    np.testing.assert_allclose(z[first], [0.05, 0.0], rtol=1e-12, atol=0)
+    np.testing.assert_allclose(z[second], [0.0, 0.05], rtol=1e-12, atol=0)
 
 
 @pytest.mark.parametrize("road, slope", [(Bank(), 0.04), (Crown(), 0.02)])
@@ -157,6 +158,14 @@ def test_rough_road_is_reproducible_per_seed_and_differs_across_seeds():
     for left, right in zip(a, b):
         assert np.array_equal(left, right)  # bit for bit
     assert np.max(np.abs(a[0] - c[0])) > 1e-3  # class C: sigma = 15 mm per track
+
+
+def test_rough_road_is_periodic_up_to_the_last_point_before_its_period():
+    """np.mod(-1e-17, L) rounds to L itself: the interpolation must stay on its grid there."""
+    road = RoughRoad(length_m=300.0)
+    at = [np.stack(road.profile(np.array([x]), TRACK_M)) for x in (-1e-17, 0.0, 300.0, 600.0)]
+    for other in at[1:]:
+        np.testing.assert_allclose(other, at[0], rtol=1e-12, atol=1e-15)
 
 
 def test_rough_road_matches_the_plain_sum_of_cosines():
