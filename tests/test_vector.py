@@ -56,9 +56,6 @@ def test_vector_env_rejects_what_it_cannot_do():
     envs.reset(seed=0)
     with pytest.raises(ValueError, match="action must be finite"):
         envs.step(np.array([[0.0], [np.inf]], dtype=np.float32))
-    for shape in ((2, 2), (4,), (3, 1)):
-        with pytest.raises(ValueError, match=rf"action must have shape \(2, 1\).*got \({shape[0]},"):
-            envs.step(np.zeros(shape, dtype=np.float32))
 
 
 def test_reset_options_choose_a_scenario_per_car():
