@@ -68,7 +68,8 @@ def test_published_yaw_row_inconsistency_is_what_we_say(reduced):
 def test_input_matrices_match_published_B_and_E(reduced):
     ref = thesis_reference_model()
     b_ours = reduced.B[:, reduced.input_labels.index("roll_torque")]
-    assert abs(b_ours[5]) == pytest.approx(0.00846, rel=5e-3)
+    assert ref.B[5, 0] == -0.00846  # A.2: roll torque -> roll acceleration, 1/(kg m^2)
+    assert b_ours[5] == pytest.approx(ref.B[5, 0], rel=5e-3)
     np.testing.assert_array_equal(np.delete(b_ours, 5), 0.0)
     for name in ref.input_labels[1:]:
         np.testing.assert_allclose(reduced.B[:, reduced.input_labels.index(name)],

@@ -108,3 +108,20 @@ def test_a_lifted_wheel_has_no_lateral_force():
 def test_bad_magic_formula_parameters_name_the_field(field, value):
     with pytest.raises(ValueError, match=rf"MagicFormula\.{field}"):
         replace(MagicFormula(), **{field: value})
+
+
+@pytest.mark.parametrize("field, low, high, low_included", [
+    ("friction", 0.0, 3.0, False), ("shape", 1.0, 2.0, True), ("curvature", -10.0, 1.0, True),
+    ("stiffness_peak_load_ratio", 0.1, 1e6, False)])
+def test_each_magic_formula_range_holds_at_its_ends(field, low, high, low_included):
+    """The high end and an included low end are accepted; just beyond either end, or an excluded low end,
+    raises naming the field and the range."""
+    step = 1e-9 * max(abs(low), abs(high), 1.0)
+    bracket = "[" if low_included else "("
+    message = rf"MagicFormula\.{field} = .* out of range; allowed \{bracket}{low}, {high}\]"
+    assert getattr(replace(MagicFormula(), **{field: high}), field) == high
+    if low_included:
+        assert getattr(replace(MagicFormula(), **{field: low}), field) == low
+    for bad in (high + step, low - step) + (() if low_included else (low,)):
+        with pytest.raises(ValueError, match=message):
+            replace(MagicFormula(), **{field: bad})
