@@ -223,6 +223,9 @@ def test_bad_values_raise_naming_field_value_and_range(cls, field, value):
 def test_sum_rejects_what_is_not_a_profile():
     with pytest.raises(ValueError, match=r"Sum\.parts = .*allowed"):
         Sum((Bank(), 3.0))
+    for parts in ((), Bank()):  # empty, or one profile not in a tuple
+        with pytest.raises(ValueError, match=r"Sum\.parts = .*allowed a non-empty tuple of profiles"):
+            Sum(parts)
     assert Sum([Bank(), Flat()]).parts == (Bank(), Flat())
 
 

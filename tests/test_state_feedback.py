@@ -7,6 +7,7 @@ import pytest
 
 import aarb_env  # noqa: F401  (registers the IDs)
 import baselines
+from aarb_env.rewards import quadratic_weights
 
 
 @pytest.mark.parametrize("name", ["lqr", "lqi"])
@@ -25,3 +26,31 @@ def test_the_torque_is_minus_the_gain_times_the_yaw_rate_error_state(name):
         reference_seen |= abs(v["yaw_rate_ref"]) > 1e-3
         obs, *_ = env.step(action)
     assert reference_seen
+
+
+@pytest.mark.parametrize("reward, Q_diagonal", [
+    ({"roll_torque": 1.0, "steering_wheel_torque": 1.0}, {}),
+    ({"roll_torque": 1.0, "roll": 2.0, "lateral_deviation": 3.0}, {"roll": 2.0, "lateral_deviation": 3.0}),
+    ({"roll_torque": 1.0, "heading": 0.5, "yaw_rate_error": 1.0}, {"heading": 0.5, "yaw_rate": 1.0}),
+])
+def test_lqr_prices_only_what_the_reward_prices(reward, Q_diagonal):
+    """Q's diagonal is the reward's weights per squared SI signal (w / n^2), zero for the states it leaves out;
+    the lane states join only where the reward prices one of them."""
+    env = gym.make("AARB/Bump-v0", driver="in_loop", reward=reward,
+                   observation=("z", "z_dot", "pitch", "pitch_rate", "roll", "roll_rate", "v_y", "yaw_rate",
+                                "yaw_rate_ref", "lateral_deviation", "heading"))
+    policy = baselines.make("lqr", env)
+    scale = {n: quadratic_weights({n: 1.0})[n] for n in ("roll", "lateral_deviation", "heading", "yaw_rate_error")}
+    scale["yaw_rate"] = scale.pop("yaw_rate_error")
+    lane = any(n in reward for n in ("lateral_deviation", "heading"))
+    assert policy.state_names[8:] == (("lateral_deviation", "heading") if lane else ())
+    expected = [Q_diagonal.get(n, 0.0) * scale.get(n, 0.0) for n in policy.state_names]
+    np.testing.assert_allclose(np.diag(policy.Q), expected, rtol=1e-12)
+    assert policy.R[0, 0] == pytest.approx(quadratic_weights({"roll_torque": 1.0})["roll_torque"])
+
+
+@pytest.mark.parametrize("reward", [{"roll": 1.0}, {"roll": 1.0, "roll_torque": 0.0}])
+def test_a_reward_without_a_torque_price_cannot_tune_lqr(reward):
+    env = gym.make("AARB/Bump-v0", reward=reward)
+    with pytest.raises(ValueError, match="lqr: the reward has no roll_torque weight, so R = 0"):
+        baselines.make("lqr", env)
