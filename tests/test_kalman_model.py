@@ -8,8 +8,8 @@ import pytest
 from aarb_env import sensors as sensor_models
 from aarb_env.plant import REDUCED_STATES, ROAD_INPUTS, ROAD_RATE_INPUTS, reduced_model
 from aarb_env.vehicle import preset
-from baselines.kalman import (ROAD_CLASS_A, ROAD_CUTOFF_WAVENUMBER, ROAD_REFERENCE_WAVENUMBER, ROAD_STATES,
-                              DesignModel, production_channels)
+from baselines.kalman import (FILTER_STATES, ROAD_CLASS_A, ROAD_CUTOFF_WAVENUMBER, ROAD_REFERENCE_WAVENUMBER,
+                              ROAD_STATES, DesignModel, discretise, production_channels, state_channels)
 
 SPEED_MPS = 100 / 3.6
 N_BODY, N_ROAD = len(REDUCED_STATES), len(ROAD_STATES)
@@ -64,3 +64,37 @@ def test_each_production_channel_has_its_sensors_noise_and_quantisation():
         assert channel.variance == pytest.approx(expected, rel=1e-12), channel.entries
         assert channel.weights == ((1.0,) if len(channel.entries) == 1 else (1.0, -1.0))
     assert {c.entries for c in channels} >= {(f"ride_height_{w}",) for w in ("fl", "fr", "rl", "rr")}
+
+
+def test_full_state_channels_measure_each_observed_state_with_the_envs_noise():
+    """One channel per observed design state: that state itself, no feedthrough, no latency, variance
+    (sensor_noise x its nominal scale)^2; states the observation lacks get none."""
+    names, scales = ("roll", "yaw_rate", "lateral_deviation", "z"), np.array([0.02, 0.1, 1.0, 0.01])
+    channels = state_channels(names, scales, 0.05)
+    assert [c.entries for c in channels] == [("z",), ("roll",), ("yaw_rate",)]  # in REDUCED_STATES' order
+    for channel in channels:
+        name = channel.entries[0]
+        np.testing.assert_array_equal(channel.row, np.eye(len(FILTER_STATES))[FILTER_STATES.index(name)])
+        assert channel.weights == (1.0,) and channel.latency == 0 and not np.any(channel.feedthrough)
+        assert channel.variance == pytest.approx((0.05 * scales[names.index(name)]) ** 2, rel=1e-12)
+
+
+def test_the_process_noise_scale_is_a_rougher_road():
+    """Scaling the road's process noise by s gives the discrete noise of a road with s times its PSD."""
+    dt = 0.01
+    scaled = discretise(DesignModel(preset(), SPEED_MPS), dt, process_noise_scale=3.0)
+    rougher = discretise(DesignModel(preset(), SPEED_MPS, road_psd_m3=3 * ROAD_CLASS_A), dt)
+    for a, b in zip(scaled, rougher):
+        np.testing.assert_allclose(a, b, rtol=1e-9, atol=1e-15 * np.abs(b).max())
+    plain = discretise(DesignModel(preset(), SPEED_MPS), dt)
+    assert not np.allclose(plain[2], scaled[2])
+
+
+def test_an_outputs_steering_feedthrough_is_both_front_wheels():
+    """The lateral acceleration reads the road-wheel angle directly: its feedthrough is D_steer_fl + D_steer_fr."""
+    model, sys = DesignModel(preset(), SPEED_MPS), reduced_model(preset(), SPEED_MPS)
+    i, col = list(sys.output_labels).index("lateral_acceleration"), list(sys.input_labels).index
+    _, feedthrough = model.output("lateral_acceleration")
+    assert feedthrough[0] == sys.D[i, col("roll_torque")]
+    assert feedthrough[1] == pytest.approx(sys.D[i, col("steer_fl")] + sys.D[i, col("steer_fr")], rel=1e-12)
+    assert abs(feedthrough[1]) > 1.0  # m/s^2 per rad: the tyres' direct response
