@@ -132,6 +132,7 @@ def test_gamma_min_agrees_with_a_bisection_on_sb10ad():
     env, policy = _policy("hands_off", "setup1", "yaw_rate")
     assert policy.gamma_min == control.hinfsyn(policy.P, 8, 1)[2]  # hinfsyn's own, its closed loop agreeing
     assert hinf._bisect(policy.P, rtol=1e-4) == pytest.approx(policy.gamma_min, rel=2e-3)
+    assert hinf._bisect(policy.P) == pytest.approx(policy.gamma_min, rel=2e-3)  # its default: 1e-3
     with pytest.raises(slycot.exceptions.SlycotError):  # below gamma_min there is no controller
         hinf._sb10ad(policy.P, 0.99 * policy.gamma_min)
 
@@ -149,10 +150,13 @@ def test_n11_is_the_weighted_input_complementary_sensitivity():
 
 
 def test_makeweight_meets_its_three_gains():
-    W = hinf.makeweight(0.1, 10.0, 2.0)
+    W = hinf.makeweight(0.1, 10.0, 3.0)
     assert abs(W(0)) == pytest.approx(0.1)
     assert abs(W(10j)) == pytest.approx(1.0)
-    assert abs(W(1e9j)) == pytest.approx(2.0, rel=1e-6)
+    assert abs(W(1e9j)) == pytest.approx(3.0, rel=1e-6)
+    for dc, hf in ((0.0, 2.0), (1.0, 2.0), (0.5, 1.0)):  # the gains must bracket 1 strictly
+        with pytest.raises(ValueError, match=rf"makeweight needs 0 < dc < 1 < hf, got dc={dc}, hf={hf}"):
+            hinf.makeweight(dc, 10.0, hf)
 
 
 @pytest.mark.parametrize("driver", ["hands_off", "in_loop"])
@@ -337,3 +341,22 @@ def test_generalised_plant_is_eq_3_11_built_from_the_reduced_model(driver, setup
         got = _response(P, w)
         np.testing.assert_allclose(got, expected, rtol=1e-6, atol=1e-9 * np.abs(expected).max())
 
+
+
+@pytest.mark.parametrize("pole, d11, d22, expected", [
+    (-1.0, 0.5, 0.5, dict(NS=True, NP=True, RS=True, RP=True)),
+    (-1.0, 0.5, 1.5, dict(NS=True, NP=False, RS=True, RP=False)),
+    (-1.0, 1.5, 0.5, dict(NS=True, NP=True, RS=False, RP=False)),
+    (-1.0, 1.0, 1.0, dict(NS=True, NP=False, RS=False, RP=False)),  # the bounds are strict
+    (0.0, 0.5, 0.5, dict(NS=False, NP=False, RS=False, RP=False)),
+    (0.5, 0.5, 0.5, dict(NS=False, NP=False, RS=False, RP=False)),
+])
+def test_robustness_checks_follow_their_definitions(pole, d11, d22, expected):
+    """NS: N's poles in the open left half-plane; NP: NS and ||N22|| < 1; RS: NS and ||N11|| < 1; RP: RS and
+    ||N|| < 1 (thesis 3.2, the conditions before 3.3), on an N whose blocks are the static gains d11 (u_delta -> y_delta) and d22."""
+    N = control.ss([[pole]], [[0.0, 0.0]], [[0.0], [0.0]], [[d11, 0.0], [0.0, d22]])
+    checks = hinf.robustness_checks(N)
+    if expected["NS"]:
+        assert checks["N11"] == pytest.approx(d11) and checks["N22"] == pytest.approx(d22)
+        assert checks["N"] == pytest.approx(max(d11, d22))
+    assert {k: checks[k] for k in expected} == expected
