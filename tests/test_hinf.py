@@ -353,7 +353,7 @@ def test_generalised_plant_is_eq_3_11_built_from_the_reduced_model(driver, setup
 ])
 def test_robustness_checks_follow_their_definitions(pole, d11, d22, expected):
     """NS: N's poles in the open left half-plane; NP: NS and ||N22|| < 1; RS: NS and ||N11|| < 1; RP: RS and
-    ||N|| < 1 (thesis 3.2, the conditions before 3.3), on an N whose blocks are the static gains d11 (u_delta -> y_delta) and d22."""
+    ||N|| < 1 (thesis 3.2, the conditions before 3.3), on an N of static blocks d11 (u_delta -> y_delta), d22."""
     N = control.ss([[pole]], [[0.0, 0.0]], [[0.0], [0.0]], [[d11, 0.0], [0.0, d22]])
     checks = hinf.robustness_checks(N)
     if expected["NS"]:
