@@ -114,7 +114,7 @@ class Fleet:
                              "out-of-range values are clipped")
         return np.clip(a[:, 0], -1.0, 1.0)
 
-    def step(self, actions, info: bool = True):
+    def step(self, actions, info: bool):
         """One control period for every car: (obs, reward, terminated, truncated, info arrays)."""
         if self.config.backend == "numba":
             return self._compiled_step(actions, info)

@@ -62,3 +62,11 @@ def test_a_wrong_action_shape_raises_naming_both_shapes():
     for shape in ((2, 2), (4,), (3, 1)):
         with pytest.raises(ValueError, match=rf"action must have shape \(2, 1\).*got \({shape[0]},"):
             envs.step(np.zeros(shape, dtype=np.float32))
+
+
+def test_a_non_finite_action_raises_naming_it_and_what_is_allowed():
+    envs = AARBVectorEnv(num_envs=2)
+    envs.reset(seed=0)
+    with pytest.raises(ValueError, match=r"action must be finite \(NaN/inf given\): \[0\.0, inf\]; allowed: "
+                                         r"\[-1, 1\], out-of-range values are clipped"):
+        envs.step(np.array([[0.0], [np.inf]], dtype=np.float32))

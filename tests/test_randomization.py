@@ -46,11 +46,13 @@ def test_each_car_of_a_randomised_vector_env_is_the_scalar_env_of_its_seed(drive
             np.testing.assert_array_equal(row[i], single[0])
 
 
-@pytest.mark.parametrize("fidelity", ["design", pytest.param("nonlinear", marks=pytest.mark.slow)])
-def test_the_randomised_core_equals_its_numpy_reference(fidelity):
+@pytest.mark.parametrize("fidelity, scenario", [("design", "mixed"), ("design", "corner"),
+                                                pytest.param("nonlinear", "mixed", marks=pytest.mark.slow)])
+def test_the_randomised_core_equals_its_numpy_reference(fidelity, scenario):
+    """Per-car vehicles and drivers on both backends; the corner puts the path layer's curvature ahead in."""
     n, steps = 4, 300 if fidelity == "design" else 120
     actions = np.random.default_rng(1).uniform(-1, 1, (steps, n, 1)).astype(np.float32)
-    options = dict(scenario="mixed", fidelity=fidelity, randomize=WIDE, info_signals=False, preview_s=0.5)
+    options = dict(scenario=scenario, fidelity=fidelity, randomize=WIDE, info_signals=False, preview_s=0.5)
     compiled = _run(AARBVectorEnv(num_envs=n, backend="numba", **options), steps, 3, actions)
     reference = _run(AARBVectorEnv(num_envs=n, backend="numpy", **options), steps, 3, actions)
     for a, b in zip(compiled, reference):
