@@ -1,11 +1,13 @@
 """The roll-yaw plant against the thesis (ch. 2, 3.2, appendix A.1/A.2/A.5)."""
 
+from dataclasses import replace
+
 import control as ct
 import numpy as np
 import pytest
 
 from aarb_env.plant import (FULL_INPUTS, FULL_STATES, REDUCED_INPUTS, REDUCED_STATES, SIGNALS, UNITS,
-                            full_model, reduced_model, thesis_reference_model)
+                            full_model, reduced_model, steady_state_yaw_rate_gain, thesis_reference_model)
 from aarb_env.vehicle import KMH, preset
 from mutation import shared_scope
 
@@ -175,3 +177,12 @@ def test_steady_yaw_rate_gain_is_the_bicycle_models(setup, kmh):
     v_y, r = np.linalg.solve(A, -np.array([cf, a * cf]))
     assert steady_state_yaw_rate_gain(p, V) == pytest.approx(r, rel=1e-12)
     assert understeer_gradient(p) > 0  # both presets understeer
+
+
+def test_without_a_speed_the_models_take_the_vehicles():
+    """speed_mps=None is the vehicle's own speed, for the full model, the reduced one and the yaw-rate gain."""
+    params = replace(preset("sedan", "setup2"), speed_mps=80 * KMH)
+    for build in (full_model, reduced_model):
+        np.testing.assert_array_equal(build(params).A, build(params, 80 * KMH).A)
+        assert not np.array_equal(build(params).A, build(params, 100 * KMH).A)
+    assert steady_state_yaw_rate_gain(params) == steady_state_yaw_rate_gain(params, 80 * KMH)
