@@ -43,3 +43,14 @@ def test_episode_start_restarts_a_stateful_controller_only_when_set():
         if k == 120:  # the controller's state matters: going on without the restart acts otherwise
             assert not np.array_equal(plain.predict(obs)[0], action)
         obs, *_ = env.step(action)
+
+
+@pytest.mark.parametrize("name, kwargs", [("lqr", {}), ("lqg", {}), ("preview_lqr", {"preview_s": 0.5})])
+def test_predict_hands_back_the_state_it_is_given(name, kwargs):
+    """Stable-Baselines3's predict contract: (action, state), the state as given (None for these policies)."""
+    env = gym.make("AARB/Bump-v0", **kwargs)
+    policy = baselines.make(name, env)
+    obs, _ = env.reset(seed=0)
+    marker = object()
+    assert policy.predict(obs, state=marker, episode_start=np.array([False]))[1] is marker
+    assert policy.predict(obs)[1] is None
