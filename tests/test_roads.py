@@ -193,6 +193,8 @@ def test_preview_shapes_and_values():
     assert many.shape == (3, 2, d.size)
     np.testing.assert_allclose(many[1], one, rtol=0, atol=0)
     assert many[1, 1, 11] == pytest.approx(0.05, rel=1e-12)  # the right bump's peak 5.5 m ahead of 25 m
+    with pytest.raises(ValueError, match=r"distances_m must have shape \(m,\), got \(2, 3\)"):
+        preview(road, 25.0, np.zeros((2, 3)), TRACK_M)
 
 
 def test_registry_builds_every_named_profile():
