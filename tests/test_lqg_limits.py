@@ -10,13 +10,16 @@ import baselines
 from aarb_env.plant import REDUCED_STATES
 
 
-@pytest.mark.parametrize("integral, law, env_id, driver", [(False, "lqr", "AARB/Bump-v0", "hands_off"),
+@pytest.mark.parametrize("tuning", ["reward", "thesis"])
+@pytest.mark.parametrize("integral, law, env_id, driver", [(False, "lqr", "AARB/Bump-v0", "in_loop"),
                                                          (True, "lqi", "AARB/Corner-v0", "in_loop")])
-def test_on_noise_free_full_state_envs_lqg_is_lqr_and_with_the_integral_lqi(integral, law, env_id, driver):
+def test_on_noise_free_full_state_envs_lqg_is_lqr_and_with_the_integral_lqi(integral, law, env_id, driver, tuning):
     """No noise, every design state observed: the estimate is the measurement, so the gain, its states and every
-    action are the full-state law's (LQI in a corner, where the yaw-rate reference and its integral act)."""
+    action are the full-state law's (LQI in a corner, where the yaw-rate reference and its integral act), on the
+    reward's weights and on the thesis's tables (its default weighting: roll for LQR, yaw rate for LQI)."""
     env = gym.make(env_id, driver=driver)
-    lqg, full_state = baselines.make("lqg", env, integral=integral), baselines.make(law, env)
+    lqg = baselines.make("lqg", env, integral=integral, tuning=tuning)
+    full_state = baselines.make(law, env, tuning=tuning)
     assert lqg.filter is None
     np.testing.assert_array_equal(lqg.gain, full_state.gain)
     obs, _ = env.reset(seed=0)
