@@ -162,6 +162,32 @@ class _Ramps:
         return self.grade_left * beyond, self.grade_right * beyond, self.grade_left * on, self.grade_right * on
 
 
+def test_from_the_first_preview_the_road_ahead_is_exact_between_its_samples():
+    """A grade from before the start: with one preview stored (and then a few), the front wheels' road between the
+    nearest and the farthest sample is the samples' linear interpolation, exact on a linear road; beyond the
+    farthest it is held at its height."""
+    env = gym.make("AARB/Bump-v0", preview_s=1.0, driver="in_loop")
+    policy = PreviewLQR(env)
+    road = _Ramps()
+    road.x0_m = -100.0  # on the grade already
+    obs, _ = env.reset(seed=0, options={"scenario": Scenario("grade", road=road, duration_s=1.0)})
+    policy.reset()
+    p = env.unwrapped.fleet.params
+    step_m = p.speed_mps * env.unwrapped.fleet.dt
+    first, last = policy.sample_steps[0], policy.sample_steps[-1]
+    between = np.arange(int(np.ceil(first)), int(last) + 1)
+    assert len(between) > 50
+    for k in range(12):  # one stored preview, then more: the samples ten steps apart, then denser
+        action, _ = policy.predict(obs)
+        estimate = policy.road_ahead(0)
+        z_left, z_right, _, _ = road.profile(k * step_m + between * step_m, p.track_m)
+        np.testing.assert_allclose(estimate[:2, between], np.stack([z_left, z_right]), rtol=0, atol=1e-7)
+        far = road.profile(k * step_m + last * step_m, p.track_m)
+        held = estimate[:2, int(last) + 1:]
+        np.testing.assert_allclose(held, np.broadcast_to([[far[0]], [far[1]]], held.shape), rtol=0, atol=1e-7)
+        obs, *_ = env.step(action)
+
+
 def test_the_road_ahead_is_exact_on_a_piecewise_linear_road():
     """On ramps the stored previews, interpolated, give the road under all four wheels now to round-off
     (the rear wheels 10.75 steps behind the front, between samples), except within one step of the kink, and
