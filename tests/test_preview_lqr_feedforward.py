@@ -20,3 +20,24 @@ def test_a_road_held_level_for_ever_gets_the_infinite_horizon_feedforward(env_id
     coefficients = policy._road_coefficients()
     assert coefficients.shape == (4, policy.horizon + 1)
     np.testing.assert_allclose(coefficients.sum(axis=1), series[0], rtol=1e-9, atol=1e-12 * np.abs(series).max())
+
+
+@pytest.mark.parametrize("env_id", ["AARB/Bump-v0", "AARB/Bank-v0"])
+def test_the_torque_is_the_feedback_plus_the_road_coefficients_on_the_road_ahead(env_id):
+    """The compiled filter over the stored previews is the road coefficients applied to the interpolated road
+    under each wheel: torque = -K x - sum_wheel,m c[wheel, m] z_wheel[m], at every step of the transient and
+    after (the memory filling up, then full)."""
+    env = gym.make(env_id, preview_s=1.0)
+    policy = PreviewLQR(env)
+    obs, _ = env.reset(seed=0)
+    coefficients = policy._road_coefficients()
+    acted = 0.0
+    for _ in range(250):
+        v = dict(zip(policy.observation_names, np.asarray(obs, dtype=np.float64) * policy.observation_scales))
+        x = policy.lqr.feedback_state({name: np.atleast_1d(value) for name, value in v.items()})[0]
+        action, _ = policy.predict(obs)
+        expected_nm = -(policy.gain @ x)[0] - np.sum(coefficients * policy.road_ahead(0))
+        assert action[0] == pytest.approx(np.clip(expected_nm / policy.max_torque_nm, -1, 1), rel=1e-5, abs=1e-7)
+        acted = max(acted, abs(action[0]))
+        obs, *_ = env.step(action)
+    assert acted > 1e-3
