@@ -166,8 +166,7 @@ class PreviewLQR(Policy):
         self._coefficients = self._road_coefficients()
         self._filters: dict[int, np.ndarray] = {}
         self._cache_transients = self.memory_steps ** 2 * 2 * PREVIEW_POINTS <= _CACHE_LIMIT
-        self._memory = np.zeros((0, self.memory_steps, 2, PREVIEW_POINTS))
-        self._age = np.zeros(0, dtype=np.int64)  # per car: previews stored - 1 (-1: none yet)
+        self.reset()
 
     # --- the law as a filter of the stored previews -----------------------------------------------------
 
@@ -231,8 +230,9 @@ class PreviewLQR(Policy):
     # --- the policy -------------------------------------------------------------------------------------
 
     def reset(self) -> None:
+        """No previews stored: the first torque call sizes the memory for its batch of cars."""
         self._memory = np.zeros((0, self.memory_steps, 2, PREVIEW_POINTS))
-        self._age = np.zeros(0, dtype=np.int64)
+        self._age = np.zeros(0, dtype=np.int64)  # per car: previews stored - 1 (-1: none yet)
 
     def predict(self, obs, state=None, episode_start=None, deterministic: bool = True):
         if episode_start is not None:
