@@ -51,3 +51,28 @@ def test_the_calibration_averages_each_reading_then_subtracts_it():
     assert np.all(torques[:30] == 0.0) and np.all(torques[30:] != 0.0)
     np.testing.assert_allclose(policy._offsets[0], np.mean(readings[:30], axis=0), rtol=1e-9, atol=1e-15)
     assert np.all(policy._offsets[0] != 0.0)
+
+
+def test_with_sensor_noise_on_full_state_lqg_acts_on_its_filtered_estimate():
+    """Full-state observation with 1 % noise: the filter runs (no calibration, no relative states), the torque is
+    -K x_hat with the yaw-rate error, and the estimate of roll and yaw rate is nearer the true signals than the
+    noisy measurement is."""
+    env = gym.make("AARB/Bump-v0", driver="in_loop", sensor_noise=0.01)
+    policy = baselines.make("lqg", env)
+    assert policy.filter is not None and not policy.relative and policy.calibration_steps == 0
+    yaw, roll = REDUCED_STATES.index("yaw_rate"), REDUCED_STATES.index("roll")
+    obs, _ = env.reset(seed=0)
+    truth, estimate_error, measurement_error = None, [], []
+    for _ in range(250):
+        v = dict(zip(policy.observation_names, np.asarray(obs, dtype=np.float64) * policy.observation_scales))
+        action, _ = policy.predict(obs)
+        x_hat = policy.estimate()[0, :len(REDUCED_STATES)].copy()
+        if truth is not None:  # the true roll and yaw rate this observation measured
+            estimate_error.append(np.abs(x_hat[[roll, yaw]] - truth))
+            measurement_error.append(np.abs(np.array([v["roll"], v["yaw_rate"]]) - truth))
+        x_hat[yaw] -= v["yaw_rate_ref"]
+        expected_nm = -(policy.gain @ x_hat)[0]
+        assert action[0] == pytest.approx(np.clip(expected_nm / policy.max_torque_nm, -1, 1), rel=1e-5, abs=1e-7)
+        obs, _, _, _, info = env.step(action)
+        truth = np.array([info["signals"]["roll"], info["signals"]["yaw_rate"]])
+    assert np.all(np.mean(estimate_error, axis=0) < np.mean(measurement_error, axis=0))
