@@ -54,15 +54,3 @@ def test_predict_hands_back_the_state_it_is_given(name, kwargs):
     marker = object()
     assert policy.predict(obs, state=marker, episode_start=np.array([False]))[1] is marker
     assert policy.predict(obs)[1] is None
-
-
-def test_the_clairvoyant_names_what_it_cannot_plan_for():
-    with pytest.raises(TypeError, match="lqr: expected an AARB env or a DesignSpec, got TimeLimit"):
-        baselines.make("lqr", gym.make("CartPole-v1"))
-    env = gym.make("AARB/Bump-v0")
-    with pytest.raises(TypeError, match="clairvoyant: needs an AARB env \\(its oracle hook\\), got DesignSpec"):
-        baselines.make("clairvoyant", env.unwrapped.design_spec)  # a design spec has no road to know
-    policy = baselines.make("clairvoyant", env)
-    obs = np.zeros((2, len(policy.observation_names)), dtype=np.float32)
-    with pytest.raises(ValueError, match="clairvoyant: got 2 observations for a fleet of 1 cars"):
-        policy.predict(obs)

@@ -1,0 +1,36 @@
+"""The clairvoyant: the optimum also where exogenous inputs (a side gust, a bank's cross slope) act on the car
+with the driver in the loop, without a delay (the path layer then acts within the period) and with one; and the
+errors it gives for what it cannot plan for."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import aarb_env  # noqa: F401  (registers the IDs)
+import baselines
+from aarb_env.scenarios import make_scenario
+from test_invariants import replay_perturbed
+
+
+@pytest.mark.invariant
+@pytest.mark.parametrize("kind", ["gust", "bank"])
+@pytest.mark.parametrize("delay_s", [0.0, 0.2])
+def test_the_clairvoyant_is_optimal_under_exogenous_inputs_in_the_loop(kind, delay_s):
+    scenario = make_scenario(kind)
+    kwargs = dict(scenario=kind, driver="in_loop", driver_delay_s=delay_s, normalize=False, info_signals=True)
+    best, policy, actions, costs = replay_perturbed(kwargs, scenario, seed=3)
+    assert np.abs(actions).max() > 1e-3
+    assert costs[0] == pytest.approx(best, rel=1e-9) and policy.predicted_cost(0) == pytest.approx(best, rel=1e-6)
+    assert np.all(costs[1:] > best * (1 + 1e-6)), (best, costs)
+
+
+def test_the_clairvoyant_names_what_it_cannot_plan_for():
+    with pytest.raises(TypeError, match="lqr: expected an AARB env or a DesignSpec, got TimeLimit"):
+        baselines.make("lqr", gym.make("CartPole-v1"))
+    env = gym.make("AARB/Bump-v0")
+    with pytest.raises(TypeError, match="clairvoyant: needs an AARB env \\(its oracle hook\\), got DesignSpec"):
+        baselines.make("clairvoyant", env.unwrapped.design_spec)  # a design spec has no road to know
+    policy = baselines.make("clairvoyant", env)
+    obs = np.zeros((2, len(policy.observation_names)), dtype=np.float32)
+    with pytest.raises(ValueError, match="clairvoyant: got 2 observations for a fleet of 1 cars"):
+        policy.predict(obs)
