@@ -80,13 +80,15 @@ def main() -> int:
     print(f"{len(survivors)} survivors: mutants/survivors.txt (`mutmut show NAME` shows one), why they are left:")
     for reason, count in Counter(reasons.values()).most_common():
         print(f"  {count:4d}  {reason}")
-    print("\n| module | mutants | killed | survived | equivalent | score |\n|---|---|---|---|---|---|")
+    print("\n| module | mutants | killed | survived | equivalent | not checked | score |\n|---|---|---|---|---|---|---|")
     for module in sorted({name.split(".x")[0] for name in status}):
         names = [n for n in status if n.split(".x")[0] == module]
         dead = sum(status[n] in ("killed", "timeout") for n in names)
         alive_here = sum(status[n] in alive and n not in listed for n in names)
         same = sum(status[n] in alive and n in listed for n in names)
-        print(f"| `{module}` | {len(names)} | {dead} | {alive_here} | {same} | {dead / max(dead + alive_here, 1):.1%} |")
+        unchecked = sum(status[n] == "not checked" for n in names)
+        score_here = f"{dead / (dead + alive_here):.1%}" if dead + alive_here else "-"
+        print(f"| `{module}` | {len(names)} | {dead} | {alive_here} | {same} | {unchecked} | {score_here} |")
     stale = sorted(set(listed) - set(status))
     if stale:
         print(f"listed as equivalent but not found (the code changed?): {stale[:5]}")
