@@ -360,3 +360,14 @@ def test_robustness_checks_follow_their_definitions(pole, d11, d22, expected):
         assert checks["N11"] == pytest.approx(d11) and checks["N22"] == pytest.approx(d22)
         assert checks["N"] == pytest.approx(max(d11, d22))
     assert {k: checks[k] for k in expected} == expected
+
+
+def test_the_controllers_input_is_the_states_in_nominal_units_with_the_yaw_rate_error():
+    """y = x / n with the yaw rate less its reference (the performance channel of eq. 3.11 acts on the error)."""
+    env, policy = _policy("in_loop", "setup1", "yaw_rate")
+    rng = np.random.default_rng(0)
+    v = {name: rng.standard_normal(3) * OBSERVATION_SCALES[name] for name in policy.observation_names}
+    y = policy.measurement(v)
+    for i, name in enumerate(("z", "z_dot", "pitch", "pitch_rate", "roll", "roll_rate", "v_y", "yaw_rate")):
+        error = v[name] - (v["yaw_rate_ref"] if name == "yaw_rate" else 0.0)
+        np.testing.assert_allclose(y[:, i], error / OBSERVATION_SCALES[name], rtol=1e-12)

@@ -1,11 +1,13 @@
-"""Preview LQR's road feedforward against the infinite-horizon series it truncates and holds."""
+"""Preview LQR's road feedforward: against the infinite-horizon series it truncates and holds, as the road
+coefficients on the road ahead, on the full-state LQR's weights."""
 
 import gymnasium as gym
 import numpy as np
 import pytest
 
 import aarb_env  # noqa: F401  (registers the IDs)
-from baselines.preview_lqr import PreviewLQR
+from baselines.lqr import LQR
+from baselines.preview_lqr import PreviewLQR, discretise
 
 
 @pytest.mark.parametrize("env_id", ["AARB/Bump-v0", "AARB/DoubleBump-v0"])
@@ -41,3 +43,28 @@ def test_the_torque_is_the_feedback_plus_the_road_coefficients_on_the_road_ahead
         acted = max(acted, abs(action[0]))
         obs, *_ = env.step(action)
     assert acted > 1e-3
+
+
+def test_its_weights_are_lqrs_on_the_reward_and_on_the_thesiss_tables():
+    """Q and R are the full-state LQR's (the same tuning, weighting and torque scale); the road hold of the
+    discretisation is named when it is not one of the two."""
+    env = gym.make("AARB/Bump-v0", preview_s=1.0, driver="in_loop")
+    for kwargs in ({}, {"tuning": "thesis"}, {"tuning": "thesis", "weighting": "yaw_rate"},
+                   {"torque_weight_scale": 3.0}):
+        policy, lqr = PreviewLQR(env, **kwargs), LQR(env, **kwargs)
+        np.testing.assert_array_equal(policy.Q, lqr.Q)
+        np.testing.assert_array_equal(policy.R, lqr.R)
+    A, B, E = policy.A, policy.B, policy.E
+    with pytest.raises(ValueError, match=r"road_hold='cubic'; allowed: \['ramp', 'zoh'\]"):
+        discretise(A, B, E[:, :4], E[:, 4:], 0.01, "cubic")
+
+
+def test_the_road_ahead_is_car_0s_by_default():
+    env = gym.make("AARB/Bump-v0", preview_s=1.0)
+    policy = PreviewLQR(env)
+    obs, _ = env.reset(seed=0)
+    for _ in range(100):  # the bump 2 m ahead
+        action, _ = policy.predict(obs)
+        obs, *_ = env.step(action)
+    np.testing.assert_array_equal(policy.road_ahead(), policy.road_ahead(0))
+    assert np.abs(policy.road_ahead()).max() > 0.01
