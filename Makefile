@@ -22,7 +22,7 @@ test: $(STAMP)
 	$(BIN)/python -m pytest --cov=aarb_env --cov=baselines --cov=agents --cov-branch --cov-report=
 	@$(BIN)/python tools/coverage_line.py
 
-# The unit tier (under a minute): everything not marked slow or integration (markers in pyproject.toml).
+# The unit tier (about two minutes): everything not marked slow or integration (markers in pyproject.toml).
 test-fast: $(STAMP)
 	$(BIN)/python -m pytest -m "not slow and not integration"
 
