@@ -348,6 +348,7 @@ def test_generalised_plant_is_eq_3_11_built_from_the_reduced_model(driver, setup
     (-1.0, 0.5, 1.5, dict(NS=True, NP=False, RS=True, RP=False)),
     (-1.0, 1.5, 0.5, dict(NS=True, NP=True, RS=False, RP=False)),
     (-1.0, 1.0, 1.0, dict(NS=True, NP=False, RS=False, RP=False)),  # the bounds are strict
+    (-1.0, 0.5, 1.0, dict(NS=True, NP=False, RS=True, RP=False)),
     (0.0, 0.5, 0.5, dict(NS=False, NP=False, RS=False, RP=False)),
     (0.5, 0.5, 0.5, dict(NS=False, NP=False, RS=False, RP=False)),
 ])

@@ -12,8 +12,12 @@ from aarb_env.rewards import quadratic_weights
 
 @pytest.mark.parametrize("name", ["lqr", "lqi"])
 def test_the_torque_is_minus_the_gain_times_the_yaw_rate_error_state(name):
-    env = gym.make("AARB/Corner-v0", driver="in_loop")  # a yaw-rate reference to follow
+    """In a corner (a yaw-rate reference to follow), on a reward that prices the yaw-rate error (the default one
+    does not, and LQR's yaw-rate gain is then ~1e-16)."""
+    reward = {"roll_torque": 1.0, "roll": 1.0, "yaw_rate_error": 1.0, "steering_wheel_torque": 1.0}
+    env = gym.make("AARB/Corner-v0", driver="in_loop", reward=reward)
     policy = baselines.make(name, env)
+    assert abs(policy.gain[0, policy.state_names.index("yaw_rate")]) > 1.0  # N m per rad/s
     obs, _ = env.reset(seed=0)
     reference_seen = False
     for _ in range(200):
@@ -54,3 +58,12 @@ def test_a_reward_without_a_torque_price_cannot_tune_lqr(reward):
     env = gym.make("AARB/Bump-v0", reward=reward)
     with pytest.raises(ValueError, match="lqr: the reward has no roll_torque weight, so R = 0"):
         baselines.make("lqr", env)
+
+
+def test_lqr_on_the_thesiss_table_takes_its_q_and_r():
+    """Thesis 3.3.1 (driver in the loop, roll weighting, kinematic setup 1): Q = diag(1, 1, 1, 1, 5e7, 1, 1, 1),
+    R = 0.001, typed in from the thesis."""
+    env = gym.make("AARB/Bump-v0", driver="in_loop", setup="setup1")
+    policy = baselines.make("lqr", env, tuning="thesis", weighting="roll")
+    np.testing.assert_array_equal(np.diag(policy.Q), [1, 1, 1, 1, 5e7, 1, 1, 1])
+    assert policy.R[0, 0] == pytest.approx(0.001)
