@@ -32,8 +32,9 @@ test-postgres: $(STAMP)
 		AARB_REQUIRE_POSTGRES=1 $(BIN)/python -m pytest tests/test_distributed_postgres.py'
 
 # Mutation testing of the physics and the controllers (mutmut; scope in pyproject.toml [tool.mutmut], test isolation in
-# tests/mutation.py): 6818 mutants, about 3 hours on 2 cores; the score, with the equivalent mutants of
-# tools/equivalent_mutants.txt left out, and the survivors in mutants/survivors.txt. Not part of `make test`.
+# tests/mutation.py): 6791 mutants, well over 5 hours on 2 cores; the score, with the equivalent mutants of
+# tools/equivalent_mutants.txt left out, and the survivors with their reasons in mutants/survivors.txt. Not part of
+# `make test`.
 mutate: $(STAMP)
 	rm -rf mutants
 	$(BIN)/mutmut run --max-children 2 > mutants.log 2>&1 || (tail -30 mutants.log; exit 1)

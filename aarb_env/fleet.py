@@ -108,11 +108,11 @@ class Fleet:
 
     def check_actions(self, actions) -> np.ndarray:
         """The actions as (N,) float64 in [-1, 1] (clipped); a wrong shape or a NaN/inf raises."""
-        a = self._action_array(actions)[:, None]
+        a = self._action_array(actions)
         if not np.all(np.isfinite(a)):
-            raise ValueError(f"action must be finite (NaN/inf given): {a[:, 0].tolist()}; allowed: [-1, 1], "
+            raise ValueError(f"action must be finite (NaN/inf given): {a.tolist()}; allowed: [-1, 1], "
                              "out-of-range values are clipped")
-        return np.clip(a[:, 0], -1.0, 1.0)
+        return np.clip(a, -1.0, 1.0)
 
     def step(self, actions, info: bool):
         """One control period for every car: (obs, reward, terminated, truncated, info arrays)."""
