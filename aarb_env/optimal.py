@@ -96,7 +96,8 @@ class EpisodeLQ:
         """The constrained optimal torque sequence [N m], or None while the feedback law stays in the limit."""
         u = self._rollout(A, B, f)
         if np.max(np.abs(u)) > self.max_torque_nm:
-            self._solve_constrained(A, B, f, H, G, h, W, np.clip(u, -self.max_torque_nm, self.max_torque_nm))
+            self.open_loop, self.cost_from_rest = box_constrained_optimum(
+                A, B, f, H, G, h, W, self.max_torque_nm, start=np.clip(u, -self.max_torque_nm, self.max_torque_nm))
 
     def _solve(self, A, B, f, H, G, h, W) -> None:
         self.K, self.kff, self.cost_from_rest = riccati_backward(A, B, f, H, G, h, W)
@@ -110,37 +111,39 @@ class EpisodeLQ:
             xi = A @ xi + B[:, 0] * u[k] + f[k]
         return u
 
-    def _solve_constrained(self, A, B, f, H, G, h, W, start: np.ndarray) -> None:
-        K_steps, w = self.num_steps, np.diag(W)
-        scale = self.max_torque_nm  # optimise in units of the limit: better conditioned
-
-        def cost_and_gradient(v):
-            u = v * scale
-            xi = np.zeros((K_steps + 1, self.m))
-            errors = np.empty((K_steps, H.shape[0]))
-            for k in range(K_steps):
-                errors[k] = H @ xi[k] + G[:, 0] * u[k] + h[k]
-                xi[k + 1] = A @ xi[k] + B[:, 0] * u[k] + f[k]
-            weighted = 2.0 * errors * w
-            grad = np.empty(K_steps)
-            adjoint = np.zeros(self.m)
-            for k in range(K_steps - 1, -1, -1):
-                grad[k] = G[:, 0] @ weighted[k] + B[:, 0] @ adjoint
-                adjoint = H.T @ weighted[k] + A.T @ adjoint
-            return float(np.sum(errors ** 2 * w)), grad * scale
-
-        result = scipy.optimize.minimize(cost_and_gradient, start / scale, jac=True, method="L-BFGS-B",
-                                         bounds=[(-1.0, 1.0)] * K_steps,
-                                         options={"maxiter": 500, "ftol": 1e-12, "gtol": 1e-9})
-        self.open_loop = result.x * scale
-        self.cost_from_rest = float(result.fun)
-
     def torque(self, k: int, xi: np.ndarray) -> float:
         """The optimal bar torque [N m] at step k from the augmented state xi."""
         k = min(k, self.num_steps - 1)
         if self.open_loop is not None:
             return float(self.open_loop[k])
         return float(-(self.K[k] @ xi)[0] - self.kff[k])
+
+
+def box_constrained_optimum(A, B, f, H, G, h, W, limit: float, start: np.ndarray) -> tuple[np.ndarray, float]:
+    """The sequence u (K,) with |u[k]| <= limit that minimises sum_k e[k]' W e[k], e[k] = H xi[k] + G u[k] + h[k],
+    xi[k+1] = A xi[k] + B u[k] + f[k] from xi[0] = 0 (one matrix for every step), and that minimum: L-BFGS-B
+    from ``start`` on u / limit (better conditioned), the gradient by the adjoint recursion."""
+    K_steps, m, w = len(h), A.shape[0], np.diag(W)
+
+    def cost_and_gradient(v):
+        u = v * limit
+        xi = np.zeros((K_steps + 1, m))
+        errors = np.empty((K_steps, H.shape[0]))
+        for k in range(K_steps):
+            errors[k] = H @ xi[k] + G[:, 0] * u[k] + h[k]
+            xi[k + 1] = A @ xi[k] + B[:, 0] * u[k] + f[k]
+        weighted = 2.0 * errors * w
+        grad = np.empty(K_steps)
+        adjoint = np.zeros(m)
+        for k in range(K_steps - 1, -1, -1):
+            grad[k] = G[:, 0] @ weighted[k] + B[:, 0] @ adjoint
+            adjoint = H.T @ weighted[k] + A.T @ adjoint
+        return float(np.sum(errors ** 2 * w)), grad * limit
+
+    result = scipy.optimize.minimize(cost_and_gradient, start / limit, jac=True, method="L-BFGS-B",
+                                     bounds=[(-1.0, 1.0)] * K_steps,
+                                     options={"maxiter": 500, "ftol": 1e-12, "gtol": 1e-9})
+    return result.x * limit, float(result.fun)
 
 
 def riccati_backward(A, B, f, H, G, h, W) -> tuple[np.ndarray, np.ndarray, float]:
