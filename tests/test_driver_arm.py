@@ -42,3 +42,21 @@ def test_an_unknown_mode_is_named_with_the_allowed_ones():
 def test_the_models_carry_their_names():
     assert reduced_model(preset()).name == "reduced_roll_yaw"
     assert full_model(preset()).name == "full_roll_yaw"
+
+
+RANGES = [  # field, low, high, low end allowed (Driver.__post_init__)
+    ("reaction_delay_s", 0.0, 2.0, True), ("preview_time_s", 0.0, 10.0, False),
+    ("arm_stiffness_nm_per_rad", 0.0, 1e5, False), ("effective_steering_rate_rad_per_s", 0.0, 10.0, True),
+    ("arm_damping_nms_per_rad", 0.0, 1e3, True),
+]
+
+
+@pytest.mark.parametrize("name, low, high, low_allowed", RANGES)
+def test_each_gain_is_checked_against_its_range_by_name(name, low, high, low_allowed):
+    bracket = "[" if low_allowed else "("
+    for value in (high * 1.01, -1e-3) + (() if low_allowed else (low,)):
+        with pytest.raises(ValueError, match=rf"^Driver\.{name} = {value!r} is out of range; allowed "
+                                             rf"\{bracket}{low}, {high}\]$"):
+            Driver("in_loop", **{name: value})
+    for value in (high,) + ((low,) if low_allowed else ()):
+        assert getattr(Driver("in_loop", **{name: value}), name) == value
