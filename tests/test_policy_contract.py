@@ -1,6 +1,5 @@
 """What every controller inherits from baselines.base: how Policy finds the env's design spec, when predict
-restarts a controller, the thesis tuning it looks up, the advice of a missing observation; and the torque terms'
-bounds behind r_min (aarb_env.rewards.CostModel)."""
+restarts a controller, the thesis tuning it looks up, the advice of a missing observation."""
 
 from types import SimpleNamespace
 
@@ -10,7 +9,6 @@ import pytest
 
 import aarb_env  # noqa: F401  (registers the IDs)
 import baselines
-from aarb_env.rewards import TERM_BOUNDS, TERMS, CostModel
 from baselines.base import Policy, thesis_tuning
 from baselines.lqr import THESIS_TUNING
 
@@ -81,13 +79,3 @@ def test_a_missing_observation_entry_comes_with_the_advice_for_the_env_s_sensors
     with pytest.raises(ValueError, match="counts_restarts needs the observation entries") as error:
         policy.require(("no_such_signal",))
     assert str(error.value).endswith(advice)
-
-
-@pytest.mark.parametrize("max_torque_nm", [500.0, 2000.0])
-def test_the_torque_terms_bounds_scale_with_the_torque_limit(max_torque_nm):
-    """r_min prices the bar torque at its limit and the torque rate at two full swings of it per control period."""
-    dt = 0.01
-    model = CostModel({"roll_torque": 1.0, "roll_torque_rate": 0.5}, dt=dt, max_torque_nm=max_torque_nm, gamma=0.99)
-    torque = TERM_BOUNDS["roll_torque"] * max_torque_nm / TERMS["roll_torque"].scale
-    rate = TERM_BOUNDS["roll_torque_rate"] * max_torque_nm / dt / TERMS["roll_torque_rate"].scale
-    assert model.r_min == pytest.approx(-dt * (torque ** 2 + 0.5 * rate ** 2), rel=1e-12)

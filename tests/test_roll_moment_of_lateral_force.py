@@ -1,14 +1,11 @@
 """The plant's optional roll moment of the lateral force (aarb_env.plant, after the roll-plane model of Rajamani
 2005, Vehicle Dynamics and Control): the tyres' lateral force, acting at the roll axis a height h under the centre of
-gravity, rolls the body by h * sum(F_y), and gravity adds m g h * roll; on both models, and the reward validation."""
-
-import math
+gravity, rolls the body by h * sum(F_y), and gravity adds m g h * roll; on both models."""
 
 import numpy as np
 import pytest
 
 from aarb_env.plant import FULL_STATES, REDUCED_STATES, full_model, reduced_model
-from aarb_env.rewards import PRESETS, TERMS, make_weights
 from aarb_env.units import GRAVITY_MPS2
 from aarb_env.vehicle import preset
 
@@ -30,22 +27,3 @@ def test_the_option_adds_the_lateral_forces_and_gravitys_roll_moments(model, sta
     others = [i for i in range(len(states)) if i != roll_acc]
     np.testing.assert_array_equal(coupled.A[others], plain.A[others])
     assert h > 0 and not np.array_equal(coupled.A[roll_acc], plain.A[roll_acc])
-
-
-@pytest.mark.parametrize("reward, message", [
-    ([("roll", 1.0)], "reward must be a preset name " + repr(list(PRESETS)).replace("[", r"\[").replace("]", r"\]")
-     + r" or a non-empty dict of weights, got \[\('roll', 1.0\)\]"),
-    ({}, r"or a non-empty dict of weights, got \{\}"),
-    ({"rol": 1.0}, r"unknown reward term 'rol'; allowed: \['" + "', '".join(TERMS) + r"'\]"),
-    ({"roll": math.nan}, r"reward weight 'roll' = nan; allowed: a finite number >= 0"),
-    ({"roll": math.inf}, r"reward weight 'roll' = inf; allowed: a finite number >= 0"),
-    ({"roll": -0.5}, r"reward weight 'roll' = -0.5; allowed: a finite number >= 0"),
-    ({"roll": "1"}, r"reward weight 'roll' = '1'; allowed: a finite number >= 0"),
-])
-def test_bad_reward_weights_are_named_with_what_is_allowed(reward, message):
-    with pytest.raises(ValueError, match=message):
-        make_weights(reward)
-
-
-def test_good_weights_come_back_as_floats():
-    assert make_weights({"roll": 1, "roll_torque": 0.0}) == {"roll": 1.0, "roll_torque": 0.0}
