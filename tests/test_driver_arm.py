@@ -1,13 +1,11 @@
 """The driver's arm layer and its construction (aarb_env.driver): the hand torque on the wheel, the overrides of a
-driver named by its mode, and the names of the models python-control interconnects by."""
+driver named by its mode, the range of each gain."""
 
 import numpy as np
 import pytest
 
 from aarb_env.driver import DRIVER_MODES, Driver, make_driver
 from aarb_env.linear import Signals
-from aarb_env.plant import full_model, reduced_model
-from aarb_env.vehicle import preset
 
 SIG = Signals(("angle", "rate"), ("target", "prescribed"))
 
@@ -37,11 +35,6 @@ def test_an_unknown_mode_is_named_with_the_allowed_ones():
     message = rf"unknown driver mode 'asleep'; allowed: \{list(DRIVER_MODES)}".replace("]", r"\]")
     with pytest.raises(ValueError, match=message):
         Driver("asleep")
-
-
-def test_the_models_carry_their_names():
-    assert reduced_model(preset()).name == "reduced_roll_yaw"
-    assert full_model(preset()).name == "full_roll_yaw"
 
 
 RANGES = [  # field, low, high, low end allowed (Driver.__post_init__)

@@ -1,5 +1,5 @@
 """Single equations of the plant (aarb_env.plant) checked entry by entry: the external inputs (eqs. 2.20-2.22), the
-wheels' vertical equation of the full model (eqs. 2.9-2.12), and the speeds a model is built for."""
+wheels' vertical equation of the full model (eqs. 2.9-2.12), the speeds a model is built for, and the models' names."""
 
 import numpy as np
 import pytest
@@ -51,3 +51,8 @@ def test_the_speed_range_includes_its_ends(speed):
 def test_a_speed_just_outside_the_range_is_named(speed):
     with pytest.raises(ValueError, match=rf"speed_mps = {speed!r} is out of range; allowed \[0\.5, 100\] m/s"):
         reduced_model(preset(), speed)
+
+
+def test_the_models_carry_their_names():
+    assert reduced_model(preset()).name == "reduced_roll_yaw"
+    assert full_model(preset()).name == "full_roll_yaw"
