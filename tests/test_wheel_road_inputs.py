@@ -1,0 +1,22 @@
+"""aarb_env.roads.wheel_road's checks of its inputs: each bad one is named with what is allowed."""
+
+import numpy as np
+import pytest
+
+from aarb_env import roads
+
+BUMP = roads.Bump(height_m=0.03, length_m=1.0, position_m=10.0, side="left")
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    (dict(x_front_m=np.zeros((3, 2))), r"^x_front_m must have shape \(n,\), got \(3, 2\)$"),
+    (dict(wheelbase_m=0.0), r"^wheel_road\.wheelbase_m = 0\.0 is out of range; allowed \(0\.0, 10\.0\]$"),
+    (dict(wheelbase_m=12.0), r"^wheel_road\.wheelbase_m = 12\.0 is out of range; allowed \(0\.0, 10\.0\]$"),
+    (dict(track_m=6.0), r"^wheel_road\.track_m = 6\.0 is out of range; allowed \(0\.0, 5\.0\]$"),
+    (dict(speed_mps=-1.0), r"^speed_mps must be finite, >= 0, a scalar or shape \(4,\)$"),
+    (dict(speed_mps=np.ones(3)), r"^speed_mps must be finite, >= 0, a scalar or shape \(4,\)$"),
+])
+def test_a_bad_input_is_named_with_what_is_allowed(kwargs, message):
+    args = dict(x_front_m=np.linspace(0.0, 12.0, 4), speed_mps=25.0, wheelbase_m=2.7, track_m=1.6) | kwargs
+    with pytest.raises(ValueError, match=message):
+        roads.wheel_road(BUMP, **args)
