@@ -23,12 +23,12 @@ from aarb_env.vehicle import VehicleParams
 class Fleet:
     """N cars driving AARB episodes; every array has the car as its first axis."""
 
-    def __init__(self, config: EnvConfig, num_cars: int = 1, params: VehicleParams | None = None):
-        """``params``: the nominal vehicle (default: the config's); a randomised config draws each car's
-        vehicle per episode around it (``EpisodeSource``)."""
+    def __init__(self, config: EnvConfig, num_cars: int):
+        """``num_cars`` cars of the config's vehicle (a randomised config draws each car's vehicle per episode
+        around it, ``EpisodeSource``)."""
         self.config, self.num_cars = config, int(num_cars)
         self.dt = 1.0 / config.control_hz
-        self.params = vehicle_for(config) if params is None else params
+        self.params = vehicle_for(config)
         self.sim = simulator_for(config, self.params, self.num_cars)
         self.cost = CostModel(config.weights, self.dt, self.params.actuator.max_roll_torque_nm, config.gamma)
         self.termination_penalty = self.cost.termination_penalty

@@ -20,3 +20,17 @@ def test_a_bad_input_is_named_with_what_is_allowed(kwargs, message):
     args = dict(x_front_m=np.linspace(0.0, 12.0, 4), speed_mps=25.0, wheelbase_m=2.7, track_m=1.6) | kwargs
     with pytest.raises(ValueError, match=message):
         roads.wheel_road(BUMP, **args)
+
+
+def test_the_road_is_computed_in_double_precision_whatever_the_positions_dtype():
+    """Positions in single precision (as an agent's float32 arrays would give) are read as the same numbers in
+    double precision: the heights, rates and the bank's lateral gravity do not lose digits."""
+    x32 = np.linspace(9.0, 11.5, 40, dtype=np.float32)
+    heights, rates = roads.wheel_road(BUMP, x32, 25.0, 2.7, 1.6)
+    heights64, rates64 = roads.wheel_road(BUMP, x32.astype(np.float64), 25.0, 2.7, 1.6)
+    assert heights.dtype == rates.dtype == np.float64
+    np.testing.assert_array_equal(heights, heights64)
+    np.testing.assert_array_equal(rates, rates64)
+    np.testing.assert_array_equal(roads.lateral_gravity(heights.astype(np.float32), 1.6),
+                                  roads.lateral_gravity(heights.astype(np.float32).astype(np.float64), 1.6))
+    assert roads.lateral_gravity(heights.astype(np.float32), 1.6).dtype == np.float64
