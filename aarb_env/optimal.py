@@ -26,9 +26,11 @@ from aarb_env.rewards import TERMS
 
 
 class EpisodeLQ:
-    """The optimal torque law for one car's current episode of ``fleet`` (solved at construction)."""
+    """The optimal torque law for one car's current episode of ``fleet`` (solved at construction).
+    ``constrained=False``: the feedback law only, never the box-constrained sequence (an imitation's teacher
+    needs a law of the state everywhere; its torque is then clipped at the limit by the caller)."""
 
-    def __init__(self, fleet, car: int = 0, planner=None):
+    def __init__(self, fleet, car: int = 0, planner=None, constrained: bool = True):
         sim = planner if planner is not None else fleet.sim
         e = sim.episode(car)
         self.num_steps = e.num_steps
@@ -94,8 +96,8 @@ class EpisodeLQ:
         self.max_torque_nm = float(fleet.max_torque[car])
         self.open_loop = None
         """The constrained optimal torque sequence [N m], or None while the feedback law stays in the limit."""
-        u = self._rollout(A, B, f)
-        if np.max(np.abs(u)) > self.max_torque_nm:
+        u = self._rollout(A, B, f) if constrained else np.zeros(0)
+        if u.size and np.max(np.abs(u)) > self.max_torque_nm:
             self.open_loop, self.cost_from_rest = box_constrained_optimum(
                 A, B, f, H, G, h, W, self.max_torque_nm, start=np.clip(u, -self.max_torque_nm, self.max_torque_nm))
 

@@ -42,11 +42,12 @@ class Oracle:
     def nonlinear(self) -> bool:
         return not self._fleet.sim.stepper.linear
 
-    def solve(self, car: int):
-        """The optimal law of the car's current episode: ``torque(k, state)`` [N m] with ``state(car)``."""
+    def solve(self, car: int, constrained: bool = True):
+        """The optimal law of the car's current episode: ``torque(k, state)`` [N m] with ``state(car)``.
+        ``constrained=False`` (linear fidelities): the feedback law, unconstrained by the torque limit."""
         fleet = self._fleet
         if not self.nonlinear:
-            return EpisodeLQ(fleet, car)
+            return EpisodeLQ(fleet, car, constrained=constrained)
         twin = self._twin_simulator()
         twin.reset([fleet.scenarios[car]], cars=[car], passive_yaw_rates=[fleet.sim.passive_yaw_rate(car)],
                    vehicles=[fleet.vehicle(car)], drivers=[fleet.sim.model(car).driver])

@@ -39,3 +39,15 @@ class FleetViews:
         if self._oracle is None:
             self._oracle = Oracle(self.fleet)
         return self._oracle
+
+
+class FleetView(FleetViews):
+    """The views of a bare fleet (one part of a training VecEnv), so that a controller or the clairvoyant can
+    be designed on it as on an env (``baselines.make(name, FleetView(fleet))``)."""
+
+    def __init__(self, fleet):
+        self.fleet = fleet
+
+    @property
+    def unwrapped(self) -> "FleetView":
+        return self

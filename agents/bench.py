@@ -74,6 +74,11 @@ class AgentTraining:
         return parse(copy.deepcopy(self.config), self.source).env
 
     @property
+    def residual(self) -> str | None:
+        """The classical base its agent is a residual on (``policy.residual``), None for a plain agent."""
+        return parse(copy.deepcopy(self.config), self.source).policy.residual
+
+    @property
     def trained_on(self) -> str:
         """The fidelity it trains on, or its mix of fidelities (``env.fidelity_mix``) with their shares."""
         config = parse(copy.deepcopy(self.config), self.source)
@@ -243,7 +248,7 @@ def policy_specs(bench: Benchmark, bench_dir: Path, tuned: dict | None = None) -
         specs.append(PolicySpec(f"{name}{SUFFIX}", baseline=name, options=options))
     labels = list(dict.fromkeys(t.label for t in bench.trainings))
     for label in labels:
-        runs = tuple(AgentRun(bench_dir / "train" / t.name, t.env, t.seed)
+        runs = tuple(AgentRun(bench_dir / "train" / t.name, t.env, t.seed, t.residual)
                      for t in bench.trainings if t.label == label)
         specs.append(PolicySpec(label, runs))
     return specs

@@ -50,6 +50,7 @@ from agents.envspec import overrides, scenario_env
 from agents.io import (CHECKPOINTS, HISTORY, PREFIX, SELECTION, read_selection, save_checkpoint, save_model, write_atomic,
                        write_atomic_text)
 from agents.policy import AgentPolicy
+from agents.residual import on_base
 from agents.splits import Split, write_manifests
 from agents.validation import ValidationSet
 
@@ -197,6 +198,10 @@ class EvaluationCallback(BaseCallback):
         venv = self.model.get_env()
         return AgentPolicy(self.model, venv if isinstance(venv, VecNormalize) else None)
 
+    def driving(self, agent, env):
+        """The agent as it drives ``env`` (on its residual base, designed for ``env``, if it has one)."""
+        return on_base(agent, env, self.config.policy.residual)
+
     def _on_step(self) -> bool:
         if self.num_timesteps - self._last_eval >= self.every:
             self._last_eval = self.num_timesteps
@@ -222,7 +227,7 @@ class EvaluationCallback(BaseCallback):
         agent = self.agent()
         results = {}
         for scenario, env in self.envs.items():
-            episodes = [run_episode(env, agent, EVAL_SEED + i) for i in range(self.config.eval.episodes)]
+            episodes = [run_episode(env, self.driving(agent, env), EVAL_SEED + i) for i in range(self.config.eval.episodes)]
             results[scenario] = episodes
             for tag in KPI_TAGS:
                 self.logger.record(f"eval/{scenario}/{tag}", float(np.mean([e[tag] for e in episodes])))
@@ -232,7 +237,7 @@ class EvaluationCallback(BaseCallback):
                                        float(np.mean([e[key] for e in episodes])))
         monitor = self._score(results)
         self.logger.record("eval/monitor_ratio", monitor)
-        score, scores, _ = self.validation.score(lambda venv: agent)
+        score, scores, _ = self.validation.score(lambda venv: self.driving(agent, venv))
         self.logger.record("validation/iqm", score)
         self.logger.record("eval/seconds", time.perf_counter() - start)
         figure = self._figure(agent)
@@ -267,7 +272,7 @@ class EvaluationCallback(BaseCallback):
     def _figure(self, agent):
         scenario = self.config.eval.figure_scenario
         env = self.envs.get(scenario) or scenario_env(self.config.env, scenario)
-        _, mine = run_episode(env, agent, EVAL_SEED, series=True)
+        _, mine = run_episode(env, self.driving(agent, env), EVAL_SEED, series=True)
         figure = Figure(figsize=(9, 8))
         FigureCanvasAgg(figure)
         rows = (("roll", np.degrees, "roll [deg]"), ("yaw_rate", np.degrees, "yaw rate [deg/s]"),

@@ -19,7 +19,7 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from aarb_env.config import EnvConfig
+from aarb_env.config import PREVIEW_POINTS, EnvConfig
 from aarb_env.observation import observation_names
 from aarb_env.registration import ENV_IDS
 from aarb_env.scenarios import SCENARIOS
@@ -52,7 +52,20 @@ ALGO_PARAMS = {
         "ent_coef": ((str,) + _NUM, 0.0, 10.0), "target_entropy": ((str,) + _NUM, -100.0, 100.0),
         "use_sde": (bool, None, None), "sde_sample_freq": (int, -1, 100_000),
     },
+    "dagger": {
+        "rollout_steps": (int, 8, 100_000), "beta_decay": (_NUM, 0.0, 1.0), "action_noise": (_NUM, 0.0, 2.0),
+        "epochs": (int, 1, 10_000), "batch_size": (int, 8, 1_000_000), "learning_rate": (_NUM, 1e-7, 1.0),
+        "gamma": (_NUM, 0.0, 1.0),
+    },
 }
+DAGGER_DEFAULTS = {"rollout_steps": 700, "beta_decay": 0.5, "action_noise": 0.05, "epochs": 10, "batch_size": 4096,
+                   "learning_rate": 1e-3}
+"""DAgger's settings (``agents.imitation``): env steps per car per iteration (700: one 7 s episode at 100 Hz),
+the expert's share beta_i = beta_decay^i at iteration i, the Gaussian noise added to the driven action (normalised
+torque units: DART, Laskey et al. 2017), and the regression's epochs over the aggregated data per iteration,
+minibatch size and Adam learning rate."""
+FINETUNE_KEY = "finetune"
+"""``algo.finetune``: PPO after DAgger, ``{total_timesteps: N, <PPO hyperparameters>}``."""
 ACTIVATIONS = ("tanh", "relu", "elu")
 ODD_ACTIVATIONS = ("tanh",)
 """Activations f with f(-x) = -f(x): only with them is a bias-free actor odd, pi(-s) = -pi(s)."""
@@ -64,6 +77,18 @@ SB3_GAMMA = 0.99
 class AlgoConfig:
     name: str = "ppo"
     params: dict = field(default_factory=dict)
+    finetune: dict | None = None
+    """DAgger only: the PPO hyperparameters of the fine-tuning after it, with its ``total_timesteps``."""
+
+    @property
+    def ppo_params(self) -> dict:
+        """The hyperparameters of the PPO model that DAgger trains (its fine-tuning's, and the one gamma)."""
+        params = {k: v for k, v in (self.finetune or {}).items() if k != "total_timesteps"}
+        return {**params, "gamma": self.params["gamma"]}
+
+    @property
+    def finetune_steps(self) -> int:
+        return int((self.finetune or {}).get("total_timesteps", 0))
 
 
 @dataclass
@@ -75,6 +100,11 @@ class PolicyConfig:
     """The env observation's entries the network sees (by name; None: all of them)."""
     actor_bias: bool = True
     """False: a bias-free actor, odd in the observation (``agents.features.OddActorCriticPolicy``)."""
+    residual: str | None = None
+    """A classical controller the action is added to (``agents.residual``; None: the action is the network's)."""
+    preview_encoder: dict | None = None
+    """How the network sees the road preview (``agents.features.PreviewEncoder``): ``{kind: basis, size: n}``
+    or ``{kind: conv, size: channels, kernel: k}``; None: the raw heights."""
 
 
 @dataclass
@@ -117,10 +147,14 @@ class ExperimentConfig:
         return {
             "name": self.name, "env": {"id": self.env_id, "kwargs": env_mapping(self.env),
                                        **({"fidelity_mix": dict(self.fidelity_mix)} if self.fidelity_mix else {})},
-            "algo": {"name": self.algo.name, **copy.deepcopy(self.algo.params)},
+            "algo": {"name": self.algo.name, **copy.deepcopy(self.algo.params),
+                     **({} if self.algo.finetune is None else {FINETUNE_KEY: copy.deepcopy(self.algo.finetune)})},
             "policy": {"net_arch": list(self.policy.net_arch), "activation": self.policy.activation,
                        "log_std_init": self.policy.log_std_init, "actor_bias": self.policy.actor_bias,
-                       **({} if self.policy.observation is None else {"observation": list(self.policy.observation)})},
+                       **({} if self.policy.observation is None else {"observation": list(self.policy.observation)}),
+                       **({} if self.policy.residual is None else {"residual": self.policy.residual}),
+                       **({} if self.policy.preview_encoder is None
+                          else {"preview_encoder": dict(self.policy.preview_encoder)})},
             "num_envs": self.num_envs,
             "vec_normalize": {"observation": self.vec_normalize_observation, "reward": self.vec_normalize_reward},
             "total_timesteps": self.total_timesteps, "seed": self.seed, "output_dir": self.output_dir,
@@ -232,6 +266,54 @@ def _fidelity_mix(env: "_Reader", num_envs: int) -> dict | None:
     return {name: float(share) for name, share in mix.items()}
 
 
+def _algo_params(algo: "_Reader", name: str) -> dict:
+    """The hyperparameters of algorithm ``name`` set in ``algo`` (each checked against ``ALGO_PARAMS``)."""
+    params = {}
+    for key, (kind, low, high) in ALGO_PARAMS[name].items():
+        if key in algo.data:
+            value = algo.data[key]
+            if isinstance(value, str) and key in ("ent_coef", "target_entropy"):
+                if not (value == "auto" or value.startswith("auto_")):
+                    algo.fail(algo.key(key), f"{value!r}; allowed: a number or 'auto' / 'auto_<init>'")
+                params[key] = value
+            else:
+                params[key] = algo.check(algo.key(key), value, kind if kind != _NUM else (int, float), low, high)
+    return params
+
+
+def _residual(policy: "_Reader", env: EnvConfig) -> str | None:
+    """``policy.residual``: a classical base of ``agents.residual.RESIDUAL_BASES`` the env can drive."""
+    from agents.residual import RESIDUAL_BASES, check_residual
+
+    name = policy.get("residual", (str, type(None)), default=None)
+    if name is None:
+        return None
+    try:
+        check_residual(name, env)
+    except ValueError as error:
+        policy.fail(policy.key("residual"), str(error))
+    return name
+
+
+def _preview_encoder(policy: "_Reader", env: EnvConfig) -> dict | None:
+    """``policy.preview_encoder``: ``{kind: basis|conv, size: n[, kernel: k]}`` on an env with a road preview."""
+    from agents.features import PREVIEW_ENCODERS
+
+    if policy.data.get("preview_encoder") is None:
+        return None
+    encoder = policy.sub("preview_encoder")
+    kind = encoder.get("kind", str, required=True, choices=list(PREVIEW_ENCODERS))
+    encoder.known(("kind", "size") + (("kernel",) if kind == "conv" else ()))
+    size = encoder.get("size", int, default=4, low=1, high=PREVIEW_POINTS if kind == "basis" else 256)
+    if env.preview_s <= 0:
+        policy.fail(policy.key("preview_encoder"), f"the env has no road preview (preview_s={env.preview_s}); "
+                                                   "set env.kwargs.preview_s > 0 or leave the encoder out")
+    out = {"kind": kind, "size": size}
+    if kind == "conv":
+        out["kernel"] = encoder.get("kernel", int, default=3, low=1, high=PREVIEW_POINTS)
+    return out
+
+
 def parse(data: dict, source: str = "<dict>", default_name: str = "experiment") -> ExperimentConfig:
     """Validate a config mapping (already loaded from YAML)."""
     top = _Reader(source, data)
@@ -245,21 +327,20 @@ def parse(data: dict, source: str = "<dict>", default_name: str = "experiment") 
     env_kwargs = dict(env.get("kwargs", dict, default={}))
     algo = top.sub("algo")
     algo_name = algo.get("name", str, required=True, choices=sorted(ALGO_PARAMS))
-    algo.known(("name",) + tuple(ALGO_PARAMS[algo_name]))
-    params = {}
-    for key, (kind, low, high) in ALGO_PARAMS[algo_name].items():
-        if key in algo.data:
-            value = algo.data[key]
-            if isinstance(value, str) and key in ("ent_coef", "target_entropy"):
-                if not (value == "auto" or value.startswith("auto_")):
-                    algo.fail(algo.key(key), f"{value!r}; allowed: a number or 'auto' / 'auto_<init>'")
-                params[key] = value
-            else:
-                params[key] = algo.check(algo.key(key), value, kind if kind != _NUM else (int, float), low, high)
+    algo.known(("name",) + tuple(ALGO_PARAMS[algo_name]) + ((FINETUNE_KEY,) if algo_name == "dagger" else ()))
+    params = _algo_params(algo, algo_name)
+    finetune = None
+    if algo_name == "dagger":
+        params = {**DAGGER_DEFAULTS, **params}
+        if FINETUNE_KEY in algo.data:
+            tune = algo.sub(FINETUNE_KEY)
+            tune.known(("total_timesteps",) + tuple(k for k in ALGO_PARAMS["ppo"] if k != "gamma"))
+            finetune = {"total_timesteps": tune.get("total_timesteps", int, required=True, low=1, high=10**10),
+                        **_algo_params(tune, "ppo")}
     env_config = _resolve_env(top, env_id, env_kwargs, params)
     fidelity_mix = _fidelity_mix(env, top.get("num_envs", int, 16, 1, 4096))
     policy = top.sub("policy")
-    policy.known(("net_arch", "activation", "log_std_init", "observation", "actor_bias"))
+    policy.known(("net_arch", "activation", "log_std_init", "observation", "actor_bias", "residual", "preview_encoder"))
     net_arch = policy.get("net_arch", list, default=[64, 64])
     for i, width in enumerate(net_arch):
         policy.check(f"policy.net_arch[{i}]", width, int, 1, 4096)
@@ -274,6 +355,9 @@ def parse(data: dict, source: str = "<dict>", default_name: str = "experiment") 
                                               "of the env's observation ('preview': all its road-preview entries)")
     normalize = top.sub("vec_normalize")  # SB3's VecNormalize statistics (the env's own `normalize` is another thing)
     normalize.known(("observation", "reward"))
+    if algo_name == "dagger" and normalize.get("observation", bool, False):
+        normalize.fail("vec_normalize.observation", "true with algo dagger: its aggregated observations would be "
+                                                    "normalised with statistics that change as it drives; allowed: false")
     evaluation = top.sub("eval")
     evaluation.known(("every_steps", "episodes", "scenarios", "baselines", "figure_scenario", "validation_episodes",
                       "validation_seed", "patience"))
@@ -289,6 +373,10 @@ def parse(data: dict, source: str = "<dict>", default_name: str = "experiment") 
     names = evaluation.get("baselines", list, default=["passive", "lqr", "lqi"])
     for i, b in enumerate(names):
         evaluation.check(f"eval.baselines[{i}]", b, str, choices=list(baselines.POLICIES))
+    residual = _residual(policy, env_config)
+    if residual is not None and algo_name == "dagger":
+        policy.fail(policy.key("residual"), f"{residual!r} with algo dagger: the imitation learns the clairvoyant's "
+                                            "whole action; allowed with ppo or sac")
     activation, actor_bias = policy.get("activation", str, "tanh", choices=ACTIVATIONS), policy.get("actor_bias", bool, True)
     if not actor_bias and activation not in ODD_ACTIVATIONS:
         policy.fail(policy.key("actor_bias"), f"false needs an odd activation {list(ODD_ACTIVATIONS)} (the bias-free actor is "
@@ -296,12 +384,13 @@ def parse(data: dict, source: str = "<dict>", default_name: str = "experiment") 
     return ExperimentConfig(
         name=top.get("name", str, default=default_name),
         env_id=env_id, env=env_config, fidelity_mix=fidelity_mix,
-        algo=AlgoConfig(algo_name, params),
+        algo=AlgoConfig(algo_name, params, finetune),
         policy=PolicyConfig(net_arch=list(net_arch),
                             activation=activation,
                             log_std_init=policy.get("log_std_init", float, -1.0, -10.0, 5.0),
                             observation=None if policy_observation is None else list(policy_observation),
-                            actor_bias=actor_bias),
+                            actor_bias=actor_bias, residual=residual,
+                            preview_encoder=_preview_encoder(policy, env_config)),
         num_envs=top.get("num_envs", int, 16, 1, 4096),
         vec_normalize_observation=normalize.get("observation", bool, False),
         vec_normalize_reward=normalize.get("reward", bool, False),

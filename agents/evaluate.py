@@ -33,6 +33,7 @@ from aarb_env.vector import AARBVectorEnv  # noqa: E402
 from agents import cell_cache  # noqa: E402
 from agents.envspec import env_kwargs  # noqa: E402
 from agents.policy_spec import PolicySpec  # noqa: E402
+from agents.residual import on_base  # noqa: E402
 from agents.results import kpi_row  # noqa: E402
 from agents.suite import Cell, Suite  # noqa: E402
 
@@ -74,11 +75,11 @@ def _drivers_for_cell(spec: PolicySpec, cell: Cell, env: EnvConfig) -> list:
     for run in runs:
         agent = AgentPolicy.load(run.path)
 
-        def make_policy(e, agent=agent):
+        def make_policy(e, agent=agent, residual=run.residual):
             expected = agent.model.observation_space.shape
             if e.observation_space.shape[-1:] != expected:
                 raise ValueError(f"the model observes {expected[0]} entries, this env {e.observation_space.shape[-1]}")
-            return agent
+            return on_base(agent, e, residual)
 
         out.append((run.seed, dataclasses.replace(env, preview_s=run.env.preview_s, observation=run.env.observation,
                                                   sensors=run.env.sensors, sensor_noise=_agent_noise(env, run.env)),

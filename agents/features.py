@@ -1,5 +1,6 @@
-"""Policy structure: a stable-baselines3 features extractor that passes the network a subset of the
-observation, and PPO/SAC policies whose actor has no biases (an odd policy).
+"""Policy structure: stable-baselines3 features extractors that pass the network a subset of the observation
+(``ObservationSubset``) or encode its road preview (``PreviewEncoder``), and PPO/SAC policies whose actor has no
+biases (an odd policy).
 
 The env keeps its full observation (the classical baselines, and the reference lines of every run,
 need the design model's states), while the network sees only the entries a config names
@@ -11,14 +12,17 @@ on them, which buy nothing and pay the torque-rate price on every bump. Trained 
 
 from __future__ import annotations
 
+import math
+
 import gymnasium as gym
+import numpy as np
 import torch
 from stable_baselines3.common.policies import ActorCriticPolicy
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from stable_baselines3.sac.policies import SACPolicy
 from torch import nn
 
-from aarb_env.config import EnvConfig
+from aarb_env.config import PREVIEW_POINTS, EnvConfig
 from aarb_env.observation import observation_names
 
 PREVIEW = "preview"
@@ -54,6 +58,76 @@ class ObservationSubset(BaseFeaturesExtractor):
 
     def forward(self, observations: torch.Tensor) -> torch.Tensor:
         return observations.index_select(-1, self._index)
+
+
+PREVIEW_ENCODERS = ("basis", "conv")
+"""How ``PreviewEncoder`` sees the road heights ahead: a fixed linear basis, or a learned 1-D convolution."""
+
+
+def cosine_basis(points: int, size: int) -> np.ndarray:
+    """The first ``size`` functions of the orthonormal DCT-II basis over ``points`` equally spaced samples,
+    (points, size) (Ahmed, Natarajan & Rao, "Discrete cosine transform", IEEE Trans. Computers C-23, 1974):
+    a previewed side's heights projected on it keep its smooth shape (its mean, slope, curvature, ...)."""
+    j, k = np.arange(points)[:, None], np.arange(size)[None, :]
+    basis = np.sqrt(2.0 / points) * np.cos(np.pi * (j + 0.5) * k / points)
+    basis[:, 0] /= math.sqrt(2.0)
+    return basis
+
+
+class PreviewEncoder(BaseFeaturesExtractor):
+    """The observation's signals at ``signals`` as they are, then each side's previewed heights (``preview``: the
+    left side's PREVIEW_POINTS positions, then the right's) encoded with weights shared by both sides:
+
+    - ``kind="basis"``: projected on the first ``size`` DCT-II functions (``cosine_basis``; fixed, no weights);
+    - ``kind="conv"``: a 1-D convolution of ``size`` channels and width ``kernel`` along the distance ahead,
+      tanh, flattened (no bias: with a bias-free actor the policy stays odd)."""
+
+    def __init__(self, observation_space: gym.spaces.Box, signals: list[int], preview: list[int], kind: str,
+                 size: int, kernel: int = 3):
+        size_obs = observation_space.shape[0]
+        signals, preview = [int(i) for i in signals], [int(i) for i in preview]
+        if len(preview) != 2 * PREVIEW_POINTS or any(not 0 <= i < size_obs for i in signals + preview):
+            raise ValueError(f"preview indices {preview} must be 2 x {PREVIEW_POINTS} positions within [0, {size_obs})")
+        if kind not in PREVIEW_ENCODERS:
+            raise ValueError(f"kind={kind!r}; allowed: {list(PREVIEW_ENCODERS)}")
+        if kind == "basis" and not 1 <= size <= PREVIEW_POINTS:
+            raise ValueError(f"size={size!r}; allowed for a basis: 1..{PREVIEW_POINTS}")
+        if kind == "conv" and not (size >= 1 and 1 <= kernel <= PREVIEW_POINTS):
+            raise ValueError(f"size={size!r}, kernel={kernel!r}; allowed: size >= 1, kernel in 1..{PREVIEW_POINTS}")
+        per_side = size if kind == "basis" else size * (PREVIEW_POINTS - kernel + 1)
+        super().__init__(observation_space, len(signals) + 2 * per_side)
+        self.kind = kind
+        self.register_buffer("_signals", torch.as_tensor(signals, dtype=torch.long), persistent=False)
+        self.register_buffer("_preview", torch.as_tensor(preview, dtype=torch.long), persistent=False)
+        if kind == "basis":
+            self.register_buffer("_basis", torch.as_tensor(cosine_basis(PREVIEW_POINTS, size), dtype=torch.float32),
+                                 persistent=False)
+        else:
+            self.conv = nn.Conv1d(1, size, kernel, bias=False)
+
+    def forward(self, observations: torch.Tensor) -> torch.Tensor:
+        heights = observations.index_select(-1, self._preview).reshape(-1, 2, PREVIEW_POINTS)
+        if self.kind == "basis":
+            encoded = heights @ self._basis
+        else:
+            encoded = torch.tanh(self.conv(heights.reshape(-1, 1, PREVIEW_POINTS)))
+        return torch.cat([observations.index_select(-1, self._signals), encoded.reshape(len(observations), -1)], -1)
+
+
+def features_extractor(env: EnvConfig, wanted: list[str] | None, preview_encoder: dict | None):
+    """(class, kwargs) of the features extractor for a policy that sees ``wanted`` of the env's observation
+    (None: all of it) and encodes its preview with ``preview_encoder`` (None: raw); None when the network sees
+    the whole raw observation."""
+    if preview_encoder is None:
+        indices = observation_indices(env, wanted)
+        return None if indices is None else (ObservationSubset, {"indices": indices})
+    names = observation_names(env)
+    preview = [i for i, n in enumerate(names) if n.startswith("preview_")]
+    if not preview:
+        raise ValueError(f"a preview encoder needs the env's road preview (preview_s={env.preview_s})")
+    chosen = observation_indices(env, wanted) or list(range(len(names)))
+    signals = [i for i in chosen if i not in preview]
+    return PreviewEncoder, {"signals": signals, "preview": preview, **preview_encoder}
 
 
 def _strip_biases(modules) -> None:

@@ -32,6 +32,8 @@ class AgentRun:
     env: EnvConfig
     seed: int = 0
     """The training seed."""
+    residual: str | None = None
+    """The classical base its action is a residual on (``agents.residual``), None for a plain agent."""
 
     def matches(self, cell) -> bool:
         return all(getattr(self.env, k) == getattr(cell, k) for k in AGENT_MATCH_KEYS)
@@ -106,7 +108,7 @@ def parse_policy(text: str) -> PolicySpec:
         if path.is_file() and path.suffix != ".zip":
             raise ValueError(f"policy {text!r}: {str(path)!r} is not a model file (.zip) or a run directory")
         config = training_config(path)
-        runs.append(AgentRun(path, config.env, config.seed))
+        runs.append(AgentRun(path, config.env, config.seed, config.policy.residual))
         _check_loadable(path)
     if label is None:
         label = runs[0].path.stem if runs[0].path.is_file() else runs[0].path.name

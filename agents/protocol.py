@@ -457,26 +457,45 @@ def profile_figure(profiles: dict) -> bytes:
 
 
 def learning_figure(curves: dict) -> bytes:
-    """PNG: per panel title, the validation IQM vs env steps of each label with its interval band. The y axis is
-    linear on [-1, 1] (passive to floor) and logarithmic beyond (a policy far worse than the passive car)."""
+    """PNG: per panel title, the validation IQM vs env steps of each label with its interval band (top: linear on
+    [-1, 1], passive to floor, and logarithmic beyond, a policy far worse than the passive car), and below it the
+    gap to the floor that is left, 1 - IQM = (J - J_floor) / (J_passive - J_floor) on a log axis: where the
+    policies are all near the floor (IQM 0.99 and up) the top panel cannot tell them apart, this one can."""
     titles = list(curves)
-    figure, axes = _grid(len(titles))
-    for ax, title in zip(axes, titles):
+    cols = max(1, min(3, len(titles)))
+    rows = max(1, math.ceil(len(titles) / cols))
+    figure = Figure(figsize=(5.5 * cols, 8.0 * rows + 0.6))
+    FigureCanvasAgg(figure)
+    grid = figure.subplots(2 * rows, cols, squeeze=False)
+    for ax in grid.ravel():
+        ax.set_visible(False)
+    for n, title in enumerate(titles):
+        ax, gap = grid[2 * (n // cols), n % cols], grid[2 * (n // cols) + 1, n % cols]
+        ax.set_visible(True)
+        gap.set_visible(True)
         for i, (label, c) in enumerate(curves[title].items()):
-            steps = np.asarray(c["steps"])
-            ax.plot(steps, c["iqm"], label=label, color=f"C{i % 10}", linewidth=1.4)
-            ax.fill_between(steps, c["low"], c["high"], color=f"C{i % 10}", alpha=0.2, linewidth=0)
+            steps, color = np.asarray(c["steps"]), f"C{i % 10}"
+            ax.plot(steps, c["iqm"], label=label, color=color, linewidth=1.4)
+            ax.fill_between(steps, c["low"], c["high"], color=color, alpha=0.2, linewidth=0)
+            left = lambda v: np.clip(1.0 - np.asarray(v, dtype=float), 1e-5, None)  # noqa: E731
+            gap.plot(steps, left(c["iqm"]), label=label, color=color, linewidth=1.4)
+            gap.fill_between(steps, left(c["high"]), left(c["low"]), color=color, alpha=0.2, linewidth=0)
         ax.set_title(str(title), fontsize=10)
         ax.set_yscale("symlog", linthresh=1.0)
         ax.axhline(1.0, color="k", linestyle=":", linewidth=1.0)
         ax.axhline(0.0, color="0.45", linestyle="--", linewidth=1.0)
-        ax.set_xlabel("env steps")
         ax.set_ylabel("validation IQM (0 passive, 1 clairvoyant; symlog)")
-        ax.grid(alpha=0.3)
+        gap.set_yscale("log")
+        gap.axhline(1.0, color="0.45", linestyle="--", linewidth=1.0)
+        gap.set_ylabel("gap to the floor left: 1 - IQM (log)")
+        for a in (ax, gap):
+            a.set_xlabel("env steps")
+            a.grid(alpha=0.3)
         if curves[title]:
             ax.legend(fontsize=8, frameon=False)
     if not titles:
-        axes[0].text(0.5, 0.5, "no curve", ha="center", va="center", transform=axes[0].transAxes)
+        grid[0, 0].set_visible(True)
+        grid[0, 0].text(0.5, 0.5, "no curve", ha="center", va="center", transform=grid[0, 0].transAxes)
     figure.tight_layout()
     return _png(figure)
 

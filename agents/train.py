@@ -1,4 +1,6 @@
-"""Train PPO or SAC (stable-baselines3, torch on the CPU) from an experiment config.
+"""Train PPO, SAC (stable-baselines3, torch on the CPU) or DAgger (``agents.imitation``, optionally fine-tuned
+by PPO) from an experiment config; with ``policy.residual`` the agent learns a residual on a classical
+controller (``agents.residual``).
 
 A run directory ``<output_dir>/<name>-<timestamp>/`` (``agents.io.new_run_dir``) holds the resolved config
 (``config.yaml``, fully expanded: no ``base:``), TensorBoard logs (``tb/``), periodic checkpoints
@@ -28,19 +30,25 @@ from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 from agents.callbacks import EvaluationCallback, ManifestCheckpointCallback
 from agents.config import ExperimentConfig, load, parse
 from agents.config_files import read_yaml
-from agents.features import ObservationSubset, OddActorCriticPolicy, OddSACPolicy, observation_indices
+from agents import imitation
+from agents.features import OddActorCriticPolicy, OddSACPolicy, features_extractor
 from agents.io import (CHECKPOINTS, discard_partial_writes, new_run_dir, read_checkpoint, save_checkpoint, save_model,
                        write_atomic, write_atomic_text)
+from agents.residual import ResidualVecEnv, zero_action_head
 from agents.vec_env import FleetVecEnv
 
-ALGORITHMS = {"ppo": PPO, "sac": SAC}
+ALGORITHMS = {"ppo": PPO, "sac": SAC, "dagger": PPO}
+"""The stable-baselines3 model of each algorithm (DAgger trains a PPO policy's actor, which PPO can fine-tune)."""
 ACTIVATION = {"tanh": torch.nn.Tanh, "relu": torch.nn.ReLU, "elu": torch.nn.ELU}
 
 
 def make_env(config: ExperimentConfig):
     """The training VecEnv: the config's env on ``num_envs`` cars, monitored, normalised if asked (with the
     experiment's one gamma)."""
-    venv = VecMonitor(FleetVecEnv(config.env, config.num_envs, seed=config.seed, fidelity_mix=config.fidelity_mix))
+    venv = FleetVecEnv(config.env, config.num_envs, seed=config.seed, fidelity_mix=config.fidelity_mix)
+    if config.policy.residual is not None:
+        venv = ResidualVecEnv(venv, config.policy.residual)
+    venv = VecMonitor(venv)
     if config.vec_normalize_observation or config.vec_normalize_reward:
         venv = VecNormalize(venv, norm_obs=config.vec_normalize_observation, norm_reward=config.vec_normalize_reward,
                             gamma=config.env.gamma, clip_obs=1e6)
@@ -50,13 +58,16 @@ def make_env(config: ExperimentConfig):
 def make_model(config: ExperimentConfig, venv):
     policy_kwargs = {"net_arch": list(config.policy.net_arch), "activation_fn": ACTIVATION[config.policy.activation],
                      "log_std_init": config.policy.log_std_init}
-    indices = observation_indices(config.env, config.policy.observation)
-    if indices is not None:
-        policy_kwargs.update(features_extractor_class=ObservationSubset, features_extractor_kwargs={"indices": indices})
+    extractor = features_extractor(config.env, config.policy.observation, config.policy.preview_encoder)
+    if extractor is not None:
+        policy_kwargs.update(features_extractor_class=extractor[0], features_extractor_kwargs=extractor[1])
     cls = ALGORITHMS[config.algo.name]
-    policy = "MlpPolicy" if config.policy.actor_bias else {"ppo": OddActorCriticPolicy, "sac": OddSACPolicy}[config.algo.name]
-    return cls(policy, venv, seed=config.seed, device="cpu", verbose=0, policy_kwargs=policy_kwargs,
-               **config.algo.params)
+    policy = "MlpPolicy" if config.policy.actor_bias else {PPO: OddActorCriticPolicy, SAC: OddSACPolicy}[cls]
+    params = config.algo.ppo_params if config.algo.name == "dagger" else config.algo.params
+    model = cls(policy, venv, seed=config.seed, device="cpu", verbose=0, policy_kwargs=policy_kwargs, **params)
+    if config.policy.residual is not None:
+        zero_action_head(model)
+    return model
 
 
 def _raise_keyboard_interrupt(signum, frame):
@@ -87,7 +98,7 @@ def train(config: ExperimentConfig, run_dir: Path | None = None, resume: bool = 
                                     on_evaluation=on_evaluation)
     checkpoints = ManifestCheckpointCallback(run_dir, config.checkpoint_every_steps, config.num_envs)
     callbacks = CallbackList([checkpoints, evaluation])
-    remaining = config.total_timesteps - int(model.num_timesteps)
+    budget = config.total_timesteps + config.algo.finetune_steps
     if progress_bar is None:
         progress_bar = sys.stdout.isatty()
     # SIGINT too: a process started in the background by a non-interactive shell inherits SIGINT ignored, and
@@ -99,8 +110,13 @@ def train(config: ExperimentConfig, run_dir: Path | None = None, resume: bool = 
     start = time.perf_counter()
     start_steps = int(model.num_timesteps)
     try:
-        if remaining > 0:
-            with threadpool_limits(limits=1):  # small matrices: a second BLAS thread only contends (+45 % steps/s)
+        with threadpool_limits(limits=1):  # small matrices: a second BLAS thread only contends (+45 % steps/s)
+            go_on = True
+            if config.algo.name == "dagger" and model.num_timesteps < config.total_timesteps:
+                go_on = imitation.learn(model, config, run_dir, evaluation, log=log)
+                resume = True  # PPO's fine-tuning goes on from DAgger's step count
+            remaining = budget - int(model.num_timesteps) if go_on else 0
+            if remaining > 0:
                 model.learn(total_timesteps=remaining, callback=callbacks, reset_num_timesteps=not resume,
                             progress_bar=progress_bar)
     except KeyboardInterrupt:
@@ -120,7 +136,9 @@ def train(config: ExperimentConfig, run_dir: Path | None = None, resume: bool = 
     summary = {"steps": int(model.num_timesteps), "wall_time_s": elapsed,
                "env_steps_per_s": steps / elapsed if elapsed > 0 else float("nan"),
                "best_validation_iqm": evaluation.best_score, "validation_sha256": evaluation.split.sha256,
-               "stopped_early": int(model.num_timesteps) < config.total_timesteps}
+               "stopped_early": int(model.num_timesteps) < budget,
+               **({"teacher": imitation.NONLINEAR_TEACHER} if config.algo.name == "dagger"
+                  and (config.env.fidelity == "nonlinear" or "nonlinear" in (config.fidelity_mix or {})) else {})}
     write_atomic_text(run_dir / "summary.json", json.dumps(summary, indent=2))
     log(f"done: {summary['steps']} steps in {elapsed:.1f} s ({summary['env_steps_per_s']:.0f} env-steps/s); "
         f"best validation IQM {evaluation.best_score:.3f} (normalised score: 0 passive, 1 floor); run {run_dir}")

@@ -1,0 +1,14 @@
+# Residual PPO on preview LQR, driver out of the loop: the torque is preview LQR's plus the network's
+# (agents/residual.py), the network's output starts at zero, so the first policy is preview LQR itself.
+# The PPO settings are ppo_mixed_hands_off_preview.yaml's; aarb bench trains it on `full`.
+base: ppo_mixed_hands_off_preview.yaml
+algo:
+  learning_rate: 3.0e-4   # a residual is a correction: small steps keep the base's score while it learns
+policy:
+  residual: preview_lqr
+  preview_encoder: {kind: basis, size: 4}
+  observation: [roll, v_y, yaw_rate, yaw_rate_ref, yaw_rate_error_integral, lateral_deviation, heading,
+                steering_wheel_angle, steering_wheel_torque, previous_action, preview]
+total_timesteps: 1000000
+eval:
+  every_steps: 100000
