@@ -275,7 +275,8 @@ def _training_table(bench: Benchmark, summaries: list[dict]) -> str:
         lines.append(f"| {t.label} | {Path(t.source).name} | {env.driver} | {env.setup} | {t.seed} | {t.trained_on} | "
                      f"{s['steps']:,} | {s['wall_time_s']:.0f} | {s['env_steps_per_s']:,.0f} | "
                      f"{s['best_validation_iqm']:.3g} |")
-    return "\n".join(lines)
+    notes = [f"- `{t.name}`: {s['teacher']}." for t, s in zip(bench.trainings, summaries) if s.get("teacher")]
+    return "\n".join(lines + ([""] + notes if notes else []))
 
 
 def resolved_benchmark(bench_dir: Path) -> tuple[Benchmark, bool]:

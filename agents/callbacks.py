@@ -74,6 +74,40 @@ class ManifestCheckpointCallback(CheckpointCallback):
         return True
 
 
+def actor_parameters(model) -> list:
+    """The parameters of the policy's actor: PPO's actor network, action head and log-std (its features extractor,
+    shared with the critic, excluded), SAC's actor."""
+    policy = model.policy
+    if hasattr(policy, "actor"):
+        return list(policy.actor.parameters())
+    return [*policy.mlp_extractor.policy_net.parameters(), *policy.action_net.parameters(), policy.log_std]
+
+
+class CriticWarmup(BaseCallback):
+    """The actor frozen (no gradient, so the optimiser leaves it) until ``steps`` env steps, while the critic learns
+    the values of the policy training starts from: a residual's base controller, DAgger's imitation. Without it the
+    first policy updates follow an untrained critic's advantages and walk away from a good start (Johannink et al.,
+    ICRA 2019, train the critic first for that reason)."""
+
+    def __init__(self, steps: int):
+        super().__init__()
+        self.steps = int(steps)
+
+    def _freeze(self, frozen: bool) -> None:
+        for parameter in actor_parameters(self.model):
+            parameter.requires_grad_(not frozen)
+
+    def _on_training_start(self) -> None:
+        self._freeze(self.model.num_timesteps < self.steps)
+
+    def _on_rollout_end(self) -> None:
+        if self.model.num_timesteps >= self.steps:
+            self._freeze(False)
+
+    def _on_step(self) -> bool:
+        return True
+
+
 class EvaluationCallback(BaseCallback):
     """Every ``eval.every_steps`` env steps (and at the start and the end): the agent on the validation split (the
     best IQM's model and statistics saved to ``best/``) and on each monitoring scenario, logged with the

@@ -137,6 +137,9 @@ class ExperimentConfig:
     seed: int = 0
     output_dir: str = "runs"
     checkpoint_every_steps: int = 100_000
+    critic_warmup_steps: int = 0
+    """PPO/SAC: env steps at the start of training with the actor frozen, while the critic learns the values of the
+    policy it starts from (``agents.callbacks.CriticWarmup``; a residual's base, DAgger's imitation)."""
     eval: EvalConfig = field(default_factory=EvalConfig)
     source: str = "<dict>"
     fidelity_mix: dict | None = None
@@ -158,7 +161,7 @@ class ExperimentConfig:
             "num_envs": self.num_envs,
             "vec_normalize": {"observation": self.vec_normalize_observation, "reward": self.vec_normalize_reward},
             "total_timesteps": self.total_timesteps, "seed": self.seed, "output_dir": self.output_dir,
-            "checkpoint_every_steps": self.checkpoint_every_steps,
+            "checkpoint_every_steps": self.checkpoint_every_steps, "critic_warmup_steps": self.critic_warmup_steps,
             "eval": {"every_steps": self.eval.every_steps, "episodes": self.eval.episodes,
                      "scenarios": list(self.eval.scenarios), "baselines": list(self.eval.baselines),
                      "figure_scenario": self.eval.figure_scenario,
@@ -168,7 +171,7 @@ class ExperimentConfig:
 
 
 TOP_KEYS = ("name", "env", "algo", "policy", "num_envs", "vec_normalize", "total_timesteps", "seed", "output_dir",
-            "checkpoint_every_steps", "eval")
+            "checkpoint_every_steps", "critic_warmup_steps", "eval")
 
 
 class _Reader:
@@ -398,6 +401,7 @@ def parse(data: dict, source: str = "<dict>", default_name: str = "experiment") 
         seed=top.get("seed", int, 0, 0, 2**31 - 1),
         output_dir=top.get("output_dir", str, "runs"),
         checkpoint_every_steps=top.get("checkpoint_every_steps", int, 100_000, 1, 10**10),
+        critic_warmup_steps=top.get("critic_warmup_steps", int, 0, 0, 10**10),
         eval=EvalConfig(every_steps=evaluation.get("every_steps", int, 100_000, 1, 10**10),
                         episodes=evaluation.get("episodes", int, 1, 1, 1000),
                         scenarios=list(scenarios), baselines=list(names),

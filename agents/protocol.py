@@ -469,12 +469,14 @@ def learning_figure(curves: dict) -> bytes:
     grid = figure.subplots(2 * rows, cols, squeeze=False)
     for ax in grid.ravel():
         ax.set_visible(False)
+    labels = list(dict.fromkeys(label for title in titles for label in curves[title]))
+    colors = {label: f"C{i % 10}" for i, label in enumerate(labels)}  # one colour per label in every panel
     for n, title in enumerate(titles):
         ax, gap = grid[2 * (n // cols), n % cols], grid[2 * (n // cols) + 1, n % cols]
         ax.set_visible(True)
         gap.set_visible(True)
-        for i, (label, c) in enumerate(curves[title].items()):
-            steps, color = np.asarray(c["steps"]), f"C{i % 10}"
+        for label, c in curves[title].items():
+            steps, color = np.asarray(c["steps"]), colors[label]
             ax.plot(steps, c["iqm"], label=label, color=color, linewidth=1.4)
             ax.fill_between(steps, c["low"], c["high"], color=color, alpha=0.2, linewidth=0)
             left = lambda v: np.clip(1.0 - np.asarray(v, dtype=float), 1e-5, None)  # noqa: E731

@@ -27,7 +27,7 @@ from stable_baselines3.common.callbacks import CallbackList
 from stable_baselines3.common.logger import configure
 from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
-from agents.callbacks import EvaluationCallback, ManifestCheckpointCallback
+from agents.callbacks import CriticWarmup, EvaluationCallback, ManifestCheckpointCallback
 from agents.config import ExperimentConfig, load, parse
 from agents.config_files import read_yaml
 from agents import imitation
@@ -97,7 +97,8 @@ def train(config: ExperimentConfig, run_dir: Path | None = None, resume: bool = 
     evaluation = EvaluationCallback(config, run_dir, log=log, reference_cache=reference_cache,
                                     on_evaluation=on_evaluation)
     checkpoints = ManifestCheckpointCallback(run_dir, config.checkpoint_every_steps, config.num_envs)
-    callbacks = CallbackList([checkpoints, evaluation])
+    callbacks = CallbackList([checkpoints, evaluation] + ([CriticWarmup(config.critic_warmup_steps)]
+                                                          if config.critic_warmup_steps else []))
     budget = config.total_timesteps + config.algo.finetune_steps
     if progress_bar is None:
         progress_bar = sys.stdout.isatty()
@@ -136,9 +137,9 @@ def train(config: ExperimentConfig, run_dir: Path | None = None, resume: bool = 
     summary = {"steps": int(model.num_timesteps), "wall_time_s": elapsed,
                "env_steps_per_s": steps / elapsed if elapsed > 0 else float("nan"),
                "best_validation_iqm": evaluation.best_score, "validation_sha256": evaluation.split.sha256,
-               "stopped_early": int(model.num_timesteps) < budget,
-               **({"teacher": imitation.NONLINEAR_TEACHER} if config.algo.name == "dagger"
-                  and (config.env.fidelity == "nonlinear" or "nonlinear" in (config.fidelity_mix or {})) else {})}
+               "stopped_early": int(model.num_timesteps) < budget}
+    if config.algo.name == "dagger" and "nonlinear" in {config.env.fidelity, *(config.fidelity_mix or {})}:
+        summary["teacher"] = imitation.NONLINEAR_TEACHER
     write_atomic_text(run_dir / "summary.json", json.dumps(summary, indent=2))
     log(f"done: {summary['steps']} steps in {elapsed:.1f} s ({summary['env_steps_per_s']:.0f} env-steps/s); "
         f"best validation IQM {evaluation.best_score:.3f} (normalised score: 0 passive, 1 floor); run {run_dir}")

@@ -1,6 +1,7 @@
 """Imitation of the clairvoyant (DAgger), residual RL on the classical controllers, the preview encoder."""
 
 import copy
+import dataclasses
 import json
 
 import numpy as np
@@ -14,6 +15,7 @@ import baselines
 from aarb_env.metrics import run_episodes
 from aarb_env.vector import AARBVectorEnv
 from aarb_env.views import FleetView
+from agents.callbacks import CriticWarmup, actor_parameters
 from agents.config import ConfigError, load, parse
 from agents.features import PreviewEncoder, cosine_basis, features_extractor
 from agents.imitation import DATA, Teacher, actor_mean, fit
@@ -164,10 +166,10 @@ def test_the_residual_head_is_zeroed_for_sac_too():
 
 # --- DAgger --------------------------------------------------------------------------------------------------
 
-def test_the_teacher_gives_the_clairvoyants_action_where_the_limit_does_not_bind():
-    env = load("configs/dagger_preview_hands_off.yaml", ["env.kwargs.fidelity=full"]).env
-    import dataclasses
-    fleet_venv = FleetVecEnv(dataclasses.replace(env, scenario="bump"), 2, seed=0)
+@pytest.mark.parametrize("config_file", ["configs/dagger_preview_hands_off.yaml", "configs/dagger_preview_in_loop.yaml"])
+def test_the_teacher_gives_the_clairvoyants_action_where_the_limit_does_not_bind(config_file):
+    env = load(config_file, ["env.kwargs.fidelity=full"]).env
+    fleet_venv = FleetVecEnv(dataclasses.replace(env, scenario="double_bump"), 2, seed=0)
     teacher = Teacher(fleet_venv)
     clairvoyant = baselines.make("clairvoyant", FleetView(fleet_venv.fleet))
     assert teacher.exact
@@ -180,6 +182,12 @@ def test_the_teacher_gives_the_clairvoyants_action_where_the_limit_does_not_bind
         if step == 60:  # off the optimal path (car 1 drove half the torque): still the law of the state reached
             clairvoyant = baselines.make("clairvoyant", FleetView(fleet_venv.fleet))
     assert np.abs(label).max() > 1e-3
+
+
+def test_the_teacher_on_the_nonlinear_fidelity_is_not_exact():
+    env = load("configs/dagger_preview_in_loop.yaml", ["env.kwargs.fidelity=nonlinear"]).env
+    assert not Teacher(FleetVecEnv(env, 1)).exact
+    assert Teacher(FleetVecEnv(dataclasses.replace(env, fidelity="design"), 1)).exact
 
 
 def test_the_regression_fits_a_linear_teacher():
@@ -223,3 +231,18 @@ def test_a_dagger_run_validates_each_iteration_resumes_and_fine_tunes(tmp_path):
     summary = json.loads((run_dir / "summary.json").read_text())
     assert summary["steps"] == 656 and not summary["stopped_early"] and "teacher" not in summary
     assert isinstance(AgentPolicy.load(run_dir).model, PPO)  # the selected model loads as a PPO agent
+
+
+def test_the_critic_warmup_freezes_the_actor_and_then_lets_it_learn():
+    config = load("configs/residual_ppo_hands_off.yaml", ["num_envs=4", "algo.n_steps=32", "algo.batch_size=64",
+                                                           "algo.n_epochs=2", "critic_warmup_steps=200"])
+    model = make_model(config, make_env(config))
+    actor = [p.detach().clone() for p in actor_parameters(model)]
+    critic = model.policy.value_net.weight.detach().clone()
+    model.learn(128, callback=CriticWarmup(config.critic_warmup_steps))  # one rollout of 128 steps: frozen
+    assert all(torch.equal(a, p) for a, p in zip(actor, actor_parameters(model)))
+    assert not torch.equal(critic, model.policy.value_net.weight)
+    model.learn(256, callback=CriticWarmup(config.critic_warmup_steps), reset_num_timesteps=False)
+    assert not all(torch.equal(a, p) for a, p in zip(actor, actor_parameters(model)))
+    with pytest.raises(ConfigError, match=r"critic_warmup_steps: -1 is out of range"):
+        load("configs/residual_ppo_hands_off.yaml", ["critic_warmup_steps=-1"])
