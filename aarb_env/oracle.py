@@ -44,7 +44,8 @@ class Oracle:
 
     def solve(self, car: int, constrained: bool = True):
         """The optimal law of the car's current episode: ``torque(k, state)`` [N m] with ``state(car)``.
-        ``constrained=False`` (linear fidelities): the feedback law, unconstrained by the torque limit."""
+        ``constrained=False``: on the linear fidelities the feedback law, unconstrained by the torque limit (the
+        nonlinear fidelity's iLQR has no such variant and ignores it)."""
         fleet = self._fleet
         if not self.nonlinear:
             return EpisodeLQ(fleet, car, constrained=constrained)

@@ -69,19 +69,24 @@ class AgentTraining:
     seed: int = 0
 
     @property
+    def experiment(self):
+        """The validated experiment config (``agents.config.ExperimentConfig``)."""
+        return parse(copy.deepcopy(self.config), self.source)
+
+    @property
     def env(self) -> EnvConfig:
         """The env it trains on (resolved from the config)."""
-        return parse(copy.deepcopy(self.config), self.source).env
+        return self.experiment.env
 
     @property
     def residual(self) -> str | None:
         """The classical base its agent is a residual on (``policy.residual``), None for a plain agent."""
-        return parse(copy.deepcopy(self.config), self.source).policy.residual
+        return self.experiment.policy.residual
 
     @property
     def trained_on(self) -> str:
         """The fidelity it trains on, or its mix of fidelities (``env.fidelity_mix``) with their shares."""
-        config = parse(copy.deepcopy(self.config), self.source)
+        config = self.experiment
         if not config.fidelity_mix:
             return config.env.fidelity
         return " + ".join(f"{share:.0%} {name}" for name, share in config.fidelity_mix.items())

@@ -28,7 +28,6 @@ import math
 
 import numpy as np
 import torch
-from stable_baselines3.common.vec_env import VecEnvWrapper
 
 from aarb_env.oracle import Oracle
 from agents.io import save_checkpoint, write_atomic_bytes
@@ -37,13 +36,6 @@ DATA = "dagger/data.npz"
 """The aggregated observations and labels of a DAgger run, in its run directory."""
 NONLINEAR_TEACHER = ("the nonlinear fidelity's clairvoyant is an iterative LQR from the full linear twin's law: "
                      "locally optimal, not an exact floor, so the imitation's labels are not exact either")
-
-
-def fleet_env(venv):
-    """The ``FleetVecEnv`` under SB3's wrappers."""
-    while isinstance(venv, VecEnvWrapper):
-        venv = venv.venv
-    return venv
 
 
 class Teacher:
@@ -69,7 +61,7 @@ class Teacher:
             for i in range(fleet.num_cars):
                 car = cars.start + i
                 if self.laws[car] is None:
-                    self.laws[car] = oracle.solve(i, constrained=False) if not oracle.nonlinear else oracle.solve(i)
+                    self.laws[car] = oracle.solve(i, constrained=False)  # nonlinear: the iLQR, flag unused
                 torque = self.laws[car].torque(oracle.step_index(i), oracle.state(i))
                 out[car, 0] = torque / fleet.max_torque[i]
         return np.clip(out, -1.0, 1.0)
@@ -81,7 +73,7 @@ def actor_mean(policy, obs: torch.Tensor) -> torch.Tensor:
     return policy.action_net(policy.mlp_extractor.forward_actor(features))
 
 
-def actor_parameters(policy) -> list:
+def actor_mean_parameters(policy) -> list:
     """The parameters the actor's mean depends on (the critic's head and the log-std excluded)."""
     modules = [policy.pi_features_extractor, policy.mlp_extractor.policy_net, policy.action_net]
     return [p for m in modules for p in m.parameters()]
@@ -91,7 +83,7 @@ def fit(policy, observations: np.ndarray, labels: np.ndarray, epochs: int, batch
         rng: np.random.Generator) -> float:
     """Fit the actor mean to ``labels`` (N, 1) at ``observations`` by minibatch least squares; the last
     epoch's mean squared error (normalised torque^2)."""
-    parameters = actor_parameters(policy)
+    parameters = actor_mean_parameters(policy)
     optimiser = torch.optim.Adam(parameters, lr=learning_rate)
     x = torch.as_tensor(observations, dtype=torch.float32)
     y = torch.as_tensor(labels, dtype=torch.float32)
@@ -134,7 +126,7 @@ def learn(model, config, run_dir, evaluation, log=print) -> bool:
     ``evaluation``: the run's ``EvaluationCallback`` (validates and selects after each iteration). False when
     the evaluation stopped the training (early stopping, a sweep's pruner)."""
     venv = model.get_env()
-    teacher = Teacher(fleet_env(venv))
+    teacher = Teacher(venv.unwrapped)  # the FleetVecEnv under SB3's wrappers
     if not teacher.exact:
         log(f"warning: {NONLINEAR_TEACHER}")
     p = config.algo.params
