@@ -7,7 +7,7 @@ TORCH_SPEC ?= torch==2.13.0
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: venv test test-fast test-postgres mutate wheel-check bench bench-quick clean
+.PHONY: venv lint test test-fast test-postgres mutate wheel-check bench bench-quick clean
 
 venv: $(STAMP)
 
@@ -17,6 +17,10 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m pip install "$(TORCH_SPEC)"
 	$(BIN)/python -m pip install -e '.[dev]'
 	touch $(STAMP)
+
+# ruff: pycodestyle, pyflakes, isort, bugbear, pyupgrade (settings in pyproject.toml [tool.ruff]).
+lint: $(STAMP)
+	$(BIN)/ruff check .
 
 test: $(STAMP)
 	$(BIN)/python -m pytest --cov=aarb_env --cov=baselines --cov=agents --cov-branch --cov-report=

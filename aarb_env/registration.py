@@ -21,5 +21,5 @@ def register_envs() -> None:
     for env_id, kwargs in ENV_IDS.items():
         if env_id in gymnasium.registry:
             continue
-        gymnasium.register(id=env_id, entry_point="aarb_env.env:AARBEnv",
-                           vector_entry_point="aarb_env.vector:AARBVectorEnv", kwargs=dict(kwargs))
+        gymnasium.register(id=env_id, entry_point="aarb_env.envs.env:AARBEnv",
+                           vector_entry_point="aarb_env.envs.vector:AARBVectorEnv", kwargs=dict(kwargs))

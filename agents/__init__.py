@@ -1,4 +1,9 @@
-"""Learning, evaluation and the ``aarb`` command line (torch and stable-baselines3 live here)."""
+"""Learning, evaluation and the ``aarb`` command line (torch and stable-baselines3 live here).
+
+Rooms, from the bottom up: the shared plumbing at the top level (``io``, ``errors``, ``pool``, ``envspec``,
+``algorithms``, ``controllers``), ``protocol`` (splits, scores, statistics, tables, figures, reports), ``config``
+(experiment configs and the shipped files), ``training``, ``evaluation``, ``bench``, ``scale_out`` (Optuna sweeps
+and the distributed benchmark), ``reproduce`` (the thesis's claims) and ``cli``."""
 
 from importlib.util import find_spec
 from pathlib import Path
@@ -16,3 +21,5 @@ def check_baselines_package() -> None:
                           "aarb-gym in a virtual environment of its own (python -m venv ...), or 'pip uninstall "
                           "baselines aarb-gym' there and reinstall aarb-gym")
 
+
+__all__ = ["check_baselines_package"]

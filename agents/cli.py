@@ -4,17 +4,16 @@ from __future__ import annotations
 
 import argparse
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
 
 import aarb_env
-from aarb_env.vehicle import KINEMATIC_SETUPS, KMH, VEHICLES
+from aarb_env.physics.vehicle import KINEMATIC_SETUPS, KMH, VEHICLES
 
 
 def _configs(args: argparse.Namespace) -> int:
-    from agents.shipped import description, shipped_dir, shipped_names
+    from agents.config.shipped import description, shipped_dir, shipped_names
 
     print(f"shipped configs ({shipped_dir()}); use a name where a file is asked, e.g. aarb train ppo_bump")
     width = max(len(name) for name in shipped_names())
@@ -24,7 +23,7 @@ def _configs(args: argparse.Namespace) -> int:
 
 
 def _scenarios(args: argparse.Namespace) -> int:
-    from aarb_env.scenarios import SCENARIOS, describe, make_scenario, mixed_table
+    from aarb_env.physics.scenarios import SCENARIOS, describe, make_scenario, mixed_table
 
     width = max(len(name) for name in SCENARIOS)
     for name in SCENARIOS:
@@ -36,8 +35,8 @@ def _scenarios(args: argparse.Namespace) -> int:
 
 
 def _plant(args: argparse.Namespace) -> int:
-    from aarb_env.plant import full_model, reduced_model, thesis_reference_model
-    from aarb_env.vehicle import preset
+    from aarb_env.physics.plant import full_model, reduced_model, thesis_reference_model
+    from aarb_env.physics.vehicle import preset
 
     params = preset(args.vehicle, args.setup)
     if args.model == "thesis":
@@ -60,8 +59,8 @@ def _plant(args: argparse.Namespace) -> int:
 
 
 def _train(args: argparse.Namespace) -> int:
-    from agents.config import ConfigError
-    from agents.train import resume, train_file
+    from agents.config.experiment import ConfigError
+    from agents.training.train import resume, train_file
 
     try:
         if args.resume:
@@ -69,7 +68,7 @@ def _train(args: argparse.Namespace) -> int:
         else:
             if args.config is None:
                 raise ConfigError("give a CONFIG file (or --resume RUN_DIR)")
-            from agents.shipped import resolve
+            from agents.config.shipped import resolve
             train_file(resolve(args.config), args.set, progress_bar=None)
     except (ConfigError, FileNotFoundError) as error:
         print(f"aarb train: error: {error}", file=sys.stderr)
@@ -80,24 +79,22 @@ def _train(args: argparse.Namespace) -> int:
 
 
 def _eval(args: argparse.Namespace) -> int:
-    from agents.config import ConfigError
-    from agents.evaluate import default_workers, evaluate
+    from agents.config.experiment import ConfigError
+    from agents.config.shipped import default_benchmark
+    from agents.evaluation.evaluate import default_workers
+    from agents.evaluation.policy_specs import parse_policies
+    from agents.evaluation.run import run_eval
+    from agents.evaluation.suite import load_suite, parse_suite
     from agents.io import new_run_dir
-    from agents.policy_spec import parse_policies
-    from agents.protocol import score_rows
-    from agents.splits import write_manifests
-    from agents.report import discrimination_line, protocol_text, summarize, write_report
-    from agents.results import write_results
-    from agents.shipped import default_benchmark
-    from agents.suite import load_suite, parse_suite
+    from agents.protocol.report import discrimination_line, protocol_text, summarize
 
     if args.quick and not args.stress:
         print("aarb eval: error: --quick goes with --stress", file=sys.stderr)
         return 2
     try:
-        from agents.shipped import resolve
+        from agents.config.shipped import resolve
         if args.stress:
-            from agents.stress import STRESS_SUITE
+            from agents.evaluation.stress import STRESS_SUITE
             suite = load_suite(resolve(args.suite, "suite")) if args.suite else STRESS_SUITE
         else:
             suite = load_suite(resolve(args.suite, "suite") if args.suite else default_benchmark())
@@ -111,33 +108,26 @@ def _eval(args: argparse.Namespace) -> int:
             suite = parse_suite({**suite.to_dict(), **flags}, "command line")
         specs = parse_policies(suite.policies)
         if args.stress:
-            from agents.stress import check_references
+            from agents.evaluation.stress import check_references
             check_references(suite)
     except (ConfigError, ValueError) as error:
         print(f"aarb eval: error: {error}", file=sys.stderr)
         return 2
     out_dir = Path(args.out_dir) if args.out_dir else new_run_dir("runs", "stress" if args.stress else "eval")
     if args.stress:
-        from agents.stress import run, write
+        from agents.evaluation.stress import run, write
         try:
             result = run(suite, specs, quick=args.quick, workers=args.workers or default_workers())
         except KeyboardInterrupt:
             return 130
         print(f"stress report: {write(out_dir, result)} ({result['seconds']:.0f} s)")
         return 0
-    start = time.perf_counter()
     try:
-        rows, series = evaluate(suite, specs, workers=args.workers or default_workers(), cache_dir=out_dir / "cells")
+        report, rows = run_eval(suite, specs, out_dir, workers=args.workers or default_workers())
     except KeyboardInterrupt:
         print(f"aarb eval: interrupted; the finished cells are kept in {out_dir / 'cells'}: run the same command "
               f"with --out-dir {out_dir} to continue", file=sys.stderr)
         return 130
-    rows = score_rows(rows)
-    manifests = suite.manifests()
-    write_manifests(out_dir, manifests)
-    write_results(out_dir, suite, specs, rows, series, meta={"wall_time_s": time.perf_counter() - start,
-                                                             "splits": {n: m["sha256"] for n, m in manifests.items()}})
-    report = write_report(out_dir, rows, series, suite)
     print(protocol_text(rows))
     print(discrimination_line(summarize(rows)))
     print(f"report: {report}")
@@ -149,16 +139,16 @@ def _bench(args: argparse.Namespace) -> int:
         if not (args.worker or args.report or args.status):
             print("aarb bench: error: --storage goes with --worker, --report or --status", file=sys.stderr)
             return 2
-        from agents.bench_jobs import main_args as distributed
+        from agents.scale_out.jobs import main_args as distributed
 
         return distributed(args)
-    from agents.bench import main_args
+    from agents.bench.benchmark import main_args
 
     return main_args(args)
 
 
 def _sweep(args: argparse.Namespace) -> int:
-    from agents.sweep import main_args
+    from agents.scale_out.sweep import main_args
 
     return main_args(args)
 
@@ -187,7 +177,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"aarb-gym {aarb_env.__version__}")
     commands = parser.add_subparsers(dest="command", metavar="COMMAND")
 
-    plant = commands.add_parser("plant", help="print the roll-yaw plant (state-space model) or compare it to the thesis",
+    plant = commands.add_parser("plant",
+                                help="print the roll-yaw plant (state-space model) or compare it to the thesis",
                                 description="Print a roll-yaw state-space model built from vehicle parameters.")
     plant.add_argument("--vehicle", default="sedan", choices=VEHICLES)
     plant.add_argument("--setup", default="setup1", choices=sorted(KINEMATIC_SETUPS))
@@ -235,7 +226,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     train = commands.add_parser("train", help="train PPO or SAC from a YAML config (a file or a shipped name)",
                                 description="Train an agent; Ctrl-C saves a checkpoint, --resume continues it.")
-    train.add_argument("config", nargs="?", help="the experiment's YAML file or a shipped config's name (aarb configs), e.g. ppo_mixed_hands_off")
+    train.add_argument("config", nargs="?", help="the experiment's YAML file or a shipped config's name "
+                                                 "(aarb configs), e.g. ppo_mixed_hands_off")
     train.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE",
                        help="override a config value (parsed as YAML), e.g. --set algo.learning_rate=1e-4")
     train.add_argument("--resume", metavar="RUN_DIR", help="continue the run in RUN_DIR from its newest checkpoint")

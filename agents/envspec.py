@@ -7,8 +7,8 @@ from __future__ import annotations
 
 import dataclasses
 
-from aarb_env.config import EnvConfig, make_config
-from aarb_env.env import AARBEnv
+from aarb_env.envs.env import AARBEnv
+from aarb_env.episode.config import EnvConfig, make_config
 from aarb_env.registration import ENV_IDS
 
 

@@ -26,7 +26,7 @@ PREFIX = "model"
 
 # --- atomic writes ----------------------------------------------------------------------------------------
 
-def write_atomic(path: "str | Path", write) -> None:
+def write_atomic(path: str | Path, write) -> None:
     """Call ``write(tmp_path)``, flush the file to disk and rename it onto ``path``; on any error (or Ctrl-C)
     the temporary file is removed and ``path`` keeps its old content."""
     path = Path(path)
@@ -42,15 +42,15 @@ def write_atomic(path: "str | Path", write) -> None:
         raise
 
 
-def write_atomic_bytes(path: "str | Path", data: bytes) -> None:
+def write_atomic_bytes(path: str | Path, data: bytes) -> None:
     write_atomic(path, lambda tmp: tmp.write_bytes(data))
 
 
-def write_atomic_text(path: "str | Path", text: str) -> None:
+def write_atomic_text(path: str | Path, text: str) -> None:
     write_atomic(path, lambda tmp: tmp.write_text(text))
 
 
-def save_model(model, path: "str | Path") -> None:
+def save_model(model, path: str | Path) -> None:
     """``model.save`` (a stable-baselines3 .zip) to ``path``, atomically."""
     def write(tmp: Path) -> None:
         with open(tmp, "wb") as handle:
@@ -58,7 +58,7 @@ def save_model(model, path: "str | Path") -> None:
     write_atomic(path, write)
 
 
-def discard_partial_writes(folder: "str | Path") -> list[Path]:
+def discard_partial_writes(folder: str | Path) -> list[Path]:
     """Delete the temporary files a killed process left in ``folder`` (only one process writes a run
     directory); returns them."""
     folder = Path(folder)
@@ -70,7 +70,7 @@ def discard_partial_writes(folder: "str | Path") -> list[Path]:
 
 # --- run directories --------------------------------------------------------------------------------------
 
-def new_run_dir(root: "str | Path", name: str, tag: str = "") -> Path:
+def new_run_dir(root: str | Path, name: str, tag: str = "") -> Path:
     """Create and return ``root/<name>-<YYYYmmdd-HHMMSS>[-<tag>]``, with ``-2``, ``-3``, ... appended when
     that name is taken (created exclusively: two processes never get the same directory)."""
     if not name or "/" in name:
@@ -105,7 +105,7 @@ def checkpoint_file(folder: Path, kind: str, steps: int, extension: str) -> Path
     return Path(folder) / f"{PREFIX}_{kind}{int(steps)}_steps.{extension}"
 
 
-def save_checkpoint(model, run_dir: "str | Path") -> Checkpoint:
+def save_checkpoint(model, run_dir: str | Path) -> Checkpoint:
     """Model (with optimiser state), VecNormalize statistics and replay buffer (when the model has them),
     each atomically, then the manifest naming them. Older checkpoints' replay buffers (large, needed only to
     resume) are deleted once the new manifest is in place; their models stay."""
@@ -134,7 +134,7 @@ def save_checkpoint(model, run_dir: "str | Path") -> Checkpoint:
     return read_checkpoint(run_dir)
 
 
-def read_checkpoint(run_dir: "str | Path") -> Checkpoint:
+def read_checkpoint(run_dir: str | Path) -> Checkpoint:
     """The checkpoint ``checkpoints/latest.json`` names. FileNotFoundError without a manifest; ValueError
     when the manifest is unreadable or names a file that is missing."""
     manifest = Path(run_dir) / CHECKPOINTS / MANIFEST
@@ -158,7 +158,7 @@ SELECTION = "selection.json"
 """In a run's ``best/``: the split the best model was chosen on (its hash), the step and the validation IQM."""
 
 
-def read_selection(run_dir: "str | Path") -> dict | None:
+def read_selection(run_dir: str | Path) -> dict | None:
     """``best/selection.json`` of a run (None when there is none or it is unreadable)."""
     try:
         return json.loads((Path(run_dir) / "best" / SELECTION).read_text())

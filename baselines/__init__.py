@@ -14,8 +14,9 @@ from baselines.lqr import LQR
 from baselines.passive import Passive
 from baselines.preview_lqr import PreviewLQR
 
-POLICIES: dict[str, type[Policy]] = {"passive": Passive, "lqr": LQR, "lqi": LQI, "hinf": HInf, "preview_lqr": PreviewLQR,
-                                  "clairvoyant": Clairvoyant, "lqg": LQG, "lpv_lqr": LPVLQR}
+POLICIES: dict[str, type[Policy]] = {"passive": Passive, "lqr": LQR, "lqi": LQI, "hinf": HInf,
+                                     "preview_lqr": PreviewLQR, "clairvoyant": Clairvoyant, "lqg": LQG,
+                                     "lpv_lqr": LPVLQR}
 
 
 def make(name: str, env, **options) -> Policy:

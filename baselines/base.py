@@ -1,5 +1,5 @@
 """The one interface shared by classical controllers and learned agents. A controller is designed from
-the env's ``DesignSpec`` (``aarb_env.design``: options, vehicle, control period, torque limit, cost weights,
+the env's ``DesignSpec`` (``aarb_env.envs.design``: options, vehicle, control period, torque limit, cost weights,
 observation map, design model): ``Policy(env)`` reads ``env.unwrapped.design_spec``, ``Policy(spec)`` takes one.
 
 ``predict(obs, state=None, episode_start=None, deterministic=True) -> (action, state)`` is the
@@ -11,8 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from aarb_env import plant as plant_models
-from aarb_env.design import DesignSpec
+from aarb_env.envs.design import DesignSpec
+from aarb_env.physics import plant as plant_models
 
 
 class Policy:
@@ -20,7 +20,7 @@ class Policy:
 
     name = "policy"
 
-    def __init__(self, env: "DesignSpec | object"):
+    def __init__(self, env: DesignSpec | object):
         spec = env if isinstance(env, DesignSpec) else getattr(getattr(env, "unwrapped", env), "design_spec", None)
         if not isinstance(spec, DesignSpec):
             raise TypeError(f"{self.name}: expected an AARB env or a DesignSpec, got {type(env).__name__}")

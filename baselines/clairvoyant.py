@@ -1,9 +1,10 @@
 """The clairvoyant optimum: it knows the whole episode's road, wind and manoeuvre in advance and applies
-the finite-horizon LQ law that minimises the env's own cost (``aarb_env.optimal``). On the design and
+the finite-horizon LQ law that minimises the env's own cost (``aarb_env.optimal.lq``). On the design and
 full fidelities its cost is the floor for every policy on the same episode (while the torque limit does
 not bind); every score is reported as a ratio to it. It reads the episode and the exact state through the env's
-oracle hook (``aarb_env.oracle``: it is an oracle, not a controller one could build). On the nonlinear fidelity it starts from the law of the full linear
-twin and improves it by iterative LQR on the nonlinear plant itself (``aarb_env.optimal_nonlinear``):
+oracle hook (``aarb_env.optimal.oracle``: it is an oracle, not a controller one could build). \
+On the nonlinear fidelity it starts from the law of the full linear
+twin and improves it by iterative LQR on the nonlinear plant itself (``aarb_env.optimal.ilqr``):
 a locally optimal, strong reference there, not a proven bound.
 """
 

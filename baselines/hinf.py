@@ -18,7 +18,7 @@ at the env's speed, torque input) and its disturbance model G_d (road heights, s
 
 with x = G u_p + G_d [W_d d_road; W_s d_steer]. Each road input drives a wheel's road height h = W_d d
 together with its exact road rate s h (both are inputs of the reduced model, eqs. 2.37-2.38) and the
-lateral gravity of the road's cross slope (``aarb_env.roads.lateral_gravity``, linearised). The steer
+lateral gravity of the road's cross slope (``aarb_env.physics.roads.lateral_gravity``, linearised). The steer
 input drives both front wheels (the env's steering system steers the front axle; the rear does not steer).
 The thesis's sign convention (v = r - x) is flipped to y = x - r; the H-infinity problem is the same.
 
@@ -32,7 +32,7 @@ hinfsyn's assumption A3 excludes unless that integrator is weighted too. Observa
 ``REDUCED_STATES`` and ``yaw_rate_ref``.
 
 Scaling (hinfsyn's numerics; torque ~1e3 N m against angles ~1e-2 rad): every plant signal is expressed
-in nominal units - the states divided by the env's observation scales (``aarb_env.config.OBSERVATION_SCALES``:
+in nominal units - the states divided by the env's observation scales (``aarb_env.episode.config.OBSERVATION_SCALES``:
 1 deg roll, 1 deg/s yaw rate, 1 cm heave, ...), the torque by the maximum torque ``max_torque_nm`` (u = 1
 is full torque, so y_delta = u and z_u are fractions of it), the reference by 1 deg/s. The weights below
 are stated in those units.
@@ -106,10 +106,10 @@ import numpy as np
 import slycot
 from threadpoolctl import threadpool_limits
 
-from aarb_env import plant as plant_models
-from aarb_env.config import OBSERVATION_SCALES
-from aarb_env.plant import REDUCED_STATES
-from aarb_env.units import DEG
+from aarb_env.episode.config import OBSERVATION_SCALES
+from aarb_env.physics import plant as plant_models
+from aarb_env.physics.plant import REDUCED_STATES
+from aarb_env.physics.units import DEG
 from baselines.base import Policy, design_model, thesis_tuning
 from baselines.lqr import check_scale
 
@@ -211,18 +211,18 @@ def generalised_plant(policy: Policy, weighted_state: str, k: float, a: float) -
                                 name="P")
 
 
-def _sb10ad(P: control.StateSpace, gamma: float):
+def sb10ad_controller(P: control.StateSpace, gamma: float):
     """SB10AD's central controller for ||F_l(P, K)|| < gamma (raises if gamma is not achievable)."""
     out = slycot.sb10ad(P.nstates, P.ninputs, P.noutputs, _N_CON, _N_MEAS, gamma, P.A, P.B, P.C, P.D, job=4)
     return control.ss(*out[1:5])
 
 
-def _bisect(P: control.StateSpace, rtol: float = 1e-3) -> float:
+def minimal_gamma(P: control.StateSpace, rtol: float = 1e-3) -> float:
     """The smallest gamma SB10AD (job=4) achieves, by bisection to a relative ``rtol``."""
     low, high = 0.0, 1.0
     while True:
         try:
-            _sb10ad(P, high)
+            sb10ad_controller(P, high)
             break
         except slycot.exceptions.SlycotError:
             low, high = high, 10.0 * high
@@ -231,7 +231,7 @@ def _bisect(P: control.StateSpace, rtol: float = 1e-3) -> float:
     while high - low > rtol * high:
         mid = 0.5 * (low + high)
         try:
-            _sb10ad(P, mid)
+            sb10ad_controller(P, mid)
             high = mid
         except slycot.exceptions.SlycotError:
             low = mid
@@ -254,11 +254,11 @@ def synthesise(P: control.StateSpace) -> tuple[control.StateSpace, float]:
     except (slycot.exceptions.SlycotError, ValueError, np.linalg.LinAlgError):
         pass
     if gamma_min is None:
-        gamma_min = _bisect(P)
+        gamma_min = minimal_gamma(P)
     margin = GAMMA_MARGIN
     while True:
         try:
-            return _sb10ad(P, margin * gamma_min), gamma_min
+            return sb10ad_controller(P, margin * gamma_min), gamma_min
         except slycot.exceptions.SlycotError:
             margin *= GAMMA_MARGIN
             if margin > 10.0:

@@ -1,8 +1,8 @@
 """A steady-state Kalman filter of the design model, fed by the env's sensors (the estimator of ``lqg``).
 
-Model. The reduced roll-yaw plant (thesis eq. 2.44, ``aarb_env.plant.reduced_model`` at the design speed
+Model. The reduced roll-yaw plant (thesis eq. 2.44, ``aarb_env.physics.plant.reduced_model`` at the design speed
 V) with two known inputs: the bar torque T [N m] (the controller's own command, held over the period) and
-the front road-wheel angle delta = steering-wheel angle / steering ratio [rad] (``aarb_env.assembly``),
+the front road-wheel angle delta = steering-wheel angle / steering ratio [rad] (``aarb_env.physics.assembly``),
 taken from the latest steering-angle sample. The road is unknown: four road-height states z_i [m], one per
 wheel, each a first-order (Ornstein-Uhlenbeck) process driven by white noise w_i,
 
@@ -39,9 +39,9 @@ import control
 import numpy as np
 import scipy.linalg
 
-from aarb_env import sensors as sensor_models
-from aarb_env.plant import REDUCED_STATES, ROAD_INPUTS, ROAD_RATE_INPUTS, reduced_model
-from aarb_env.vehicle import WHEELS, VehicleParams
+from aarb_env.episode import sensors as sensor_models
+from aarb_env.physics.plant import REDUCED_STATES, ROAD_INPUTS, ROAD_RATE_INPUTS, reduced_model
+from aarb_env.physics.vehicle import WHEELS, VehicleParams
 
 ROAD_REFERENCE_WAVENUMBER = 0.1
 """n_0 of ISO 8608 [cycle/m]."""

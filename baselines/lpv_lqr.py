@@ -1,7 +1,7 @@
 """Speed-scheduled LQR, a linear-parameter-varying (LPV) controller with the forward speed as its parameter
 (the thesis's future work, 6.2.2: "the controller ... assumes constant vehicle speed"). Gain scheduling by
 interpolation between point designs (Rugh & Shamma 2000, "Research on gain scheduling", Automatica 36(10)):
-LQR gains designed on the design model at each of ``DESIGN_SPEEDS_KMH`` (``aarb_env.plant.reduced_model``
+LQR gains designed on the design model at each of ``DESIGN_SPEEDS_KMH`` (``aarb_env.physics.plant.reduced_model``
 at that speed, ``lqr``'s weights and options; with the lane states of ``baselines.base.with_lane`` at that
 speed when the reward prices them), interpolated linearly, entry by entry, in the measured speed and held
 beyond the grid's ends. At a design speed the gain is that speed's LQR gain.
@@ -16,9 +16,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from aarb_env.plant import reduced_model
-from aarb_env.units import KMH
-from aarb_env.vehicle import WHEELS
+from aarb_env.physics.plant import reduced_model
+from aarb_env.physics.units import KMH
+from aarb_env.physics.vehicle import WHEELS
 from baselines.lqg import LQG
 
 DESIGN_SPEEDS_KMH = (60.0, 80.0, 100.0, 120.0, 140.0)

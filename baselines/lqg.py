@@ -3,7 +3,7 @@
 Optimal Control: Linear Quadratic Methods, 1990, ch. 8), the observer the thesis's future work asks for
 (6.2.2).
 
-Production sensors (``sensors="production"``, ``aarb_env.sensors``). The filter reads the IMU, the ride
+Production sensors (``sensors="production"``, ``aarb_env.episode.sensors``). The filter reads the IMU, the ride
 heights and the wheel speeds (``kalman.production_channels``), each with its latency and datasheet noise;
 the steering-angle sensor gives its road-wheel-angle input and the camera's request is the yaw-rate
 reference. The steering torque and the bar's torque sensor are not used: the design model has no steering
@@ -39,8 +39,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from aarb_env import sensors as sensor_models
-from aarb_env.plant import REDUCED_STATES
+from aarb_env.episode import sensors as sensor_models
+from aarb_env.physics.plant import REDUCED_STATES
 from baselines.base import Policy, design_model
 from baselines.kalman import DesignModel, KalmanFilter, production_channels, state_channels
 from baselines.lqi import lqi_design

@@ -15,7 +15,7 @@ from __future__ import annotations
 import control
 import numpy as np
 
-from aarb_env.plant import REDUCED_STATES
+from aarb_env.physics.plant import REDUCED_STATES
 from baselines.base import Policy, design_model
 from baselines.lqr import THESIS_R, check_scale, check_tuning, reward_weights, thesis_weights
 

@@ -1,7 +1,7 @@
 """LQR: state feedback on the design model (thesis 3.1, eqs. 3.1-3.4), u = -K x, K from ``control.lqr``.
 
 Weights: by default the env's own reward weights mapped onto the design model's states (one source of
-truth: ``aarb_env.rewards.quadratic_weights``): roll -> Q_roll, yaw-rate error -> Q_yaw_rate, torque ->
+truth: ``aarb_env.episode.rewards.quadratic_weights``): roll -> Q_roll, yaw-rate error -> Q_yaw_rate, torque ->
 R; with lateral-deviation or heading terms the lane states are appended. Terms the design model cannot
 see (steering-wheel torque, torque rate) are left out. ``tuning="thesis"`` takes the thesis's tables
 3.3.1-3.3.6 (R = 0.001) for the env's driver mode and setup; ``weighting`` picks the roll- or the
@@ -17,8 +17,8 @@ from __future__ import annotations
 import control
 import numpy as np
 
-from aarb_env.plant import REDUCED_STATES
-from aarb_env.rewards import quadratic_weights
+from aarb_env.episode.rewards import quadratic_weights
+from aarb_env.physics.plant import REDUCED_STATES
 from baselines.base import Policy, design_model, thesis_tuning, with_lane
 
 # Thesis 3.3: Q diagonals over (z, z_dot, pitch, pitch_rate, roll, roll_rate, v_y, yaw_rate[, integral]).

@@ -18,7 +18,7 @@ exponential), so that
 ``road_hold="zoh"`` holds the heights over the period instead (E from the plain ZOH of the road inputs).
 
 Cost. The env's reward terms that the design model sees, with ``LQR``'s weights (``tuning="reward"``:
-roll, yaw-rate error, lane states on Q, torque on R, from ``aarb_env.rewards.quadratic_weights``; the
+roll, yaw-rate error, lane states on Q, torque on R, from ``aarb_env.episode.rewards.quadratic_weights``; the
 same Q and R are read from an ``LQR`` built on the env, so the two share one source;
 ``torque_weight_scale`` (the tuning knob) is passed to it: it multiplies R, in K and in the preview gains
 alike; 1 is the default design, > 1: a costlier torque, a softer controller). The env's step cost
@@ -77,9 +77,9 @@ import control
 import numpy as np
 import scipy.linalg
 
-from aarb_env.config import PREVIEW_POINTS
-from aarb_env.plant import GRAVITY_MPS2, ROAD_INPUTS, ROAD_RATE_INPUTS, reduced_model
-from aarb_env.roads import SIDES
+from aarb_env.episode.config import PREVIEW_POINTS
+from aarb_env.physics.plant import GRAVITY_MPS2, ROAD_INPUTS, ROAD_RATE_INPUTS, reduced_model
+from aarb_env.physics.roads import SIDES
 from baselines.base import Policy, design_model, with_lane
 from baselines.lqr import LQR, check_scale
 
@@ -142,7 +142,7 @@ class PreviewLQR(Policy):
         B_height, B_rate = np.zeros((n, 4)), np.zeros((n, 4))
         B_height[:n_plant] = sys.B[:, [col(name) for name in ROAD_INPUTS]]
         B_rate[:n_plant] = sys.B[:, [col(name) for name in ROAD_RATE_INPUTS]]
-        # the road's cross slope tilts gravity (aarb_env.roads.lateral_gravity, linearised)
+        # the road's cross slope tilts gravity (aarb_env.physics.roads.lateral_gravity, linearised)
         gravity_per_height = -GRAVITY_MPS2 / (2.0 * p.track_m) * np.array([1.0, -1.0, 1.0, -1.0])
         B_height[:n_plant] += np.outer(sys.B[:, col("lateral_gravity")], gravity_per_height)
         self.A, self.B, self.E = discretise(A, B, B_height, B_rate, self.dt, road_hold)
@@ -163,14 +163,14 @@ class PreviewLQR(Policy):
         self.preview_gains = gains
         self.tail_gain = solve @ power @ np.linalg.solve(np.eye(n) - Ac_T, self.P @ self.E[:, :4])
         self.memory_steps = self.horizon + 1  # W: the oldest sample still needed lies left of the rear wheel
-        self._coefficients = self._road_coefficients()
+        self._coefficients = self.road_coefficients()
         self._filters: dict[int, np.ndarray] = {}
         self._cache_transients = self.memory_steps ** 2 * 2 * PREVIEW_POINTS <= _CACHE_LIMIT
         self.reset()
 
     # --- the law as a filter of the stored previews -----------------------------------------------------
 
-    def _road_coefficients(self) -> np.ndarray:
+    def road_coefficients(self) -> np.ndarray:
         """c (4, H+1): u_ff = sum_wheel c[wheel] . z_wheel[0..H], from the preview gains, the chord rates
         and the held tail; wheel order (fl, fr, rl, rr), z_wheel[m] the wheel's road m steps from now."""
         H, c = self.horizon, np.zeros((4, self.horizon + 1))

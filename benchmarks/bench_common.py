@@ -14,15 +14,15 @@ THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"
 for _name in THREAD_VARIABLES:
     os.environ[_name] = "1"
 
-import json  # noqa: E402
-import platform  # noqa: E402
-import statistics  # noqa: E402
-import sys  # noqa: E402
-import tempfile  # noqa: E402
-import time  # noqa: E402
-from pathlib import Path  # noqa: E402
+import json
+import platform
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
 
-from threadpoolctl import threadpool_info, threadpool_limits  # noqa: E402
+from threadpoolctl import threadpool_info, threadpool_limits
 
 
 def single_thread():
@@ -105,7 +105,7 @@ def median(values) -> float:
     return float(statistics.median(values))
 
 
-def write_json(path: "str | Path", data) -> None:
+def write_json(path: str | Path, data) -> None:
     """Write ``data`` as JSON atomically: a temporary file in the same folder, fsynced, then renamed over ``path``."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)

@@ -1,6 +1,7 @@
 """Env speed, side by side in one process on one core: medians of repeats, ratios to anchors of the same run.
 
-    python benchmarks/env_speed.py [--quick] [--only scalar|vector|randomised] [--repeats R] [--sizes 64,1024] [--json PATH]
+    python benchmarks/env_speed.py [--quick] [--only scalar|vector|randomised] [--repeats R] [--sizes 64,1024] \
+[--json PATH]
 
 Absolute times on a shared machine vary (~3x from day to day): read the ratios, which divide by an anchor
 measured in the same run, its repeats interleaved with the measured env's.
@@ -29,17 +30,17 @@ single-core. The machine's load average is printed at start and end: a busy mach
 
 from __future__ import annotations
 
-import bench_common  # noqa: F401  (first: one thread for every pool, before numpy loads)
+import argparse
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
 
-import argparse  # noqa: E402
-import time  # noqa: E402
-from dataclasses import dataclass, field  # noqa: E402
-from typing import Callable  # noqa: E402
+import bench_common  # noqa: F401  (first: one thread for every pool, before numpy and torch load)
 
-import gymnasium as gym  # noqa: E402
-import numpy as np  # noqa: E402
-
-from bench_common import finish, header, load_average, median, single_thread  # noqa: E402
+# isort: split
+import gymnasium as gym
+import numpy as np
+from bench_common import finish, header, load_average, median, single_thread
 
 ENV_ID = "AARB/Bump-v0"
 FIDELITIES = ("design", "full", "nonlinear")
@@ -76,7 +77,7 @@ def episode_steps(fidelity: str) -> int:
 def startup() -> dict:
     """The first-use costs in this fresh process: import, and the first make + reset + step per fidelity."""
     start = time.perf_counter()
-    import aarb_env  # noqa: F401  (registers the IDs)
+    import aarb_env  # noqa: F401  (registers the env IDs)
     result = {"import_aarb_env_s": time.perf_counter() - start, "first_make_reset_step_s": {},
               "first_make_vec_reset_step_s": {}}
     for fidelity in FIDELITIES:
@@ -96,7 +97,8 @@ def startup() -> dict:
         envs.close()
     first = ", ".join(f"{f} {s:.2f} s" for f, s in result["first_make_reset_step_s"].items())
     first_vec = ", ".join(f"{f} {s:.2f} s" for f, s in result["first_make_vec_reset_step_s"].items())
-    result["text"] = (f"startup: import aarb_env {result['import_aarb_env_s']:.2f} s; first gym.make + reset + step: {first}; "
+    result["text"] = (f"startup: import aarb_env {result['import_aarb_env_s']:.2f} s; "
+                      f"first gym.make + reset + step: {first}; "
                       f"then make_vec (N = 64) + reset + step: {first_vec}")
     return result
 
@@ -118,7 +120,7 @@ def scalar_window(case: Case, seed: int) -> float:
 def run_scalar(repeats: int, quick: bool) -> list[dict]:
     steps = 300 if quick else 3000
     episodes = {"design": 1 if quick else 5, "full": 1 if quick else 5, "nonlinear": 0.25 if quick else 1}
-    zero = lambda env: np.zeros(env.action_space.shape, dtype=env.action_space.dtype)  # noqa: E731
+    zero = lambda env: np.zeros(env.action_space.shape, dtype=env.action_space.dtype)
     cases = [Case("CartPole-v1", lambda: gym.make("CartPole-v1"), lambda env: 0, steps, anchor=True),
              Case("Pendulum-v1", lambda: gym.make("Pendulum-v1"), zero, steps)]
     for fidelity in FIDELITIES:
@@ -190,7 +192,7 @@ def vector_steps(kind: str, n: int, length: int, quick: bool) -> int:
 
 
 def vector_cases(n: int, lengths: dict, quick: bool, sync: bool) -> list[Case]:
-    zeros = lambda envs: np.zeros(envs.action_space.shape, dtype=envs.action_space.dtype)  # noqa: E731
+    zeros = lambda envs: np.zeros(envs.action_space.shape, dtype=envs.action_space.dtype)
     cases = [Case("CartPoleVectorEnv",
                   lambda: gym.make_vec("CartPole-v1", num_envs=n, vectorization_mode="vector_entry_point"),
                   zeros, vector_steps("cartpole", n, 10**9, quick), anchor=True)]

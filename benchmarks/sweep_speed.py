@@ -2,7 +2,7 @@
 
     python benchmarks/sweep_speed.py [--trials N] [--steps S] [--workers 1 2 ...] [--json PATH]
 
-Each case is a fresh study on its own embedded journal (``agents.studies``) over the same trials: the shipped
+Each case is a fresh study on its own embedded journal (``agents.scale_out.studies``) over the same trials: the shipped
 ``ppo_mixed_in_loop`` config at S steps per trial, one seed, no pruning, and a learning rate drawn from
 [2.9e-4, 3.1e-4] (so that every trial costs the same and the cases differ only in their workers). Every
 worker is a separate ``aarb sweep`` process started as a user would, with one BLAS thread; the first creates
@@ -12,18 +12,19 @@ the study, the others join it. The speed-up is the one-worker time over the k-wo
 
 from __future__ import annotations
 
-import bench_common  # noqa: F401  (first: one thread for every pool)
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
 
-import argparse  # noqa: E402
-import json  # noqa: E402
-import os  # noqa: E402
-import subprocess  # noqa: E402
-import sys  # noqa: E402
-import tempfile  # noqa: E402
-import time  # noqa: E402
-from pathlib import Path  # noqa: E402
+import bench_common  # noqa: F401  (first: one thread for every pool, before numpy and torch load)
 
-from bench_common import load_average  # noqa: E402
+# isort: split
+from bench_common import load_average
 
 REPO = Path(__file__).resolve().parents[1]
 SPACE = """\

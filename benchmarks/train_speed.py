@@ -5,7 +5,7 @@
 PPO with the shipped config ``ppo_mixed_in_loop`` (AARB/Mixed-v0, driver in the loop; 64 cars, n_steps 256,
 batch 4096, 5 epochs), on the design model as shipped and on the nonlinear plant
 (``env.kwargs.fidelity=nonlinear``, as ``aarb bench`` trains it). The VecEnv and the model are the trainer's
-own (``agents.train.make_env`` / ``make_model``), with one torch thread and one BLAS thread as ``aarb train``
+own (``agents.training.train.make_env`` / ``make_model``), with one torch thread and one BLAS thread as ``aarb train``
 runs them; no evaluation callback. Each case warms up (one rollout: first resets, caches, torch's first
 passes) untimed, then ``model.learn`` runs K rollouts, timed; the repeats are interleaved across the cases
 (a drift in the machine's speed touches them alike) and the medians printed, with the ratio nonlinear / design.
@@ -22,19 +22,20 @@ on a shared machine vary ~3x from day to day: read the ratios).
 
 from __future__ import annotations
 
+import argparse
+import time
+from dataclasses import dataclass, field
+
 import bench_common  # noqa: F401  (first: one thread for every pool, before numpy and torch load)
 
-import argparse  # noqa: E402
-import time  # noqa: E402
-from dataclasses import dataclass, field  # noqa: E402
+# isort: split
+import torch
+from bench_common import finish, header, load_average, median, single_thread
+from stable_baselines3.common.vec_env import VecEnvWrapper
 
-import torch  # noqa: E402
-from stable_baselines3.common.vec_env import VecEnvWrapper  # noqa: E402
-
-from agents.config import load  # noqa: E402
-from agents.shipped import resolve  # noqa: E402
-from agents.train import make_env, make_model  # noqa: E402
-from bench_common import finish, header, load_average, median, single_thread  # noqa: E402
+from agents.config.experiment import load
+from agents.config.shipped import resolve
+from agents.training.train import make_env, make_model
 
 NONLINEAR = ["env.kwargs.fidelity=nonlinear"]
 
@@ -134,8 +135,8 @@ def main() -> None:
         parser.error("--repeats and --rollouts must be >= 1")
     load_start = load_average()
     started = time.perf_counter()
-    torch.set_num_threads(1)  # as agents.train.train
-    with single_thread():  # as agents.train.train (threadpool_limits(1) around model.learn)
+    torch.set_num_threads(1)  # as agents.training.train.train
+    with single_thread():  # as agents.training.train.train (threadpool_limits(1) around model.learn)
         cases = [Case("ppo", "design", "ppo_mixed_in_loop", []),
                  Case("ppo", "nonlinear", "ppo_mixed_in_loop", NONLINEAR)]
         if not args.no_sac:

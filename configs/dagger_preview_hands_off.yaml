@@ -1,4 +1,4 @@
-# Imitation of the clairvoyant optimum (DAgger with DART's action noise, agents/imitation.py), driver out of
+# Imitation of the clairvoyant optimum (DAgger with DART's action noise, agents/training/imitation.py), driver out of
 # the loop, seeing 1 s of road ahead. Trained on the mixed distribution of the design model; aarb bench trains
 # it on `full` (linear, as fast). The network is a PPO policy's actor, so `algo.finetune` can go on with PPO.
 name: dagger_preview_hands_off

@@ -1,4 +1,4 @@
-# Imitation of the clairvoyant optimum (DAgger, agents/imitation.py), lane-keeping driver in the loop, seeing
+# Imitation of the clairvoyant optimum (DAgger, agents/training/imitation.py), lane-keeping driver in the loop, seeing
 # 1 s of road ahead; the settings of dagger_preview_hands_off.yaml. On `nonlinear` the teacher is the iterative
 # LQR from the full linear twin's law (locally optimal, ~3 s per episode): allowed, and the run's log and
 # summary say so.

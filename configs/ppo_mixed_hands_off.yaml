@@ -5,7 +5,7 @@
 base: base_ppo.yaml
 env:
   id: AARB/Mixed-v0
-  # normalize_floor: passive cost + 0.001 per second as the normaliser (see aarb_env/fleet.py)
+  # normalize_floor: passive cost + 0.001 per second as the normaliser (see aarb_env/episode/fleet.py)
   kwargs: {driver: hands_off, normalize_floor: 0.001}
 algo:
   learning_rate: 1.0e-3     # hands-off signals are small (cm, 0.01 deg/s): 3e-4 grows the gains too slowly (51 vs 43 at 2 M steps); 2e-3 is unstable

@@ -7,7 +7,7 @@ base: base_ppo.yaml
 env:
   id: AARB/Mixed-v0
   # normalize_floor: the normaliser is the passive cost + 0.001 per second (a constant 10 % torque's cost),
-  # so that a small bump's cost is not amplified thousands of times (see aarb_env/fleet.py)
+  # so that a small bump's cost is not amplified thousands of times (see aarb_env/episode/fleet.py)
   kwargs: {normalize_floor: 0.001}
 policy:
   log_std_init: -3.0

@@ -1,5 +1,5 @@
 # Residual PPO on preview LQR, driver out of the loop: the torque is preview LQR's plus the network's
-# (agents/residual.py), the network's output starts at zero, so the first policy is preview LQR itself.
+# (agents/training/residual.py), the network's output starts at zero, so the first policy is preview LQR itself.
 # The PPO settings are ppo_mixed_hands_off_preview.yaml's; aarb bench trains it on `full`.
 base: ppo_mixed_hands_off_preview.yaml
 algo:

@@ -1,4 +1,4 @@
-# Residual PPO on preview LQR, lane-keeping driver in the loop, 1 s of road ahead (agents/residual.py). The
+# Residual PPO on preview LQR, lane-keeping driver in the loop, 1 s of road ahead (agents/training/residual.py). The
 # PPO settings are ppo_mixed_in_loop.yaml's; aarb bench trains it on `nonlinear`, where the linear base is
 # furthest from the floor.
 base: ppo_mixed_in_loop.yaml

@@ -1,4 +1,4 @@
-# Residual SAC on preview LQR, driver out of the loop (agents/residual.py); SAC's settings are
+# Residual SAC on preview LQR, driver out of the loop (agents/training/residual.py); SAC's settings are
 # sac_mixed_hands_off.yaml's. The actor's mean starts at zero: the first policy is preview LQR.
 base: sac_mixed_hands_off.yaml
 env:

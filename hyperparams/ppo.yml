@@ -5,7 +5,7 @@
 # env_kwargs holds the env's gamma (it prices an early termination as r_min / (1 - gamma)), equal to the
 # algorithm's gamma, and only those env settings that differ from the ID's defaults (aarb_env/registration.py).
 # If you pass --env-kwargs on the command line, it replaces this env_kwargs whole: repeat gamma there.
-# rl-zoo3 evaluates policy_kwargs in its own namespace (nn is torch.nn; importlib brings in agents.features).
+# rl-zoo3 evaluates policy_kwargs in its own namespace (nn is torch.nn; importlib brings in agents.training.features).
 # One entry per ID: the configs that train Mixed-v0 with other env settings (ppo_mixed_hands_off*.yaml,
 # ppo_production_*.yaml, ppo_robust_*.yaml) are not here; the robust ones' fidelity mix belongs to our batched
 # vector env and has no rl-zoo3 equivalent.
@@ -151,7 +151,7 @@ AARB/Gust-v0:
   env_kwargs: {gamma: 0.995}
 
 # configs/base_ppo.yaml + configs/ppo_mixed_in_loop.yaml: the network sees the slow entries of the observation
-# only (agents.features.ObservationSubset; indices 4, 6-14 of the env's 15: roll, v_y, yaw_rate, yaw_rate_ref,
+# only (agents.training.features.ObservationSubset; indices 4, 6-14 of the env's 15: roll, v_y, yaw_rate, yaw_rate_ref,
 # yaw_rate_error_integral, lateral_deviation, heading, steering_wheel_angle, steering_wheel_torque,
 # previous_action), the env still observes every state
 AARB/Mixed-v0:
@@ -170,5 +170,5 @@ AARB/Mixed-v0:
   max_grad_norm: 0.5
   use_sde: true
   sde_sample_freq: 8
-  policy_kwargs: "dict(net_arch=[64, 64], activation_fn=nn.Tanh, log_std_init=-3.0, features_extractor_class=importlib.import_module('agents.features').ObservationSubset, features_extractor_kwargs=dict(indices=[4, 6, 7, 8, 9, 10, 11, 12, 13, 14]))"
+  policy_kwargs: "dict(net_arch=[64, 64], activation_fn=nn.Tanh, log_std_init=-3.0, features_extractor_class=importlib.import_module('agents.training.features').ObservationSubset, features_extractor_kwargs=dict(indices=[4, 6, 7, 8, 9, 10, 11, 12, 13, 14]))"
   env_kwargs: {normalize_floor: 0.001, gamma: 0.995}

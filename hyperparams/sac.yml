@@ -9,9 +9,9 @@
 # from the ID's defaults (aarb_env/registration.py).
 # If you pass --env-kwargs on the command line, it replaces this env_kwargs whole: repeat gamma there
 # (sac_mixed_hands_off.yaml: --env-kwargs driver:"'hands_off'" normalize_floor:0.001 gamma:0.99).
-# rl-zoo3 evaluates policy_kwargs in its own namespace (nn is torch.nn; importlib brings in agents.features).
-# The policy has a bias-free actor (agents.features.OddSACPolicy) and sees the slow entries of the observation
-# only (agents.features.ObservationSubset; indices 4, 6-13 of the env's 15: roll, v_y, yaw_rate, yaw_rate_ref,
+# rl-zoo3 evaluates policy_kwargs in its own namespace (nn is torch.nn; importlib brings in agents.training.features).
+# The policy has a bias-free actor (agents.training.features.OddSACPolicy) and sees the slow entries of the observation
+# only (agents.training.features.ObservationSubset; indices 4, 6-13 of the env's 15: roll, v_y, yaw_rate, yaw_rate_ref,
 # yaw_rate_error_integral, lateral_deviation, heading, steering_wheel_angle, steering_wheel_torque); the env
 # still observes every state.
 
@@ -19,7 +19,7 @@
 AARB/Mixed-v0:
   n_envs: 8
   n_timesteps: !!float 4e4
-  policy: 'agents.features.OddSACPolicy'
+  policy: 'agents.training.features.OddSACPolicy'
   normalize: "dict(norm_obs=False, norm_reward=True)"
   learning_rate: !!float 3e-5
   buffer_size: 1000000
@@ -32,14 +32,14 @@ AARB/Mixed-v0:
   use_sde: true
   sde_sample_freq: -1
   ent_coef: 0.001
-  policy_kwargs: "dict(net_arch=[64, 64], activation_fn=nn.Tanh, log_std_init=-3.0, features_extractor_class=importlib.import_module('agents.features').ObservationSubset, features_extractor_kwargs=dict(indices=[4, 6, 7, 8, 9, 10, 11, 12, 13]))"
+  policy_kwargs: "dict(net_arch=[64, 64], activation_fn=nn.Tanh, log_std_init=-3.0, features_extractor_class=importlib.import_module('agents.training.features').ObservationSubset, features_extractor_kwargs=dict(indices=[4, 6, 7, 8, 9, 10, 11, 12, 13]))"
   env_kwargs: {normalize_floor: 0.001, gamma: 0.99}
 
 # configs/sac_mixed_in_loop.yaml's settings, untuned on bump
 AARB/Bump-v0:
   n_envs: 8
   n_timesteps: !!float 4e4
-  policy: 'agents.features.OddSACPolicy'
+  policy: 'agents.training.features.OddSACPolicy'
   normalize: "dict(norm_obs=False, norm_reward=True)"
   learning_rate: !!float 3e-5
   buffer_size: 1000000
@@ -52,14 +52,14 @@ AARB/Bump-v0:
   use_sde: true
   sde_sample_freq: -1
   ent_coef: 0.001
-  policy_kwargs: "dict(net_arch=[64, 64], activation_fn=nn.Tanh, log_std_init=-3.0, features_extractor_class=importlib.import_module('agents.features').ObservationSubset, features_extractor_kwargs=dict(indices=[4, 6, 7, 8, 9, 10, 11, 12, 13]))"
+  policy_kwargs: "dict(net_arch=[64, 64], activation_fn=nn.Tanh, log_std_init=-3.0, features_extractor_class=importlib.import_module('agents.training.features').ObservationSubset, features_extractor_kwargs=dict(indices=[4, 6, 7, 8, 9, 10, 11, 12, 13]))"
   env_kwargs: {gamma: 0.99}
 
 # configs/sac_mixed_in_loop.yaml's settings, untuned on double_bump
 AARB/DoubleBump-v0:
   n_envs: 8
   n_timesteps: !!float 4e4
-  policy: 'agents.features.OddSACPolicy'
+  policy: 'agents.training.features.OddSACPolicy'
   normalize: "dict(norm_obs=False, norm_reward=True)"
   learning_rate: !!float 3e-5
   buffer_size: 1000000
@@ -72,14 +72,14 @@ AARB/DoubleBump-v0:
   use_sde: true
   sde_sample_freq: -1
   ent_coef: 0.001
-  policy_kwargs: "dict(net_arch=[64, 64], activation_fn=nn.Tanh, log_std_init=-3.0, features_extractor_class=importlib.import_module('agents.features').ObservationSubset, features_extractor_kwargs=dict(indices=[4, 6, 7, 8, 9, 10, 11, 12, 13]))"
+  policy_kwargs: "dict(net_arch=[64, 64], activation_fn=nn.Tanh, log_std_init=-3.0, features_extractor_class=importlib.import_module('agents.training.features').ObservationSubset, features_extractor_kwargs=dict(indices=[4, 6, 7, 8, 9, 10, 11, 12, 13]))"
   env_kwargs: {gamma: 0.99}
 
 # configs/sac_mixed_in_loop.yaml's settings, untuned on bank
 AARB/Bank-v0:
   n_envs: 8
   n_timesteps: !!float 4e4
-  policy: 'agents.features.OddSACPolicy'
+  policy: 'agents.training.features.OddSACPolicy'
   normalize: "dict(norm_obs=False, norm_reward=True)"
   learning_rate: !!float 3e-5
   buffer_size: 1000000
@@ -92,14 +92,14 @@ AARB/Bank-v0:
   use_sde: true
   sde_sample_freq: -1
   ent_coef: 0.001
-  policy_kwargs: "dict(net_arch=[64, 64], activation_fn=nn.Tanh, log_std_init=-3.0, features_extractor_class=importlib.import_module('agents.features').ObservationSubset, features_extractor_kwargs=dict(indices=[4, 6, 7, 8, 9, 10, 11, 12, 13]))"
+  policy_kwargs: "dict(net_arch=[64, 64], activation_fn=nn.Tanh, log_std_init=-3.0, features_extractor_class=importlib.import_module('agents.training.features').ObservationSubset, features_extractor_kwargs=dict(indices=[4, 6, 7, 8, 9, 10, 11, 12, 13]))"
   env_kwargs: {gamma: 0.99}
 
 # configs/sac_mixed_in_loop.yaml's settings, untuned on crown
 AARB/Crown-v0:
   n_envs: 8
   n_timesteps: !!float 4e4
-  policy: 'agents.features.OddSACPolicy'
+  policy: 'agents.training.features.OddSACPolicy'
   normalize: "dict(norm_obs=False, norm_reward=True)"
   learning_rate: !!float 3e-5
   buffer_size: 1000000
@@ -112,14 +112,14 @@ AARB/Crown-v0:
   use_sde: true
   sde_sample_freq: -1
   ent_coef: 0.001
-  policy_kwargs: "dict(net_arch=[64, 64], activation_fn=nn.Tanh, log_std_init=-3.0, features_extractor_class=importlib.import_module('agents.features').ObservationSubset, features_extractor_kwargs=dict(indices=[4, 6, 7, 8, 9, 10, 11, 12, 13]))"
+  policy_kwargs: "dict(net_arch=[64, 64], activation_fn=nn.Tanh, log_std_init=-3.0, features_extractor_class=importlib.import_module('agents.training.features').ObservationSubset, features_extractor_kwargs=dict(indices=[4, 6, 7, 8, 9, 10, 11, 12, 13]))"
   env_kwargs: {gamma: 0.99}
 
 # configs/sac_mixed_in_loop.yaml's settings, untuned on corner
 AARB/Corner-v0:
   n_envs: 8
   n_timesteps: !!float 4e4
-  policy: 'agents.features.OddSACPolicy'
+  policy: 'agents.training.features.OddSACPolicy'
   normalize: "dict(norm_obs=False, norm_reward=True)"
   learning_rate: !!float 3e-5
   buffer_size: 1000000
@@ -132,14 +132,14 @@ AARB/Corner-v0:
   use_sde: true
   sde_sample_freq: -1
   ent_coef: 0.001
-  policy_kwargs: "dict(net_arch=[64, 64], activation_fn=nn.Tanh, log_std_init=-3.0, features_extractor_class=importlib.import_module('agents.features').ObservationSubset, features_extractor_kwargs=dict(indices=[4, 6, 7, 8, 9, 10, 11, 12, 13]))"
+  policy_kwargs: "dict(net_arch=[64, 64], activation_fn=nn.Tanh, log_std_init=-3.0, features_extractor_class=importlib.import_module('agents.training.features').ObservationSubset, features_extractor_kwargs=dict(indices=[4, 6, 7, 8, 9, 10, 11, 12, 13]))"
   env_kwargs: {gamma: 0.99}
 
 # configs/sac_mixed_in_loop.yaml's settings, untuned on rough_road
 AARB/RoughRoad-v0:
   n_envs: 8
   n_timesteps: !!float 4e4
-  policy: 'agents.features.OddSACPolicy'
+  policy: 'agents.training.features.OddSACPolicy'
   normalize: "dict(norm_obs=False, norm_reward=True)"
   learning_rate: !!float 3e-5
   buffer_size: 1000000
@@ -152,14 +152,14 @@ AARB/RoughRoad-v0:
   use_sde: true
   sde_sample_freq: -1
   ent_coef: 0.001
-  policy_kwargs: "dict(net_arch=[64, 64], activation_fn=nn.Tanh, log_std_init=-3.0, features_extractor_class=importlib.import_module('agents.features').ObservationSubset, features_extractor_kwargs=dict(indices=[4, 6, 7, 8, 9, 10, 11, 12, 13]))"
+  policy_kwargs: "dict(net_arch=[64, 64], activation_fn=nn.Tanh, log_std_init=-3.0, features_extractor_class=importlib.import_module('agents.training.features').ObservationSubset, features_extractor_kwargs=dict(indices=[4, 6, 7, 8, 9, 10, 11, 12, 13]))"
   env_kwargs: {gamma: 0.99}
 
 # configs/sac_mixed_in_loop.yaml's settings, untuned on gust
 AARB/Gust-v0:
   n_envs: 8
   n_timesteps: !!float 4e4
-  policy: 'agents.features.OddSACPolicy'
+  policy: 'agents.training.features.OddSACPolicy'
   normalize: "dict(norm_obs=False, norm_reward=True)"
   learning_rate: !!float 3e-5
   buffer_size: 1000000
@@ -172,5 +172,5 @@ AARB/Gust-v0:
   use_sde: true
   sde_sample_freq: -1
   ent_coef: 0.001
-  policy_kwargs: "dict(net_arch=[64, 64], activation_fn=nn.Tanh, log_std_init=-3.0, features_extractor_class=importlib.import_module('agents.features').ObservationSubset, features_extractor_kwargs=dict(indices=[4, 6, 7, 8, 9, 10, 11, 12, 13]))"
+  policy_kwargs: "dict(net_arch=[64, 64], activation_fn=nn.Tanh, log_std_init=-3.0, features_extractor_class=importlib.import_module('agents.training.features').ObservationSubset, features_extractor_kwargs=dict(indices=[4, 6, 7, 8, 9, 10, 11, 12, 13]))"
   env_kwargs: {gamma: 0.99}

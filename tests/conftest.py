@@ -6,7 +6,6 @@ import os
 from pathlib import Path
 
 import pytest
-
 from mutation import clear_caches, collecting_statistics, forking_for_mutmut, mutating, warm_kernels
 
 REPO_ROOT = Path(__file__).resolve().parents[1]

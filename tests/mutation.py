@@ -8,7 +8,7 @@ the shared fixtures are built per test (``scope=shared_scope``). A mutant's own 
 once (``tests/conftest.py``), then shares them: what its tests cache was built with the mutant.
 
 mutmut forks each mutant's run from a process that has collected the tests (``pytest --collect-only``). There
-the compiled kernels (``aarb_env.kernel``, not mutated) are loaded once (``warm_kernels``), so that no mutant's
+the compiled kernels (``aarb_env.kernel.linear``, not mutated) are loaded once (``warm_kernels``), so that no mutant's
 run loads them from numba's disk cache again (0.7 s for the linear fidelities, 1.5 s for the nonlinear one).
 """
 
@@ -30,7 +30,7 @@ def warm_kernels() -> None:
     """Load the compiled kernels of every fidelity into this process (one step of a two-car fleet each)."""
     import numpy as np
 
-    from aarb_env.vector import AARBVectorEnv
+    from aarb_env.envs.vector import AARBVectorEnv
 
     for fidelity in ("design", "full", "nonlinear"):
         venv = AARBVectorEnv(num_envs=2, fidelity=fidelity)
@@ -51,8 +51,8 @@ def shared_scope(fixture_name: str, config) -> str:
 
 def clear_caches() -> None:
     """Empty the process's caches of car models, designs, lanes and scenarios, and the test modules' ``_CACHE``."""
-    from aarb_env import car_model, simulator
-    from agents import splits
+    from aarb_env.physics import car_model, simulator
+    from agents.protocol import splits
     from baselines import hinf
 
     car_model.car_model.cache_clear()

@@ -12,8 +12,16 @@ from pathlib import Path
 
 import pytest
 
-from agents.io import (CHECKPOINTS, MANIFEST, discard_partial_writes, new_run_dir, read_checkpoint, save_checkpoint,
-                       write_atomic, write_atomic_text)
+from agents.io import (
+    CHECKPOINTS,
+    MANIFEST,
+    discard_partial_writes,
+    new_run_dir,
+    read_checkpoint,
+    save_checkpoint,
+    write_atomic,
+    write_atomic_text,
+)
 
 
 class FakeModel:

@@ -1,13 +1,24 @@
-"""The evaluation statistics (agents/aggregates.py, after Agarwal et al. 2021) against hand-computed cases,
+"""The evaluation statistics (agents/protocol/aggregates.py, after Agarwal et al. 2021) against hand-computed cases,
 the coverage of the stratified-bootstrap interval, and the errors on bad input."""
 
 import numpy as np
 import pytest
 from scipy.stats import trim_mean
 
-from agents.aggregates import (STATISTICS, Interval, aggregate, gap_ok, iqm, mean, median, normalised_score,
-                               optimality_gap, performance_profile, probability_of_improvement,
-                               stratified_bootstrap)
+from agents.protocol.aggregates import (
+    STATISTICS,
+    Interval,
+    aggregate,
+    gap_ok,
+    iqm,
+    mean,
+    median,
+    normalised_score,
+    optimality_gap,
+    performance_profile,
+    probability_of_improvement,
+    stratified_bootstrap,
+)
 
 
 def test_iqm_hand_cases():

@@ -6,11 +6,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
-from aarb_env import analysis, assembly, plant
-from aarb_env.driver import Driver
-from aarb_env.vehicle import preset
 from mutation import shared_scope
+
+from aarb_env import analysis
+from aarb_env.physics import assembly, plant
+from aarb_env.physics.driver import Driver
+from aarb_env.physics.vehicle import preset
 
 THESIS_TXT = Path(os.environ.get("AARB_THESIS_TXT", Path(__file__).resolve().parents[2] / "shared" / "thesis"
                                   / "000_04770ffa29ff0750.txt"))
@@ -124,8 +125,8 @@ def test_kc_cells_are_settled_by_the_check_time(report):
         sys = analysis.locked_wheel_system(car, car.speed_mps, **static)
         u = np.zeros(sys.ninputs)
         u[0] = 2000.0
-        run = solve_ivp(lambda t, x: sys.A @ x + sys.B @ u, (0.0, 3.0), np.zeros(sys.nstates), method="RK45",
-                        rtol=1e-9, atol=1e-12)
+        run = solve_ivp(lambda t, x, sys=sys, u=u: sys.A @ x + sys.B @ u, (0.0, 3.0), np.zeros(sys.nstates),
+                        method="RK45", rtol=1e-9, atol=1e-12)
         torque, yaw_rate = sys.C @ run.y[:, -1] + sys.D @ u
         assert torque == pytest.approx(table.value("steering_wheel_torque_nm", axis, axis), rel=1e-3), axis
         assert np.degrees(yaw_rate) == pytest.approx(table.value("yaw_rate_deg_per_s", axis, axis), rel=1e-3), axis

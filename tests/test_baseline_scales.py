@@ -4,12 +4,12 @@ design; bad scales are refused by name; ``baselines.make`` passes the knobs thro
 
 import control
 import numpy as np
-import scipy.linalg
 import pytest
+import scipy.linalg
 
 import baselines
-from aarb_env.env import AARBEnv
-from aarb_env.metrics import run_episode
+from aarb_env.envs.env import AARBEnv
+from aarb_env.envs.metrics import run_episode
 from baselines.base import design_model, with_lane
 from baselines.hinf import HInf, thesis_performance_weight
 from baselines.lqi import LQI

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-import aarb_env  # noqa: F401  (registers the IDs)
+import aarb_env
 import baselines
-from aarb_env.metrics import run_episode
+from aarb_env.envs.metrics import run_episode
 
 
 def test_lqr_gain_is_the_riccati_solution():
@@ -56,7 +56,7 @@ def test_reward_lqi_weights_are_the_rewards_and_its_torque_acts_on_the_yaw_rate_
     """Q from the reward's roll, yaw-rate-error and heading weights (the heading on the integral of the yaw-rate
     error); a reward without yaw terms takes the thesis's ratios 2e6/0.001 and 2e4/0.001 times its R. The torque
     is -K [x with the yaw rate minus its reference; the env's integral]."""
-    from aarb_env.rewards import quadratic_weights
+    from aarb_env.episode.rewards import quadratic_weights
     from baselines.base import design_model
     env = gym.make("AARB/Bump-v0", driver=driver)
     policy = baselines.make("lqi", env)
@@ -128,7 +128,7 @@ def test_clairvoyant_cost_is_the_floor(env_id, driver):
 
 
 def test_another_observation_set_works_or_fails_clearly():
-    shuffled = list(reversed(aarb_env.config.DEFAULT_OBSERVATION))
+    shuffled = list(reversed(aarb_env.episode.config.DEFAULT_OBSERVATION))
     a = gym.make("AARB/Bank-v0")
     b = gym.make("AARB/Bank-v0", observation=shuffled)
     pa, pb = baselines.make("lqi", a), baselines.make("lqi", b)
@@ -149,7 +149,8 @@ def test_make_rejects_unknown_names_and_options():
     env = gym.make("AARB/Bump-v0")
     with pytest.raises(ValueError, match=r"unknown baseline 'pid'; known: \['passive', 'lqr'"):
         baselines.make("pid", env)
-    with pytest.raises(ValueError, match=r"unknown option\(s\) \['gain'\] for 'lqr'; allowed: \['tuning', 'weighting', 'torque_weight_scale'\]"):
+    with pytest.raises(ValueError, match=r"unknown option\(s\) \['gain'\] for 'lqr'; "
+                                         r"allowed: \['tuning', 'weighting', 'torque_weight_scale'\]"):
         baselines.make("lqr", env, gain=3)
     with pytest.raises(ValueError, match=r"tuning='magic'; allowed: \['reward', 'thesis'\]"):
         baselines.make("lqr", env, tuning="magic")
@@ -184,8 +185,8 @@ def test_nonlinear_clairvoyant_improves_on_its_linear_twin_and_predicts_its_cost
 def test_the_clairvoyant_reads_through_the_wrappers_and_defaults_to_car_0():
     """Made on gym.make's wrapped env it finds the oracle under the wrappers, and drives the episode the native
     vector env's car 0 drives at the same cost; the planner's and the state's car default to 0."""
-    from aarb_env.optimal import EpisodeLQ, augmented_state
-    from aarb_env.vector import AARBVectorEnv
+    from aarb_env.envs.vector import AARBVectorEnv
+    from aarb_env.optimal.lq import EpisodeLQ, augmented_state
 
     env = gym.make("AARB/Mixed-v0", driver="hands_off")
     wrapped = run_episode(env, baselines.make("clairvoyant", env), seed=3)["cost"]

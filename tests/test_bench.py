@@ -8,8 +8,8 @@ import sys
 import pytest
 import yaml
 
-from agents.bench import load_benchmark, run_benchmark
-from agents.config import ConfigError
+from agents.bench.benchmark import load_benchmark, run_benchmark
+from agents.config.experiment import ConfigError
 
 
 @pytest.mark.integration
@@ -21,7 +21,8 @@ def test_quick_benchmark_runs_end_to_end_and_names_every_policy_and_cell(tmp_pat
     bench_dir = next(tmp_path.glob("bench-*-quick"))
     report = (bench_dir / "report.md").read_text()
     bench = load_benchmark("configs/benchmark.yaml", quick=True)
-    policies = list(bench.suite.policies) + [f"{n}_tuned" for n in bench.tune] + sorted({t.label for t in bench.trainings})
+    policies = (list(bench.suite.policies) + [f"{n}_tuned" for n in bench.tune]
+                + sorted({t.label for t in bench.trainings}))
     for cell in bench.suite.cells():
         assert f"### {cell.label}" in report
         assert (bench_dir / "figures" / f"{cell.slug}.png").is_file()
@@ -46,7 +47,7 @@ def test_quick_benchmark_runs_end_to_end_and_names_every_policy_and_cell(tmp_pat
     splits = json.loads((bench_dir / "splits.json").read_text())
     assert set(splits) == {"validation", "test_fixed", "test_heldout"} and results["splits"] == {
         name: m["sha256"] for name, m in splits.items()}
-    for name, manifest in splits.items():
+    for _name, manifest in splits.items():
         assert f"`{manifest['sha256'][:16]}`" in report
     for section in ("## Headline: the normalised score", "## Probability of improvement", "## Performance profiles",
                     "## Sample efficiency", "## Tuned baselines", "| lqr_tuned |"):
@@ -87,7 +88,8 @@ def _bench_file(tmp_path, **changes):
     ({"agents": [{"label": "ppo", "config": "nope.yaml"}]}, "nope.yaml: no such training config"),
     ({"agents": [{"label": "ppo", "config": "ppo_mixed_in_loop.yaml", "set": {"algo.n_stepz": 3}}]},
      "algo.n_stepz: unknown key"),
-    ({"agents": [{"label": "ppo", "config": "ppo_mixed_in_loop.yaml"}, {"label": "ppo", "config": "ppo_mixed_in_loop.yaml"}]},
+    ({"agents": [{"label": "ppo", "config": "ppo_mixed_in_loop.yaml"},
+                 {"label": "ppo", "config": "ppo_mixed_in_loop.yaml"}]},
      "trained twice for in_loop/setup1"),
 ])
 def test_bad_benchmark_files_name_the_key(tmp_path, changes, message):
@@ -98,5 +100,6 @@ def test_bad_benchmark_files_name_the_key(tmp_path, changes, message):
 def test_the_default_benchmark_trains_one_run_per_label_driver_setup_and_seed():
     bench = load_benchmark("configs/benchmark.yaml")
     names = [t.name for t in bench.trainings]
-    assert len(names) == len(set(names)) and "ppo_hands_off_setup1_s2" in names and "ppo_preview_hands_off_setup1_s0" in names
+    assert (len(names) == len(set(names)) and "ppo_hands_off_setup1_s2" in names
+            and "ppo_preview_hands_off_setup1_s0" in names)
     assert all(t.config["env"]["kwargs"]["setup"] in ("setup1", "setup2") for t in bench.trainings)

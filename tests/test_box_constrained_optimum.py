@@ -1,4 +1,4 @@
-"""The clairvoyant's torque-limited optimum (aarb_env.optimal.box_constrained_optimum, L-BFGS-B with adjoint
+"""The clairvoyant's torque-limited optimum (aarb_env.optimal.lq.box_constrained_optimum, L-BFGS-B with adjoint
 gradients) against an independent solve of the same programme: the episode stacked into one bounded linear least
 squares problem, solved by scipy.optimize.lsq_linear (bounded-variable least squares, exact for this size)."""
 
@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import scipy.optimize
 
-from aarb_env.optimal import box_constrained_optimum, riccati_backward
+from aarb_env.optimal.lq import box_constrained_optimum, riccati_backward
 
 
 def programme(seed: int, steps: int = 60, states: int = 6, terms: int = 3):

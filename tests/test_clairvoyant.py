@@ -5,11 +5,11 @@ errors it gives for what it cannot plan for."""
 import gymnasium as gym
 import numpy as np
 import pytest
-
-import aarb_env  # noqa: F401  (registers the IDs)
-import baselines
-from aarb_env.scenarios import make_scenario
 from test_invariants import replay_perturbed
+
+import aarb_env  # noqa: F401  (registers the env IDs)
+import baselines
+from aarb_env.physics.scenarios import make_scenario
 
 
 @pytest.mark.invariant

@@ -7,10 +7,10 @@ import pytest
 import yaml
 from stable_baselines3 import PPO, SAC
 
-from aarb_env.config import EnvConfig, make_config
-from agents.config import SB3_GAMMA, ConfigError, load, parse
-from agents.config_files import deep_merge, read_config
-from agents.shipped import is_base, shipped_dir, shipped_names
+from aarb_env.episode.config import EnvConfig, make_config
+from agents.config.experiment import SB3_GAMMA, ConfigError, load, parse
+from agents.config.files import deep_merge, read_config
+from agents.config.shipped import is_base, shipped_dir, shipped_names
 
 PPO_MIN = {"env": {"id": "AARB/Bump-v0"}, "algo": {"name": "ppo"}}
 
@@ -56,7 +56,8 @@ def test_a_missing_base_and_a_cycle_name_the_file(tmp_path):
         load(tmp_path / "orphan.yaml")
     _write(tmp_path / "a.yaml", {"base": "b.yaml"})
     _write(tmp_path / "b.yaml", {"base": "a.yaml"})
-    with pytest.raises(ConfigError, match=r"b\.yaml: base: 'a\.yaml' makes a cycle \(.*a\.yaml -> .*b\.yaml -> .*a\.yaml\)"):
+    with pytest.raises(ConfigError, match=r"b\.yaml: base: 'a\.yaml' makes a cycle "
+                                          r"\(.*a\.yaml -> .*b\.yaml -> .*a\.yaml\)"):
         load(tmp_path / "a.yaml")
     _write(tmp_path / "self.yaml", {"base": "self.yaml"})
     with pytest.raises(ConfigError, match=r"self\.yaml: base: 'self\.yaml' makes a cycle"):
@@ -141,7 +142,7 @@ def test_a_shipped_base_alone_says_it_is_a_base():
 
 
 def test_a_bias_free_actor_needs_an_odd_activation():
-    from agents.config import parse
+    from agents.config.experiment import parse
 
     data = {"name": "x", "env": {"id": "AARB/Bump-v0"}, "algo": {"name": "ppo"},
             "policy": {"activation": "relu", "actor_bias": False}}

@@ -5,13 +5,13 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-import aarb_env  # noqa: F401  (registers the IDs)
-from aarb_env import plant
-from aarb_env.design import DesignSpec
-from aarb_env.simulator import Episode, Simulator
-from aarb_env.scenarios import make_scenario
-from aarb_env.steppers import LinearTransition
-from aarb_env.vehicle import preset
+import aarb_env  # noqa: F401  (registers the env IDs)
+from aarb_env.envs.design import DesignSpec
+from aarb_env.physics import plant
+from aarb_env.physics.scenarios import make_scenario
+from aarb_env.physics.simulator import Episode, Simulator
+from aarb_env.physics.steppers import LinearTransition
+from aarb_env.physics.vehicle import preset
 from baselines.clairvoyant import Clairvoyant
 from baselines.lqr import LQR
 

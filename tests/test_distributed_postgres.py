@@ -10,11 +10,11 @@ import uuid
 
 import optuna
 import pytest
-
-from agents import studies
-from agents.errors import ConfigError
-from agents.sweep import load as load_study
 from distributed import aarb, finish, postgres_url, write_benchmark, write_sweep_files
+
+from agents.errors import ConfigError
+from agents.scale_out import studies
+from agents.scale_out.sweep import load as load_study
 
 pytestmark = [pytest.mark.slow, pytest.mark.integration]
 TIMING_COLUMNS = ("wall_time_s",)

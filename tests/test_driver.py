@@ -7,11 +7,11 @@ import control
 import numpy as np
 import pytest
 
-from aarb_env.driver import Driver, make_driver
-from aarb_env.plant import reduced_model
-from aarb_env.scenarios import Curve, Scenario
-from aarb_env.simulator import Simulator
-from aarb_env.vehicle import preset
+from aarb_env.physics.driver import Driver, make_driver
+from aarb_env.physics.plant import reduced_model
+from aarb_env.physics.scenarios import Curve, Scenario
+from aarb_env.physics.simulator import Simulator
+from aarb_env.physics.vehicle import preset
 
 SPEED = 100.0 / 3.6
 UNDERSTEER = (2000.0 / 2.9853) * (1.5701 / (2 * 46440.0) - 1.4152 / (2 * 107530.0))
@@ -94,7 +94,8 @@ def test_a_target_issued_at_step_k_acts_at_step_k_plus_the_delay(delay_s):
     assert late["steering_wheel_torque"][first] == pytest.approx(1000.0 * CURVATURE_TO_ANGLE / 1000.0, rel=1e-9)
     assert np.all(late["steering_wheel_torque"][:first] == 0.0)
     lookahead, kappa = driver.preview_distance_m(SPEED), 1.0 / 1000.0
-    issued = CURVATURE_TO_ANGLE * (kappa - 2.0 * (late["lateral_deviation"] + lookahead * late["heading"]) / lookahead**2)
+    issued = CURVATURE_TO_ANGLE * (kappa - 2.0 * (late["lateral_deviation"] + lookahead * late["heading"])
+                                   / lookahead**2)
     k = np.arange(first, len(issued))
     hand = (driver.arm_stiffness_nm_per_rad * (issued[k - d] - late["steering_wheel_angle"][k])
             - driver.arm_damping_nms_per_rad * late["steering_wheel_rate"][k])

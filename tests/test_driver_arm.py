@@ -1,11 +1,12 @@
-"""The driver's arm layer and its construction (aarb_env.driver): the hand torque on the wheel, the overrides of a
+"""The driver's arm layer and its construction (aarb_env.physics.driver): the hand torque on the wheel, \
+the overrides of a
 driver named by its mode, the range of each gain."""
 
 import numpy as np
 import pytest
 
-from aarb_env.driver import DRIVER_MODES, Driver, make_driver
-from aarb_env.linear import Signals
+from aarb_env.physics.driver import DRIVER_MODES, Driver, make_driver
+from aarb_env.physics.linear import Signals
 
 SIG = Signals(("angle", "rate"), ("target", "prescribed"))
 

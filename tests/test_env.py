@@ -11,7 +11,7 @@ from gymnasium.utils.env_checker import check_env as gym_check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import aarb_env
-from aarb_env.env import AARBEnv
+from aarb_env.envs.env import AARBEnv
 
 IDS = sorted(aarb_env.ENV_IDS)
 

@@ -11,17 +11,17 @@ import pytest
 import yaml
 
 import baselines
-from aarb_env.env import AARBEnv
-from aarb_env.metrics import run_episode, run_episodes
-from aarb_env.vector import AARBVectorEnv
+from aarb_env.envs.env import AARBEnv
+from aarb_env.envs.metrics import run_episode, run_episodes
+from aarb_env.envs.vector import AARBVectorEnv
 from agents.cli import main
-from agents.config import ConfigError, load
-from agents.evaluate import evaluate
+from agents.config.experiment import ConfigError, load
+from agents.evaluation.evaluate import evaluate
+from agents.evaluation.policy_specs import parse_policies, parse_policy
+from agents.evaluation.suite import Cell, load_suite, parse_suite
 from agents.io import write_atomic_bytes
-from agents.policy_spec import parse_policies, parse_policy
-from agents.report import interval
-from agents.suite import Cell, load_suite, parse_suite
-from agents.train import train
+from agents.protocol.report import interval
+from agents.training.train import train
 
 TINY_SUITE = {"scenarios": ["bump"], "setups": ["setup1"], "drivers": ["hands_off"], "fidelities": ["design"],
               "seeds": 2, "env": {"preview_s": 1.0, "sensor_noise": 0.01},
@@ -238,7 +238,7 @@ def test_a_trained_agent_drives_the_cells_it_was_trained_for(tmp_path):
 
 
 def test_discrimination_flags_cells_that_cannot_tell_policies_apart():
-    from agents.report import discrimination, discrimination_line, summarize
+    from agents.protocol.report import discrimination, discrimination_line, summarize
 
     def row(policy, cell, seed, cost, terminated=False):
         scenario, setup, driver, fidelity = cell.split("/")
@@ -248,8 +248,10 @@ def test_discrimination_flags_cells_that_cannot_tell_policies_apart():
                                         "rms_steering_wheel_torque_nm", "roll_torque_energy_kn2m2s", "cost")}}
     rows = []
     for seed in (0, 1):
-        rows += [row("passive", "bump/setup1/in_loop/design", seed, 2.0), row("clairvoyant", "bump/setup1/in_loop/design", seed, 1.0),
-                 row("passive", "corner/setup1/in_loop/design", seed, 1.2), row("clairvoyant", "corner/setup1/in_loop/design", seed, 1.0),
+        rows += [row("passive", "bump/setup1/in_loop/design", seed, 2.0),
+                 row("clairvoyant", "bump/setup1/in_loop/design", seed, 1.0),
+                 row("passive", "corner/setup1/in_loop/design", seed, 1.2),
+                 row("clairvoyant", "corner/setup1/in_loop/design", seed, 1.0),
                  row("passive", "bank/setup1/hands_off/design", seed, 90.0, True),
                  row("lqi", "bank/setup1/hands_off/design", seed, 80.0, True),
                  row("clairvoyant", "bank/setup1/hands_off/design", seed, 1.0)]

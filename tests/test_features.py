@@ -9,7 +9,7 @@ from stable_baselines3.common.policies import ActorCriticPolicy
 from stable_baselines3.sac.policies import SACPolicy
 from torch import nn
 
-from agents.features import ObservationSubset, OddActorCriticPolicy, OddSACPolicy
+from agents.training.features import ObservationSubset, OddActorCriticPolicy, OddSACPolicy
 
 OBSERVATION = gym.spaces.Box(-np.inf, np.inf, (6,), np.float32)
 ACTION = gym.spaces.Box(-1.0, 1.0, (1,), np.float32)

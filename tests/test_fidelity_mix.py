@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 from stable_baselines3.common.vec_env import VecMonitor
 
-from agents.config import ConfigError, load, parse
-from agents.shipped import shipped_dir
-from agents.vec_env import FleetVecEnv, fidelity_cars
+from agents.config.experiment import ConfigError, load, parse
+from agents.config.shipped import shipped_dir
+from agents.training.vec_env import FleetVecEnv, fidelity_cars
 
 
 def _config(**env):
@@ -57,7 +57,7 @@ def test_the_robust_configs_train_on_a_mix_of_randomised_plants(name):
 
 
 def test_the_benchmark_report_names_a_mix_as_what_an_agent_trained_on():
-    from agents.bench import AgentTraining
+    from agents.bench.benchmark import AgentTraining
 
     mixed = AgentTraining("ppo_robust", "x", _config(fidelity_mix={"full": 0.75, "nonlinear": 0.25}), "<test>", 0)
     plain = AgentTraining("ppo", "y", _config(kwargs={"fidelity": "full"}), "<test>", 0)

@@ -4,9 +4,9 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-import aarb_env  # noqa: F401  (registers the IDs)
-from aarb_env.rewards import TERM_BOUNDS, TERMS, CostModel
-from aarb_env.vector import AARBVectorEnv
+import aarb_env  # noqa: F401  (registers the env IDs)
+from aarb_env.envs.vector import AARBVectorEnv
+from aarb_env.episode.rewards import TERM_BOUNDS, TERMS, CostModel
 
 
 @pytest.mark.parametrize("backend", ["numba", "numpy"])

@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 import slycot
 
-import aarb_env  # noqa: F401  (registers the IDs)
-from aarb_env import roads
-from aarb_env.config import OBSERVATION_SCALES
-from aarb_env.plant import ROAD_INPUTS, ROAD_RATE_INPUTS, reduced_model
+import aarb_env  # noqa: F401  (registers the env IDs)
+from aarb_env.episode.config import OBSERVATION_SCALES
+from aarb_env.physics import roads
+from aarb_env.physics.plant import ROAD_INPUTS, ROAD_RATE_INPUTS, reduced_model
 from baselines import hinf
 from baselines.base import design_model
 from baselines.hinf import HInf
@@ -131,10 +131,10 @@ def test_gamma_min_agrees_with_a_bisection_on_sb10ad():
     """hinfsyn's gamma iteration and an independent bisection on SB10AD's suboptimal mode agree."""
     env, policy = _policy("hands_off", "setup1", "yaw_rate")
     assert policy.gamma_min == control.hinfsyn(policy.P, 8, 1)[2]  # hinfsyn's own, its closed loop agreeing
-    assert hinf._bisect(policy.P, rtol=1e-4) == pytest.approx(policy.gamma_min, rel=2e-3)
-    assert hinf._bisect(policy.P) == pytest.approx(policy.gamma_min, rel=2e-3)  # its default: 1e-3
+    assert hinf.minimal_gamma(policy.P, rtol=1e-4) == pytest.approx(policy.gamma_min, rel=2e-3)
+    assert hinf.minimal_gamma(policy.P) == pytest.approx(policy.gamma_min, rel=2e-3)  # its default: 1e-3
     with pytest.raises(slycot.exceptions.SlycotError):  # below gamma_min there is no controller
-        hinf._sb10ad(policy.P, 0.99 * policy.gamma_min)
+        hinf.sb10ad_controller(policy.P, 0.99 * policy.gamma_min)
 
 
 def test_n11_is_the_weighted_input_complementary_sensitivity():
@@ -177,8 +177,8 @@ def test_discrete_controller_drives_a_full_bank_episode(driver):
 
 def _controller_response(env, policy, observations: np.ndarray) -> np.ndarray:
     """K_discrete's output [per unit of the maximum torque] over an episode's observations, from rest."""
-    from aarb_env.config import OBSERVATION_SCALES
-    from aarb_env.plant import REDUCED_STATES
+    from aarb_env.episode.config import OBSERVATION_SCALES
+    from aarb_env.physics.plant import REDUCED_STATES
     names = list(env.unwrapped.observation_names)
     physical = observations * np.asarray(env.unwrapped.observation_scales)
     y = np.stack([physical[:, names.index(n)] for n in REDUCED_STATES], axis=1)
@@ -262,7 +262,7 @@ def test_vector_env_cars_keep_their_own_controller_across_autoresets():
     different steps) act as two scalar envs with a controller each: ``episode_start`` zeroes only the
     restarting car's controller state. Next-step autoreset: the step after an episode's end returns the
     new episode's first observation (and ignores the action)."""
-    from aarb_env.vector import AARBVectorEnv
+    from aarb_env.envs.vector import AARBVectorEnv
 
     n, steps = 2, 1300
     vec = AARBVectorEnv(num_envs=n, **gym.spec("AARB/Mixed-v0").kwargs)
@@ -316,8 +316,8 @@ def test_generalised_plant_is_eq_3_11_built_from_the_reduced_model(driver, setup
     n_w = 2 + 4 + 1 + 8
     for w in (0.3, 3.0, 30.0):
         s = 1j * w
-        to_x = lambda b: np.linalg.solve(s * np.eye(8) - model.A, b)  # noqa: E731  state per SI input
-        lowpass = lambda hz: 1.0 / (s / (2 * np.pi * hz) + 1.0)  # noqa: E731
+        to_x = lambda b, s=s: np.linalg.solve(s * np.eye(8) - model.A, b)  # state per SI input
+        lowpass = lambda hz, s=s: 1.0 / (s / (2 * np.pi * hz) + 1.0)
         y = np.zeros((8, n_w + 1), dtype=complex)  # measurements per input [w, u]
         y[:, -1] = to_x(model.B[:, col("roll_torque")]) * t_max / scales
         y[:, 0] = hinf.W_IM * y[:, -1]

@@ -12,17 +12,17 @@ from gymnasium import spaces
 from stable_baselines3 import PPO
 
 import baselines
-from aarb_env.metrics import run_episodes
-from aarb_env.vector import AARBVectorEnv
-from aarb_env.views import FleetView
-from agents.callbacks import CriticWarmup, actor_parameters
-from agents.config import ConfigError, load, parse
-from agents.features import PreviewEncoder, cosine_basis, features_extractor
-from agents.imitation import DATA, Teacher, actor_mean, fit
-from agents.policy import AgentPolicy
-from agents.residual import RESIDUAL_BASES, ResidualPolicy, ResidualVecEnv, zero_action_head
-from agents.train import make_env, make_model, resume, train
-from agents.vec_env import FleetVecEnv
+from aarb_env.envs.metrics import run_episodes
+from aarb_env.envs.vector import AARBVectorEnv
+from aarb_env.envs.views import FleetView
+from agents.config.experiment import ConfigError, load, parse
+from agents.training.callbacks import CriticWarmup, actor_parameters
+from agents.training.features import PreviewEncoder, cosine_basis, features_extractor
+from agents.training.imitation import DATA, Teacher, actor_mean, fit
+from agents.training.policy import AgentPolicy
+from agents.training.residual import ResidualPolicy, ResidualVecEnv
+from agents.training.train import make_env, make_model, resume, train
+from agents.training.vec_env import FleetVecEnv
 
 DAGGER = yaml.safe_load(open("configs/dagger_preview_hands_off.yaml"))
 TINY_EVAL = {"every_steps": 200, "episodes": 1, "scenarios": ["bump"], "baselines": ["passive"],
@@ -47,15 +47,18 @@ def test_the_shipped_configs_parse_with_their_new_parts():
     again = parse(yaml.safe_load(yaml.safe_dump(residual.to_dict())), "config.yaml")
     assert again.to_dict() == residual.to_dict()
     tuned = parse(_dagger(algo={**DAGGER["algo"], "finetune": {"total_timesteps": 1000, "n_steps": 64}}))
-    assert tuned.algo.finetune_steps == 1000 and tuned.algo.ppo_params == {"n_steps": 64, "gamma": 0.995}
+    assert tuned.algo.finetune_steps == 1000 and tuned.algo.model_params == {"n_steps": 64, "gamma": 0.995}
     assert parse(yaml.safe_load(yaml.safe_dump(tuned.to_dict()))).algo.finetune == tuned.algo.finetune
 
 
 @pytest.mark.parametrize("policy, message", [
-    ({"residual": "mpc"}, r"policy\.residual: 'mpc' is not a residual base; allowed: \['lqr', 'lqi', 'hinf', 'preview_lqr'\]"),
+    ({"residual": "mpc"},
+     r"policy\.residual: 'mpc' is not a residual base; allowed: \['lqr', 'lqi', 'hinf', 'preview_lqr'\]"),
     ({"residual": "clairvoyant"}, r"'clairvoyant' is not a residual base"),
-    ({"preview_encoder": {"kind": "fourier"}}, r"policy\.preview_encoder\.kind: 'fourier' is not allowed; allowed: \['basis', 'conv'\]"),
-    ({"preview_encoder": {"kind": "basis", "size": 11}}, r"policy\.preview_encoder\.size: 11 is out of range; allowed \[1, 10\]"),
+    ({"preview_encoder": {"kind": "fourier"}},
+     r"policy\.preview_encoder\.kind: 'fourier' is not allowed; allowed: \['basis', 'conv'\]"),
+    ({"preview_encoder": {"kind": "basis", "size": 11}},
+     r"policy\.preview_encoder\.size: 11 is out of range; allowed \[1, 10\]"),
     ({"preview_encoder": {"kind": "basis", "kernel": 3}}, r"policy\.preview_encoder\.kernel: unknown key"),
 ])
 def test_bad_residuals_and_encoders_are_named(policy, message):
@@ -129,7 +132,7 @@ def test_the_residual_env_drives_the_base_plus_the_residual_clipped():
     base = baselines.make("preview_lqr", FleetView(twin.fleet))
     residual = np.array([[0.0], [0.1], [5.0]])
     obs, twin_obs = venv.reset(), twin.reset()
-    for step in range(40):
+    for _step in range(40):
         action = np.clip(base.predict(twin_obs.astype(np.float64))[0].astype(np.float64) + residual, -1.0, 1.0)
         assert np.array_equal(venv.residual_to_action(residual), action)
         assert action[2, 0] == 1.0
@@ -141,7 +144,8 @@ def test_the_residual_env_drives_the_base_plus_the_residual_clipped():
 
 
 def test_a_residual_agent_starts_as_its_base_and_drives_it_in_evaluation(tmp_path):
-    config = load("configs/residual_ppo_in_loop.yaml", ["policy.residual=lqi", "num_envs=2", "env.kwargs.fidelity=design"])
+    config = load("configs/residual_ppo_in_loop.yaml",
+                  ["policy.residual=lqi", "num_envs=2", "env.kwargs.fidelity=design"])
     venv = make_env(config)
     assert isinstance(venv.venv, ResidualVecEnv) and venv.venv.base_name == "lqi"
     model = make_model(config, venv)
@@ -149,8 +153,10 @@ def test_a_residual_agent_starts_as_its_base_and_drives_it_in_evaluation(tmp_pat
     assert np.array_equal(model.predict(obs, deterministic=True)[0], np.zeros((6, 1), np.float32))
     kwargs = {"scenario": "bump", "driver": "in_loop", "fidelity": "design", "preview_s": 1.0, "normalize": False}
     cells = []
-    for make in (lambda e: baselines.make("lqi", e), lambda e: ResidualPolicy(AgentPolicy(model), baselines.make("lqi", e))):
-        cells.append(run_episodes(AARBVectorEnv(num_envs=2, **kwargs), make(AARBVectorEnv(num_envs=2, **kwargs)), [0, 1]))
+    for make in (lambda e: baselines.make("lqi", e),
+                 lambda e: ResidualPolicy(AgentPolicy(model), baselines.make("lqi", e))):
+        cells.append(run_episodes(AARBVectorEnv(num_envs=2, **kwargs), make(AARBVectorEnv(num_envs=2, **kwargs)),
+                                  [0, 1]))
     assert [k["cost"] for k in cells[0]] == [k["cost"] for k in cells[1]]
 
 
@@ -166,7 +172,8 @@ def test_the_residual_head_is_zeroed_for_sac_too():
 
 # --- DAgger --------------------------------------------------------------------------------------------------
 
-@pytest.mark.parametrize("config_file", ["configs/dagger_preview_hands_off.yaml", "configs/dagger_preview_in_loop.yaml"])
+@pytest.mark.parametrize("config_file",
+                         ["configs/dagger_preview_hands_off.yaml", "configs/dagger_preview_in_loop.yaml"])
 def test_the_teacher_gives_the_clairvoyants_action_where_the_limit_does_not_bind(config_file):
     env = load(config_file, ["env.kwargs.fidelity=full"]).env
     fleet_venv = FleetVecEnv(dataclasses.replace(env, scenario="double_bump"), 2, seed=0)
@@ -206,7 +213,8 @@ def test_the_regression_fits_a_linear_teacher():
 @pytest.mark.integration
 @pytest.mark.slow
 def test_a_dagger_run_validates_each_iteration_resumes_and_fine_tunes(tmp_path):
-    data = _dagger(num_envs=4, total_timesteps=400, output_dir=str(tmp_path), eval=TINY_EVAL, checkpoint_every_steps=200,
+    data = _dagger(num_envs=4, total_timesteps=400, output_dir=str(tmp_path), eval=TINY_EVAL,
+                   checkpoint_every_steps=200,
                    algo={**DAGGER["algo"], "rollout_steps": 50, "epochs": 2,
                          "finetune": {"total_timesteps": 256, "n_steps": 32, "batch_size": 64, "n_epochs": 1}})
     config = parse(data)

@@ -10,17 +10,18 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings, strategies as st
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 import baselines
-from aarb_env import assembly, roads
-from aarb_env.driver import make_driver
-from aarb_env.metrics import run_episodes
-from aarb_env.randomization import draw_car, parse
-from aarb_env.scenarios import Scenario, make_scenario
-from aarb_env.simulator import Simulator
-from aarb_env.vector import AARBVectorEnv
-from aarb_env.vehicle import preset
+from aarb_env.envs.metrics import run_episodes
+from aarb_env.envs.vector import AARBVectorEnv
+from aarb_env.episode.randomization import draw_car, parse
+from aarb_env.physics import assembly, roads
+from aarb_env.physics.driver import make_driver
+from aarb_env.physics.scenarios import Scenario, make_scenario
+from aarb_env.physics.simulator import Simulator
+from aarb_env.physics.vehicle import preset
 
 SETTINGS = settings(max_examples=6, deadline=None, derandomize=True,
                     suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
@@ -224,8 +225,9 @@ def replay_perturbed(kwargs: dict, scenario: Scenario, seed: int):
     rng = np.random.default_rng(seed)
     steps = actions.shape[1]
     t = np.arange(steps) / steps
-    perturbations = [np.zeros(steps), 0.02 * rng.standard_normal(steps), 0.05 * np.sin(2 * np.pi * rng.uniform(1, 5) * t),
-                     -0.1 * actions[0], 0.1 * actions[0], 0.2 * np.sign(rng.standard_normal()) * np.exp(-((t - 0.5) / 0.1) ** 2)]
+    perturbations = [np.zeros(steps), 0.02 * rng.standard_normal(steps),
+                     0.05 * np.sin(2 * np.pi * rng.uniform(1, 5) * t), -0.1 * actions[0], 0.1 * actions[0],
+                     0.2 * np.sign(rng.standard_normal()) * np.exp(-((t - 0.5) / 0.1) ** 2)]
     replay_env = AARBVectorEnv(num_envs=len(perturbations), **kwargs)
     replayed = run_episodes(replay_env, Replay(actions + np.array(perturbations)), list(range(len(perturbations))),
                             scenarios=[scenario] * len(perturbations))

@@ -5,11 +5,20 @@ heights and rates; the front road-wheel angle steers both front wheels."""
 import numpy as np
 import pytest
 
-from aarb_env import sensors as sensor_models
-from aarb_env.plant import REDUCED_STATES, ROAD_INPUTS, ROAD_RATE_INPUTS, reduced_model
-from aarb_env.vehicle import preset
-from baselines.kalman import (FILTER_STATES, ROAD_CLASS_A, ROAD_CUTOFF_WAVENUMBER, ROAD_REFERENCE_WAVENUMBER,
-                              ROAD_STATES, DesignModel, discretise, production_channels, state_channels)
+from aarb_env.episode import sensors as sensor_models
+from aarb_env.physics.plant import REDUCED_STATES, ROAD_INPUTS, ROAD_RATE_INPUTS, reduced_model
+from aarb_env.physics.vehicle import preset
+from baselines.kalman import (
+    FILTER_STATES,
+    ROAD_CLASS_A,
+    ROAD_CUTOFF_WAVENUMBER,
+    ROAD_REFERENCE_WAVENUMBER,
+    ROAD_STATES,
+    DesignModel,
+    discretise,
+    production_channels,
+    state_channels,
+)
 
 SPEED_MPS = 100 / 3.6
 N_BODY, N_ROAD = len(REDUCED_STATES), len(ROAD_STATES)

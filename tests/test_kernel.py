@@ -1,12 +1,12 @@
-"""The compiled step (``aarb_env.kernel``) against the numpy reference: whole episodes, every fidelity, both
+"""The compiled step (``aarb_env.kernel.linear``) against the numpy reference: whole episodes, every fidelity, both
 driver modes, every kind of scenario, scalar and batched, with randomised vehicles."""
 
 import gymnasium as gym
 import numpy as np
 import pytest
 
-import aarb_env  # noqa: F401  (registers the IDs)
-from aarb_env.simulator import FIDELITIES
+import aarb_env  # noqa: F401  (registers the env IDs)
+from aarb_env.physics.fidelities import FIDELITIES
 
 SCENARIOS = ("bump", "double_bump", "bank", "crown", "rough_road", "gust", "corner")
 

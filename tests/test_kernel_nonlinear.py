@@ -8,12 +8,12 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-
-from aarb_env import kernel_nonlinear as kn
-from aarb_env.scenarios import make_scenario
-from aarb_env.simulator import Simulator
-from aarb_env.vehicle import WHEELS, ActuatorParams, preset
 from mutation import shared_scope
+
+from aarb_env.kernel import nonlinear as kn
+from aarb_env.physics.scenarios import make_scenario
+from aarb_env.physics.simulator import Simulator
+from aarb_env.physics.vehicle import WHEELS, ActuatorParams, preset
 
 SCENARIOS = ("bump", "bank", "corner", "gust")
 DRIVERS = ("in_loop", "hands_off")
@@ -212,9 +212,9 @@ def test_the_nonlinear_floor_is_the_same_with_the_compiled_transition():
     """The iterative LQR steps its linearisation lab with the compiled plant on the numba backend (~6x faster);
     its floor equals the numpy backend's to 1e-6 (the ~1e-12 differences of a step, through the iterations)."""
     import baselines
-    from aarb_env.config import make_config
-    from aarb_env.metrics import run_episodes
-    from aarb_env.vector import AARBVectorEnv
+    from aarb_env.envs.metrics import run_episodes
+    from aarb_env.envs.vector import AARBVectorEnv
+    from aarb_env.episode.config import make_config
     from agents.envspec import env_kwargs
 
     costs = {}

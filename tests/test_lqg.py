@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-import aarb_env  # noqa: F401  (registers the IDs)
+import aarb_env  # noqa: F401  (registers the env IDs)
 import baselines
-from aarb_env.metrics import run_episode, run_episodes
-from aarb_env.plant import REDUCED_STATES
-from aarb_env.units import KMH
+from aarb_env.envs.metrics import run_episode, run_episodes
+from aarb_env.physics.plant import REDUCED_STATES
+from aarb_env.physics.units import KMH
 from baselines.kalman import DesignModel, discretise
 from baselines.lpv_lqr import DESIGN_SPEEDS_KMH
 

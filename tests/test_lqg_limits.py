@@ -5,9 +5,9 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-import aarb_env  # noqa: F401  (registers the IDs)
+import aarb_env  # noqa: F401  (registers the env IDs)
 import baselines
-from aarb_env.plant import REDUCED_STATES
+from aarb_env.physics.plant import REDUCED_STATES
 
 
 @pytest.mark.parametrize("tuning", ["reward", "thesis"])

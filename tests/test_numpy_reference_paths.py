@@ -8,9 +8,8 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-import aarb_env  # noqa: F401  (registers the IDs)
-from aarb_env.simulator import SimulationError
-from aarb_env.termination import DIVERGENCE_BOUND
+import aarb_env  # noqa: F401  (registers the env IDs)
+from aarb_env.physics.simulator import DIVERGENCE_BOUND, SimulationError
 
 
 def _run(backend: str, delay_s: float, steps: int = 500) -> np.ndarray:

@@ -1,12 +1,13 @@
-"""Passive anti-roll bars (aarb_env.plant, eqs. 2.7, 2.9-2.10): a bar of roll stiffness k_R on an axle adds exactly
+"""Passive anti-roll bars (aarb_env.physics.plant, eqs. 2.7, 2.9-2.10): a bar of roll stiffness k_R on an axle \
+adds exactly
 k_R to the body's roll stiffness, and its axle's road inputs roll the body by k_R / track per metre of height
 difference; heave and pitch do not feel it. The sedan has none, so only a car given bars shows this."""
 
 import numpy as np
 import pytest
 
-from aarb_env.plant import REDUCED_INPUTS, REDUCED_STATES, reduced_model
-from aarb_env.vehicle import preset
+from aarb_env.physics.plant import REDUCED_INPUTS, REDUCED_STATES, reduced_model
+from aarb_env.physics.vehicle import preset
 
 
 @pytest.mark.parametrize("front_nm_per_rad, rear_nm_per_rad", [(20e3, 0.0), (0.0, 15e3), (20e3, 15e3)])

@@ -5,11 +5,21 @@ from dataclasses import replace
 import control as ct
 import numpy as np
 import pytest
-
-from aarb_env.plant import (FULL_INPUTS, FULL_STATES, REDUCED_INPUTS, REDUCED_STATES, SIGNALS, UNITS,
-                            full_model, reduced_model, steady_state_yaw_rate_gain, thesis_reference_model)
-from aarb_env.vehicle import KMH, preset
 from mutation import shared_scope
+
+from aarb_env.physics.plant import (
+    FULL_INPUTS,
+    FULL_STATES,
+    REDUCED_INPUTS,
+    REDUCED_STATES,
+    SIGNALS,
+    UNITS,
+    full_model,
+    reduced_model,
+    steady_state_yaw_rate_gain,
+    thesis_reference_model,
+)
+from aarb_env.physics.vehicle import KMH, preset
 
 # A(8,3) and A(8,5): the published yaw row is not consistent with one-track lever arms (see plant.py).
 INCONSISTENT_PUBLISHED = {(7, 2), (7, 4)}
@@ -167,13 +177,14 @@ def test_bad_speed_is_rejected(speed):
 def test_steady_yaw_rate_gain_is_the_bicycle_models(setup, kmh):
     """V / (L + K_us V^2) against the steady state of the linear bicycle model solved here (Gillespie 1992,
     eqs. 6-15/6-16: lateral and yaw equilibrium of two axles with two tyres each, road-wheel angle delta)."""
-    from aarb_env.plant import steady_state_yaw_rate_gain, understeer_gradient
+    from aarb_env.physics.plant import steady_state_yaw_rate_gain, understeer_gradient
 
     p = preset("sedan", setup)
     V, a, b, m = kmh * KMH, p.cog_to_front_axle_m, p.cog_to_rear_axle_m, p.mass_kg
     cf, cr = 2 * p.cornering_stiffness_front_n_per_rad, 2 * p.cornering_stiffness_rear_n_per_rad
     # unknowns (v_y, r): m (v_y' + V r) = F_f + F_r, I r' = a F_f - b F_r; F_f = cf (delta - (v_y + a r)/V)
-    A = np.array([[-(cf + cr) / V, -(a * cf - b * cr) / V - m * V], [-(a * cf - b * cr) / V, -(a * a * cf + b * b * cr) / V]])
+    A = np.array([[-(cf + cr) / V, -(a * cf - b * cr) / V - m * V],
+                  [-(a * cf - b * cr) / V, -(a * a * cf + b * b * cr) / V]])
     v_y, r = np.linalg.solve(A, -np.array([cf, a * cf]))
     assert steady_state_yaw_rate_gain(p, V) == pytest.approx(r, rel=1e-12)
     assert understeer_gradient(p) > 0  # both presets understeer

@@ -1,11 +1,12 @@
-"""Single equations of the plant (aarb_env.plant) checked entry by entry: the external inputs (eqs. 2.20-2.22), the
+"""Single equations of the plant (aarb_env.physics.plant) checked entry by entry: the external inputs \
+(eqs. 2.20-2.22), the
 wheels' vertical equation of the full model (eqs. 2.9-2.12), the speeds a model is built for, and the models' names."""
 
 import numpy as np
 import pytest
 
-from aarb_env.plant import FULL_STATES, REDUCED_STATES, full_model, reduced_model
-from aarb_env.vehicle import preset
+from aarb_env.physics.plant import FULL_STATES, REDUCED_STATES, full_model, reduced_model
+from aarb_env.physics.vehicle import preset
 
 
 @pytest.mark.parametrize("model, states", [(reduced_model, REDUCED_STATES), (full_model, FULL_STATES)])

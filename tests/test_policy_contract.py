@@ -7,7 +7,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-import aarb_env  # noqa: F401  (registers the IDs)
+import aarb_env  # noqa: F401  (registers the env IDs)
 import baselines
 from baselines.base import Policy, thesis_tuning
 from baselines.lqr import THESIS_TUNING

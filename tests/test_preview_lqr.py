@@ -9,14 +9,15 @@ import pytest
 import scipy.linalg
 from scipy.integrate import quad_vec
 
-import aarb_env  # noqa: F401  (registers the IDs)
-from aarb_env import roads
-from aarb_env.plant import ROAD_INPUTS, ROAD_RATE_INPUTS, reduced_model
-from aarb_env.scenarios import Scenario
+import aarb_env  # noqa: F401  (registers the env IDs)
+from aarb_env.physics import roads
+from aarb_env.physics.plant import ROAD_INPUTS, ROAD_RATE_INPUTS, reduced_model
+from aarb_env.physics.scenarios import Scenario
 from baselines.base import design_model, with_lane
 from baselines.lqr import LQR
 from baselines.passive import Passive
 from baselines.preview_lqr import PreviewLQR
+
 
 def _episode_reward(env, policy, seed=0):
     obs, _ = env.reset(seed=seed)

@@ -5,7 +5,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-import aarb_env  # noqa: F401  (registers the IDs)
+import aarb_env  # noqa: F401  (registers the env IDs)
 from baselines.lqr import LQR
 from baselines.preview_lqr import PreviewLQR, discretise
 
@@ -19,7 +19,7 @@ def test_a_road_held_level_for_ever_gets_the_infinite_horizon_feedforward(env_id
     A, B, E, P, K = policy.A, policy.B, policy.E, policy.P, policy.gain
     Ac = A - B @ K
     series = np.linalg.solve(policy.R + B.T @ P @ B, B.T @ np.linalg.solve(np.eye(len(A)) - Ac.T, P @ E[:, :4]))
-    coefficients = policy._road_coefficients()
+    coefficients = policy.road_coefficients()
     assert coefficients.shape == (4, policy.horizon + 1)
     np.testing.assert_allclose(coefficients.sum(axis=1), series[0], rtol=1e-9, atol=1e-12 * np.abs(series).max())
 
@@ -32,7 +32,7 @@ def test_the_torque_is_the_feedback_plus_the_road_coefficients_on_the_road_ahead
     env = gym.make(env_id, preview_s=1.0)
     policy = PreviewLQR(env)
     obs, _ = env.reset(seed=0)
-    coefficients = policy._road_coefficients()
+    coefficients = policy.road_coefficients()
     acted = 0.0
     for _ in range(250):
         v = dict(zip(policy.observation_names, np.asarray(obs, dtype=np.float64) * policy.observation_scales))

@@ -1,15 +1,30 @@
-"""The evaluation protocol's summary (agents/protocol.py) on small hand-built row sets: scores, flagged tasks,
-task scores, aggregates, the paired probability of improvement, markdown, figures and learning curves."""
+"""The evaluation protocol's summary (agents/protocol: scores, statistics, tables, figures, results) on small hand-built
+row sets: scores, flagged tasks, task scores, aggregates, the paired probability of improvement, markdown, figures and
+learning curves."""
 
 import math
 
 import numpy as np
 import pytest
 
-from agents import aggregates
-from agents.protocol import (aggregates_markdown, flagged_markdown, flagged_tasks, headline_markdown, improvement,
-                             improvement_markdown, jsonable, learning_curves, learning_figure, policy_kinds,
-                             profile_figure, profiles, score_rows, summary, task_scores)
+from agents.protocol import (
+    aggregates,
+    aggregates_markdown,
+    flagged_markdown,
+    flagged_tasks,
+    headline_markdown,
+    improvement,
+    improvement_markdown,
+    jsonable,
+    learning_curves,
+    learning_figure,
+    policy_kinds,
+    profile_figure,
+    profiles,
+    score_rows,
+    summary,
+    task_scores,
+)
 
 PNG = b"\x89PNG"
 CELLS = (("bump", "setup1", "hands_off", "design"), ("bump", "setup1", "in_loop", "design"))

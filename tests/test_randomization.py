@@ -4,11 +4,11 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from aarb_env import randomization
-from aarb_env.car_model import car_model
-from aarb_env.config import make_config
-from aarb_env.episodes import driver_for, vehicle_for
-from aarb_env.vector import AARBVectorEnv
+from aarb_env.envs.vector import AARBVectorEnv
+from aarb_env.episode import randomization
+from aarb_env.episode.config import make_config
+from aarb_env.episode.episodes import driver_for, vehicle_for
+from aarb_env.physics.car_model import car_model
 from baselines import make
 
 WIDE = {"mass_scale": [0.8, 1.2], "inertia_scale": [0.8, 1.2], "cog_height_scale": [0.9, 1.1],

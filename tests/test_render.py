@@ -6,9 +6,9 @@ import warnings
 import numpy as np
 import pytest
 
-from aarb_env.render import BODY_RGB, SERIES_KEYS, TORQUE_RGB, WHEEL_RGB, FrameRenderer
+from aarb_env.envs.render import BODY_RGB, SERIES_KEYS, TORQUE_RGB, WHEEL_RGB, FrameRenderer
 
-TRACK_M = 1.7004  # the sedan's track (aarb_env.vehicle)
+TRACK_M = 1.7004  # the sedan's track (aarb_env.physics.vehicle)
 W, H = 960, 540
 
 
@@ -85,7 +85,7 @@ def test_road_height_raises_the_wheel_on_its_side(renderer):
 
 
 def test_positive_torque_arrow_points_counter_clockwise(renderer):
-    # A positive T_arb pushes the body's left side down (aarb_env.plant): the arrow head is on the left.
+    # A positive T_arb pushes the body's left side down (aarb_env.physics.plant): the arrow head is on the left.
     below_text = slice(int(0.3 * H), H)
     heads = {}
     for sign in (1, -1):

@@ -3,8 +3,8 @@ ratios and the best policy use the penalised cost (the running cost plus any ear
 
 import pytest
 
-from agents.report import summarize, summary_markdown, write_report
-from agents.suite import parse_suite
+from agents.evaluation.suite import parse_suite
+from agents.protocol.report import summarize, summary_markdown, write_report
 
 KPIS = ("peak_roll_deg", "rms_yaw_rate_error_degps", "peak_lateral_deviation_m", "rms_steering_wheel_torque_nm",
         "roll_torque_energy_kn2m2s")
@@ -45,7 +45,7 @@ def test_the_report_is_written_from_memory(tmp_path):
 
 
 def test_the_headline_is_repeated_like_for_like_when_an_agent_drives_fewer_setups(tmp_path):
-    from agents.report import common_setups
+    from agents.protocol.report import common_setups
 
     def agent_row(seed, train_seed, penalised):
         return {**_row("ppo", seed, penalised, penalised), "train_seed": train_seed}

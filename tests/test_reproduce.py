@@ -12,12 +12,13 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-import aarb_env  # noqa: F401
+import aarb_env  # noqa: F401  (registers the env IDs)
 import baselines
-from aarb_env import analysis, assembly, plant
-from aarb_env.driver import Driver
-from aarb_env.tyres import LateralTyres
-from aarb_env.vehicle import preset
+from aarb_env import analysis
+from aarb_env.physics import assembly, plant
+from aarb_env.physics.driver import Driver
+from aarb_env.physics.tyres import LateralTyres
+from aarb_env.physics.vehicle import preset
 from agents import cli, reproduce
 
 THESIS_TXT = Path(os.environ.get("AARB_THESIS_TXT", Path(__file__).resolve().parents[2] / "shared" / "thesis"

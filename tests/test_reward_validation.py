@@ -1,11 +1,11 @@
-"""The reward's validation and bounds (aarb_env.rewards): bad weights named with what is allowed, and the torque
+"""The reward's validation and bounds (aarb_env.episode.rewards): bad weights named with what is allowed, and the torque
 terms' bounds behind r_min, the worst step reward."""
 
 import math
 
 import pytest
 
-from aarb_env.rewards import PRESETS, TERM_BOUNDS, TERMS, CostModel, make_weights
+from aarb_env.episode.rewards import PRESETS, TERM_BOUNDS, TERMS, CostModel, make_weights
 
 
 @pytest.mark.parametrize("reward, message", [

@@ -4,10 +4,23 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from aarb_env.roads import (PROFILES, Bank, Bump, Crown, DoubleBump, Flat, Gust, RoughRoad, Sum,
-                            lateral_gravity, make_profile, preview, wheel_road)
+from aarb_env.physics.roads import (
+    PROFILES,
+    Bank,
+    Bump,
+    Crown,
+    DoubleBump,
+    Flat,
+    Gust,
+    RoughRoad,
+    Sum,
+    lateral_gravity,
+    make_profile,
+    preview,
+    wheel_road,
+)
 
-TRACK_M = 1.7004       # the sedan's track (aarb_env.vehicle)
+TRACK_M = 1.7004       # the sedan's track (aarb_env.physics.vehicle)
 WHEELBASE_M = 2.9853   # the sedan's wheelbase a + b
 SPEED_MPS = 100 / 3.6  # the thesis's test speed, 100 km/h
 
@@ -246,7 +259,7 @@ def test_gust_force_and_moment(direction, sign):
 
 def test_the_mixed_distribution_is_its_table():
     """Every drawn episode's parameters lie in the ranges ``aarb scenarios`` prints, and every kind occurs."""
-    from aarb_env.scenarios import MIXED_KINDS, Uniform, make_scenario, mixed_table
+    from aarb_env.physics.scenarios import MIXED_KINDS, Uniform, make_scenario, mixed_table
 
     rng = np.random.default_rng(11)
     seen = set()
@@ -265,14 +278,14 @@ def test_the_mixed_distribution_is_its_table():
 
 @pytest.mark.integration
 def test_aarb_scenarios_prints_every_scenario_and_the_mixed_table(capsys):
-    from aarb_env.scenarios import MIXED_KINDS, SCENARIOS
+    from aarb_env.physics.scenarios import MIXED_KINDS, SCENARIOS
     from agents import cli
 
     assert cli.main(["scenarios"]) == 0
     out = capsys.readouterr().out
     for name in SCENARIOS:
         assert f"\n{name} " in "\n" + out, name
-    for kind, spec in MIXED_KINDS.items():
+    for _kind, spec in MIXED_KINDS.items():
         for parameter in spec.parameters.values():
             assert str(parameter) in out
     assert "Bank(slope=0.04" in out and "Crown(slope=0.02" in out

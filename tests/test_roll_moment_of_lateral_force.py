@@ -1,13 +1,13 @@
-"""The plant's optional roll moment of the lateral force (aarb_env.plant, after the roll-plane model of Rajamani
+"""The plant's optional roll moment of the lateral force (aarb_env.physics.plant, after the roll-plane model of Rajamani
 2005, Vehicle Dynamics and Control): the tyres' lateral force, acting at the roll axis a height h under the centre of
 gravity, rolls the body by h * sum(F_y), and gravity adds m g h * roll; on both models."""
 
 import numpy as np
 import pytest
 
-from aarb_env.plant import FULL_STATES, REDUCED_STATES, full_model, reduced_model
-from aarb_env.units import GRAVITY_MPS2
-from aarb_env.vehicle import preset
+from aarb_env.physics.plant import FULL_STATES, REDUCED_STATES, full_model, reduced_model
+from aarb_env.physics.units import GRAVITY_MPS2
+from aarb_env.physics.vehicle import preset
 
 
 @pytest.mark.parametrize("model, states", [(reduced_model, REDUCED_STATES), (full_model, FULL_STATES)])

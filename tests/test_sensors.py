@@ -1,4 +1,4 @@
-"""Production sensors (``aarb_env.sensors``): the measurement model reproduced from its formula, its errors
+"""Production sensors (``aarb_env.episode.sensors``): the measurement model reproduced from its formula, its errors
 measured statistically, the full-state observation unchanged, determinism and bad input."""
 
 import gymnasium as gym
@@ -7,9 +7,9 @@ import pytest
 from gymnasium.utils import seeding
 from gymnasium.utils.env_checker import check_env
 
-import aarb_env  # noqa: F401  (registers the IDs)
-from aarb_env.config import DEFAULT_OBSERVATION, OBSERVATION_SCALES, make_config
-from aarb_env.sensors import PRODUCTION, SIGNALS, Sensor, SensorLayer, lateral_positions, latency_steps
+import aarb_env  # noqa: F401  (registers the env IDs)
+from aarb_env.episode.config import DEFAULT_OBSERVATION, OBSERVATION_SCALES, make_config
+from aarb_env.episode.sensors import PRODUCTION, SIGNALS, Sensor, SensorLayer, latency_steps, lateral_positions
 
 NAMES = tuple(s.name for s in PRODUCTION)
 SCALES = np.array([s.scale for s in PRODUCTION])

@@ -7,8 +7,9 @@ from pathlib import Path
 import pytest
 
 import agents
-from agents import cli, shipped
-from agents.config import ConfigError
+from agents import cli
+from agents.config import shipped
+from agents.config.experiment import ConfigError
 
 REPO_CONFIGS = Path(__file__).resolve().parents[1] / "configs"
 
@@ -25,8 +26,8 @@ def test_a_name_resolves_to_the_shipped_file_and_an_existing_path_wins(tmp_path,
     (tmp_path / "ppo_bump.yaml").write_text("mine: true\n")
     assert shipped.resolve("ppo_bump.yaml") == Path("ppo_bump.yaml")  # a file here wins over the shipped one
     with pytest.raises(ConfigError, match=r"nosuch: no such config file, and no shipped config of that name; "
-                                          r"shipped: \['base_ppo', 'benchmark', 'benchmark_learned', 'benchmark_robust', "
-                                          r"'dagger_preview_hands_off'"):
+                                          r"shipped: \['base_ppo', 'benchmark', 'benchmark_learned', "
+                                          r"'benchmark_robust', 'dagger_preview_hands_off'"):
         shipped.resolve("nosuch")
     with pytest.raises(ConfigError, match="no such benchmark file"):
         shipped.resolve("some/dir/benchmark.yaml", "benchmark")  # a path is never taken for a name

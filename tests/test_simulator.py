@@ -5,11 +5,12 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from aarb_env import roads
-from aarb_env.driver import Driver
-from aarb_env.scenarios import SCENARIOS, Curve, Scenario, make_scenario
-from aarb_env.simulator import FIDELITIES, Simulator, SimulationError
-from aarb_env.vehicle import preset
+from aarb_env.physics import roads
+from aarb_env.physics.driver import Driver
+from aarb_env.physics.fidelities import FIDELITIES
+from aarb_env.physics.scenarios import SCENARIOS, Curve, Scenario, make_scenario
+from aarb_env.physics.simulator import SimulationError, Simulator
+from aarb_env.physics.vehicle import preset
 
 
 def run(sim: Simulator, scenario: Scenario, torque_nm=0.0, names=("lateral_deviation",)):
@@ -81,7 +82,8 @@ def test_steering_wheel_torque_grows_with_lateral_acceleration():
     torques, accelerations = [], []
     for radius in (2000.0, 1000.0, 500.0):
         scenario = Scenario("corner", curve=Curve(radius_m=radius), duration_s=8.0)
-        log = run(Simulator(preset(), driver="in_loop"), scenario, names=("steering_wheel_torque", "lateral_acceleration"))
+        log = run(Simulator(preset(), driver="in_loop"), scenario,
+                  names=("steering_wheel_torque", "lateral_acceleration"))
         torques.append(log[-1, 0, 0])
         accelerations.append(log[-1, 0, 1])
     assert np.all(np.diff(accelerations) > 0) and np.all(np.diff(torques) > 0)
@@ -231,7 +233,7 @@ def test_hands_off_lane_is_the_passive_path_under_the_hand_torque(fidelity):
     """The lane of a hands-off scenario with a prescribed hand torque is the passive car's own path (scaled
     by yaw_rate_scale): with scale 1 the passive car keeps its heading on the lane. On the linear fidelities the
     cached 1 N m path, scaled, equals a simulation of the torque itself."""
-    from aarb_env.scenarios import HandTorque
+    from aarb_env.physics.scenarios import HandTorque
     scenario = Scenario("corner", hand_torque=HandTorque(torque_nm=-0.7), duration_s=6.0)
     sim = Simulator(preset(), fidelity=fidelity, driver="hands_off")
     heading = run(sim, scenario, names=("heading",))[:, 0, 0]

@@ -6,15 +6,15 @@ import numpy as np
 import pytest
 import yaml
 
-from aarb_env.config import make_config
-from aarb_env.scenarios import describe
-from agents.bench import load_benchmark
-from agents.config import ConfigError, load
-from agents.splits import SPLIT_ENTROPY, TRAINING_ENTROPY_BOUND, Split, check_disjoint
-from agents.suite import parse_suite
-from agents.tuning import GRID, tune
-from agents.validation import ValidationSet, load_references, reference_key
-from agents.vec_env import FleetVecEnv
+from aarb_env.episode.config import make_config
+from aarb_env.physics.scenarios import describe
+from agents.bench.benchmark import load_benchmark
+from agents.config.experiment import ConfigError, load
+from agents.evaluation.suite import parse_suite
+from agents.evaluation.tuning import GRID, tune
+from agents.protocol.splits import SPLIT_ENTROPY, TRAINING_ENTROPY_BOUND, Split, check_disjoint
+from agents.protocol.validation import ValidationSet, load_references, reference_key
+from agents.training.vec_env import FleetVecEnv
 
 
 def test_a_split_is_frozen_and_its_hash_names_its_episodes():
@@ -36,7 +36,7 @@ def test_validation_test_and_training_episodes_are_disjoint():
     entropies = [rng.bit_generator.seed_seq.entropy for rng in venv._rngs]
     assert max(entropies) < TRAINING_ENTROPY_BOUND
     # and what training cars draw is not in the splits (their first episodes, as EpisodeSource draws them)
-    from aarb_env.scenarios import make_scenario
+    from aarb_env.physics.scenarios import make_scenario
 
     drawn = {describe(make_scenario("mixed", np.random.default_rng(s).spawn(1)[0])) for s in range(200)}
     assert not drawn & set(validation.manifest()["episodes"]) and not drawn & set(test.manifest()["episodes"])
@@ -46,7 +46,8 @@ def test_overlapping_or_clashing_splits_are_refused_by_name():
     validation = Split("validation", 8)
     with pytest.raises(ValueError, match=r"validation split's seed 4294967297 is the test split's"):
         check_disjoint(validation, Split("test", 8, seed=validation.entropy))
-    with pytest.raises(ValueError, match=r"seed 12 clashes with the training seeds; allowed: an integer in \[2147487744"):
+    with pytest.raises(ValueError, match=r"seed 12 clashes with the training seeds; "
+                                         r"allowed: an integer in \[2147487744"):
         Split("test", 8, seed=12)
     with pytest.raises(ValueError, match=r"count 0; allowed: an integer in \[1, 4096\]"):
         Split("validation", 0)
@@ -69,9 +70,11 @@ def test_a_benchmark_whose_validation_set_overlaps_the_test_set_is_refused(tmp_p
     suite = yaml.safe_load(open("configs/benchmark.yaml"))["suite"]
     path = _bench_file(tmp_path, validation={"episodes": 12, "seed": 2**32 + 9},
                        suite={**suite, "heldout_seed": 2**32 + 9})
-    with pytest.raises(ConfigError, match=re.escape("validation: the validation split's seed 4294967305 is the test split's")):
+    with pytest.raises(ConfigError, match=re.escape("validation: the validation split's seed 4294967305 "
+                                                    "is the test split's")):
         load_benchmark(path)
-    with pytest.raises(ConfigError, match=re.escape("validation.seed: split 'validation': seed 3 clashes with the training seeds")):
+    with pytest.raises(ConfigError, match=re.escape("validation.seed: split 'validation': seed 3 clashes "
+                                                    "with the training seeds")):
         load_benchmark(_bench_file(tmp_path, validation={"episodes": 12, "seed": 3}))
 
 

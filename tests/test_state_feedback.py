@@ -5,9 +5,9 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-import aarb_env  # noqa: F401  (registers the IDs)
+import aarb_env  # noqa: F401  (registers the env IDs)
 import baselines
-from aarb_env.rewards import quadratic_weights
+from aarb_env.episode.rewards import quadratic_weights
 
 
 @pytest.mark.parametrize("name", ["lqr", "lqi"])

@@ -6,8 +6,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from aarb_env import steering
-from aarb_env.vehicle import SteeringParams, preset
+from aarb_env.physics import steering
+from aarb_env.physics.vehicle import SteeringParams, preset
 
 
 @pytest.mark.parametrize("changes, field", [
@@ -58,7 +58,7 @@ def test_vertical_load_lever_matches_a_hand_calculation():
 def test_more_load_on_the_left_front_wheel_steers_right():
     """Sign of the vertical-load term (ISO 8855, positive left): more load on the left wheel than on the
     right turns the wheels right, by lever x load difference."""
-    from aarb_env.linear import Signals
+    from aarb_env.physics.linear import Signals
     params = preset()
     sig = Signals(("fy_fl", "fy_fr", "dfz_fl", "dfz_fr", "delta"), ())
     moment = steering.kingpin_moment(params, sig("fy_fl"), sig("fy_fr"), sig("dfz_fl"), sig("dfz_fr"), sig("delta"))
@@ -73,7 +73,7 @@ def test_dahl_friction_saturates_at_its_coulomb_level_and_is_a_spring_at_rest():
     (T_f = T_c (1 - exp(-sigma x / T_c))); the linear law hands off is the stuck spring sigma * omega."""
     params = preset()
     s = params.steering
-    from aarb_env.linear import Signals
+    from aarb_env.physics.linear import Signals
     sig = Signals(("rate", "friction"), ())
     stuck = steering.friction_rate_linear(params, sig("rate"), sig("friction"), 0.0)
     assert stuck.X[0] == pytest.approx([s.friction_stiffness_nm_per_rad, 0.0])
@@ -92,7 +92,7 @@ def test_in_loop_linearisation_relaxes_the_friction():
     frequency a damper T_c / |omega|_eff; hands off the leak is zero (stuck)."""
     params = preset()
     s = params.steering
-    from aarb_env.linear import Signals
+    from aarb_env.physics.linear import Signals
     sig = Signals(("rate", "friction"), ())
     leaky = steering.friction_rate_linear(params, sig("rate"), sig("friction"), 0.12)
     sigma, leak = leaky.X[0]
@@ -122,7 +122,7 @@ def test_kingpin_moment_is_the_moment_of_the_road_forces_about_the_inclined_stee
     wheel's unit steering axis e. ``kingpin_moment`` has them to first order in the angles: per newton of
     load change -+(d sin nu + t_c sin lambda), per newton of lateral force -(t_p + t_c); the exact ones
     carry the axis's vertical cosine e_z = 0.969 besides (second order), hence 3.5 %."""
-    from aarb_env.linear import Signals
+    from aarb_env.physics.linear import Signals
     params = preset()
     kc, trail = params.kinematics, params.steering.pneumatic_trail_m
     load_arm, aligning_arm = [], []
@@ -144,9 +144,10 @@ def test_lift_of_the_kingpin_inclination_centres_the_wheel():
     depends on the wheel radius and which the model, as Gillespie's eq. 8-6, leaves out) moves its contact
     point by z = -+t_c sin(lambda) sin(delta) - d sin(lambda) cos(lambda) (1 - cos delta) (Rodrigues' rotation;
     left -, right +): the first terms cancel between the wheels, the second lifts the car on both, and by
-    virtual work the static loads' moment is F_z dz/d(delta), -F_z d sin(lambda) cos(lambda) sin(delta) per wheel. Per radian of road-wheel angle: -(2 * 5159.5 N) * 0.02 sin 13 deg = -46.4 N m/rad, within
+    virtual work the static loads' moment is F_z dz/d(delta), -F_z d sin(lambda) cos(lambda) sin(delta) per wheel. \
+Per radian of road-wheel angle: -(2 * 5159.5 N) * 0.02 sin 13 deg = -46.4 N m/rad, within
     cos 13 deg = 0.974."""
-    from aarb_env.linear import Signals
+    from aarb_env.physics.linear import Signals
     params = preset()
     kc = replace(params.kinematics, caster_angle_rad=0.0)
     params = params.with_changes(kinematics=kc)
@@ -157,11 +158,13 @@ def test_lift_of_the_kingpin_inclination_centres_the_wheel():
         z = [float(_rotate(contact, axis, angle)[2]) for angle in (-h, 0.0, h)]
         lam = kc.kingpin_inclination_rad
         exact = [-side * kc.caster_trail_m * math.sin(lam) * math.sin(angle)
-                 - kc.scrub_radius_m * math.sin(lam) * math.cos(lam) * (1.0 - math.cos(angle)) for angle in (-h, 0.0, h)]
+                 - kc.scrub_radius_m * math.sin(lam) * math.cos(lam) * (1.0 - math.cos(angle))
+                 for angle in (-h, 0.0, h)]
         np.testing.assert_allclose(z, exact, rtol=1e-9, atol=1e-15)
         stiffness += static_wheel * (z[2] - 2 * z[1] + z[0]) / h**2
     sig = Signals(("fy_fl", "fy_fr", "dfz_fl", "dfz_fr", "delta"), ())
-    lift = steering.kingpin_moment(params, sig("fy_fl"), sig("fy_fr"), sig("dfz_fl"), sig("dfz_fr"), sig("delta")).X[0, 4]
+    lift = steering.kingpin_moment(params, sig("fy_fl"), sig("fy_fr"), sig("dfz_fl"), sig("dfz_fr"),
+                                   sig("delta")).X[0, 4]
     assert lift == pytest.approx(-46.4, abs=0.05)
     assert lift == pytest.approx(stiffness, rel=0.03)
     assert stiffness < 0

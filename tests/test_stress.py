@@ -7,9 +7,9 @@ import sys
 import numpy as np
 import pytest
 
-from agents import stress
-from agents.policy_spec import parse_policies
-from agents.suite import Suite
+from agents.evaluation import stress
+from agents.evaluation.policy_specs import parse_policies
+from agents.evaluation.suite import Suite
 
 SMALL = Suite(scenarios=("bump",), setups=("setup1",), drivers=("in_loop",), fidelities=("design",), seeds=(0,),
               policies=("passive", "lqr", "clairvoyant"), env={})
@@ -48,7 +48,7 @@ def test_the_perturbed_car_is_driven_and_scored_against_its_own_floor():
     for point in points:
         suite = stress.stress_suite(SMALL, point, joint_seeds=1)
         for cell in suite.cells():
-            _, cell_rows, _ = stress._task((0, suite, cell, specs))
+            _, cell_rows, _ = stress.stress_task((0, suite, cell, specs))
             rows += [{**r, "perturbation": point.key} for r in stress.protocol.score_rows(cell_rows)]
     lqr = {r["perturbation"]: r for r in rows if r["policy"] == "lqr"}
     floor = {r["perturbation"]: r for r in rows if r["policy"] == "clairvoyant"}

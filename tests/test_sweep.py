@@ -10,14 +10,15 @@ import numpy as np
 import optuna
 import pytest
 import yaml
-
-from agents import studies
-from agents.config import load, parse
-from agents.config_files import read_config
-from agents.errors import ConfigError
-from agents.search_space import decode, encode, load_space, parse_space
-from agents.sweep import export, load as load_study, pooled_score, status_table
 from distributed import aarb, finish, output, write_sweep_files
+
+from agents.config.experiment import load, parse
+from agents.config.files import read_config
+from agents.errors import ConfigError
+from agents.scale_out import studies
+from agents.scale_out.search_space import decode, encode, load_space, parse_space
+from agents.scale_out.sweep import export, pooled_score, status_table
+from agents.scale_out.sweep import load as load_study
 
 CONFIG = "configs/ppo_mixed_in_loop.yaml"
 
@@ -42,7 +43,8 @@ def test_the_shipped_space_validates_and_its_first_trial_is_the_shipped_config()
     ({"algo.learning_rate": {"type": "float", "low": 1e-4, "high": 2.0}}, {},
      r"params.algo.learning_rate: the value 2.0 does not make a valid config: .*out of range"),
     ({"algo.warp": {"type": "int", "low": 1, "high": 2}}, {}, r"algo.warp: unknown key"),
-    ({"algo.n_epochs": {"type": "integer", "low": 1, "high": 2}}, {}, r"params.algo.n_epochs.type: 'integer' is not allowed"),
+    ({"algo.n_epochs": {"type": "integer", "low": 1, "high": 2}}, {},
+     r"params.algo.n_epochs.type: 'integer' is not allowed"),
     ({"policy.net_arch": {"type": "categorical", "choices": []}}, {}, r"choices: is empty"),
     ({"policy.net_arch": {"type": "categorical", "choices": [[64], [64]]}}, {}, r"repeats a value"),
     ({"seed": {"type": "int", "low": 0, "high": 9}}, {}, r"params.seed: is not a hyperparameter"),
@@ -71,7 +73,7 @@ def test_the_pooled_score_is_the_iqm_of_every_seed_and_episode_with_an_interval(
     value, interval = pooled_score(scores)
     pooled = [0.1, 0.5, 0.9, 0.2, 0.6, 1.0]  # episode 2 is not scored for seed 0: left out for both seeds
     assert interval.low <= value <= interval.high < 1.0
-    from agents.aggregates import iqm
+    from agents.protocol.aggregates import iqm
 
     assert value == pytest.approx(iqm(pooled))
 
@@ -142,7 +144,8 @@ def test_two_journal_workers_finish_the_budget_once_and_a_killed_workers_trial_i
         except ConfigError:
             continue
         running = handle.get_trials(states=(optuna.trial.TrialState.RUNNING,))
-        if running and studies.WORKER in running[0].user_attrs and list(tmp_path.glob("runs/sweep-*/trial-*/seed-0/checkpoints/latest.json")):
+        if running and studies.WORKER in running[0].user_attrs \
+                and list(tmp_path.glob("runs/sweep-*/trial-*/seed-0/checkpoints/latest.json")):
             break
     assert handle is not None, "the first worker never started a trial"
     os.kill(first.pid, signal.SIGKILL)

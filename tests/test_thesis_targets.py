@@ -6,13 +6,13 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-import aarb_env  # noqa: F401  (registers the IDs)
+import aarb_env  # noqa: F401  (registers the env IDs)
 import baselines
-from aarb_env import assembly, roads
-from aarb_env.driver import Driver
-from aarb_env.scenarios import Scenario, make_scenario
-from aarb_env.simulator import Simulator
-from aarb_env.vehicle import preset
+from aarb_env.physics import assembly, roads
+from aarb_env.physics.driver import Driver
+from aarb_env.physics.scenarios import Scenario, make_scenario
+from aarb_env.physics.simulator import Simulator
+from aarb_env.physics.vehicle import preset
 
 YAW_AUTHORITY_TARGET = 1e-2
 """Hands-off steady yaw rate per 2000 N m the bar must keep [rad/s] (held wheel: 2.5e-2)."""
@@ -27,7 +27,8 @@ def _final(sim: Simulator, scenario: Scenario, torque_nm: float, names=("yaw_rat
 
 def _hands_off_steady_yaw_rate_per_nm(setup: str, full: bool) -> float:
     params = preset(setup=setup)
-    sys = assembly.vehicle_system(params, params.speed_mps, full, Driver("hands_off"), roll_moment_of_lateral_force=full)
+    sys = assembly.vehicle_system(params, params.speed_mps, full, Driver("hands_off"),
+                                  roll_moment_of_lateral_force=full)
     x = assembly.steady_state(params, sys.A, sys.B[:, list(sys.input_labels).index("roll_torque")], sys.state_labels)
     car = [s for s in sys.state_labels if s not in assembly.LANE_STATES]
     return float(x[car.index("yaw_rate")])

@@ -12,13 +12,13 @@ import numpy as np
 import pytest
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
-from agents.config import ConfigError, load
-from aarb_env.observation import observation_names
-from agents.features import observation_indices
-from agents.policy import AgentPolicy
-from agents.shipped import is_base
-from agents.splits import Split
-from agents.train import resume, train
+from aarb_env.episode.observation import observation_names
+from agents.config.experiment import ConfigError, load
+from agents.config.shipped import is_base
+from agents.protocol.splits import Split
+from agents.training.features import observation_indices
+from agents.training.policy import AgentPolicy
+from agents.training.train import resume, train
 
 TINY = ["total_timesteps=2048", "num_envs=8", "eval.every_steps=1024", "eval.scenarios=[bump]",
         "eval.baselines=[passive, lqr]", "eval.figure_scenario=bump", "checkpoint_every_steps=1024",
@@ -68,7 +68,8 @@ def test_tiny_run_writes_kpis_and_reference_lines(tmp_path, config_file, overrid
     selection = json.loads((run_dir / "best" / "selection.json").read_text())
     history = json.loads((run_dir / "validation.json").read_text())
     assert selection["split_sha256"] == history["split_sha256"] == split.sha256
-    assert selection["validation_iqm"] == max(e["iqm"] for e in history["evaluations"]) == summary["best_validation_iqm"]
+    assert (selection["validation_iqm"] == max(e["iqm"] for e in history["evaluations"])
+            == summary["best_validation_iqm"])
     assert len(history["evaluations"]) >= 3 and all(len(e["scores"]) == 4 for e in history["evaluations"])
     assert json.loads((run_dir / "splits.json").read_text())["validation"]["episodes"] == split.manifest()["episodes"]
     AgentPolicy.load(run_dir)  # loadable as a policy
@@ -87,7 +88,8 @@ def test_resume_continues_from_the_saved_step_count(tmp_path):
     resume(run_dir, progress_bar=False, log=lambda line: None)
     second = json.loads((run_dir / "checkpoints" / "latest.json").read_text())
     assert second["steps"] >= 2048 > first["steps"]
-    assert json.loads((run_dir / "best" / "selection.json").read_text())["split_sha256"] == Split("validation", 4).sha256
+    assert (json.loads((run_dir / "best" / "selection.json").read_text())["split_sha256"]
+            == Split("validation", 4).sha256)
 
 
 @pytest.mark.integration
@@ -97,7 +99,8 @@ def test_a_resumed_run_does_not_keep_a_best_model_chosen_on_another_split(tmp_pa
     run_dir = train(config, progress_bar=False, log=lambda line: None)
     other = Split("validation", 4, seed=2**33)
     text = (run_dir / "config.yaml").read_text().replace("total_timesteps: 1024", "total_timesteps: 1536")
-    (run_dir / "config.yaml").write_text(text.replace("validation_episodes: 4", f"validation_episodes: 4\n  validation_seed: {other.seed}"))
+    (run_dir / "config.yaml").write_text(text.replace("validation_episodes: 4",
+                                                      f"validation_episodes: 4\n  validation_seed: {other.seed}"))
     lines = []
     resume(run_dir, progress_bar=False, log=lines.append)
     assert any("chosen on another split" in line for line in lines)
@@ -142,7 +145,8 @@ def test_bad_configs_name_the_key(overrides, message):
 @pytest.mark.slow
 def test_policy_observation_feeds_the_network_a_subset(tmp_path):
     names = ["roll", "yaw_rate", "steering_wheel_torque"]
-    config = load("configs/ppo_mixed_in_loop.yaml", TINY_PPO + [f"output_dir={tmp_path}", f"policy.observation={names}"])
+    config = load("configs/ppo_mixed_in_loop.yaml",
+                  TINY_PPO + [f"output_dir={tmp_path}", f"policy.observation={names}"])
     assert config.to_dict()["policy"]["observation"] == names
     run_dir = train(config, progress_bar=False, log=lambda line: None)
     assert "eval/monitor_ratio" in _tags(run_dir / "tb" / "reference_lqr")  # the env still observes every state

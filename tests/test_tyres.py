@@ -6,10 +6,10 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from aarb_env.plant import reduced_model
-from aarb_env.tyres import LateralTyres, MagicFormula, static_wheel_loads
-from aarb_env.units import GRAVITY_MPS2
-from aarb_env.vehicle import preset
+from aarb_env.physics.plant import reduced_model
+from aarb_env.physics.tyres import LateralTyres, MagicFormula, static_wheel_loads
+from aarb_env.physics.units import GRAVITY_MPS2
+from aarb_env.physics.vehicle import preset
 
 ZERO = np.zeros(4)
 

@@ -4,7 +4,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from aarb_env.vector import AARBVectorEnv
+from aarb_env.envs.vector import AARBVectorEnv
 
 
 def test_make_vec_returns_the_native_vector_env():

@@ -4,7 +4,7 @@ import dataclasses
 
 import pytest
 
-from aarb_env.vehicle import KINEMATIC_SETUPS, Kinematics, VehicleParams, preset
+from aarb_env.physics.vehicle import KINEMATIC_SETUPS, Kinematics, VehicleParams, preset
 
 
 def test_sedan_preset_is_the_thesis_car():

@@ -1,9 +1,9 @@
-"""aarb_env.roads.wheel_road's checks of its inputs: each bad one is named with what is allowed."""
+"""aarb_env.physics.roads.wheel_road's checks of its inputs: each bad one is named with what is allowed."""
 
 import numpy as np
 import pytest
 
-from aarb_env import roads
+from aarb_env.physics import roads
 
 BUMP = roads.Bump(height_m=0.03, length_m=1.0, position_m=10.0, side="left")
 

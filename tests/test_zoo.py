@@ -17,10 +17,10 @@ import yaml
 from stable_baselines3 import PPO, SAC
 
 import aarb_env
-from agents import config as experiment_config
-from agents.features import ObservationSubset, observation_indices
-from agents.train import ACTIVATION
-from aarb_env.config import make_config
+from aarb_env.episode.config import make_config
+from agents.config import experiment as experiment_config
+from agents.training.features import ObservationSubset, observation_indices
+from agents.training.train import ACTIVATION
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
 ALGORITHMS = {"ppo": PPO, "sac": SAC}
@@ -55,7 +55,7 @@ def policy_kwargs(entry: dict) -> dict:
 
 
 def as_experiment(entry: dict) -> dict:
-    """An entry in the terms of an experiment config (agents/config.py)."""
+    """An entry in the terms of an experiment config (agents/config/experiment.py)."""
     normalize = entry.get("normalize", False)
     if isinstance(normalize, str):
         normalize = eval(normalize)
@@ -118,8 +118,8 @@ def test_entry_is_its_config(algo, env_id):
         assert cfg.env_id == env_id and cfg.fidelity_mix is None
         assert env == cfg.env
     assert as_experiment(entry) == from_config(cfg, env)
-    assert entry["policy"] in ("MlpPolicy", {"ppo": "agents.features.OddActorCriticPolicy",
-                                             "sac": "agents.features.OddSACPolicy"}[algo])
+    assert entry["policy"] in ("MlpPolicy", {"ppo": "agents.training.features.OddActorCriticPolicy",
+                                             "sac": "agents.training.features.OddSACPolicy"}[algo])
 
 
 def _run(args: list[str], cwd: Path) -> subprocess.CompletedProcess:

@@ -80,7 +80,8 @@ def main() -> int:
     print(f"{len(survivors)} survivors: mutants/survivors.txt (`mutmut show NAME` shows one), why they are left:")
     for reason, count in Counter(reasons.values()).most_common():
         print(f"  {count:4d}  {reason}")
-    print("\n| module | mutants | killed | survived | equivalent | not checked | score |\n|---|---|---|---|---|---|---|")
+    print("\n| module | mutants | killed | survived | equivalent | not checked | score |\n"
+          "|---|---|---|---|---|---|---|")
     for module in sorted({name.split(".x")[0] for name in status}):
         names = [n for n in status if n.split(".x")[0] == module]
         dead = sum(status[n] in ("killed", "timeout") for n in names)

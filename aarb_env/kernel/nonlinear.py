@@ -1,0 +1,284 @@
+"""The nonlinear fidelity's plant for one car, compiled (numba ``njit``, cached on disk): the period of
+``steppers.NonlinearStepper.transition`` and the tyre forces of its ``_tyre_forces_from``, float64, with
+the arithmetic in the order the numpy code writes it (its matrix products sum in BLAS's order, and
+sin(2 atan x) is evaluated as 2x / (1 + x^2)), so that the two agree to ~1e-12.
+
+Over one control period: the command clipped to the actuator's peak torque, the first-order lag with its
+rate limit, fixed-step RK4 at the physics substep over the plant, the magic-formula tyres (thesis eq. 2.2)
+with the load-dependent cornering stiffness of Bakker, Pacejka and Lidner (1989, SAE 890087), and the
+full Dahl law of the rack friction (Dahl 1968). The numpy stepper stays the reference; these functions
+are what a compiled loop over the cars calls for each car, with the constants of
+``NonlinearStepper.kernel_constants()`` (``NonlinearConstants``).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+from aarb_env.kernel.cache import drop_stale
+
+drop_stale()  # before the functions below are compiled or loaded from the cache
+
+N_TYRE_INPUTS = 12
+"""Inputs of the tyres per car: slip angle [rad], camber [rad] and wheel-load change [N] of each wheel."""
+
+
+class NonlinearConstants(NamedTuple):
+    """The constants of one vehicle's nonlinear plant, in the order the kernels read them; every array
+    is C-contiguous float64, n states, n_exo exogenous inputs, wheels (fl, fr, rl, rr)."""
+
+    A_T: np.ndarray
+    """(n, n) the plant's state matrix, transposed [1/s in the states' units]."""
+    B_torque: np.ndarray
+    """(n,) state derivative per applied bar torque [state units/s per N m]."""
+    B_target: np.ndarray
+    """(n,) state derivative per driver's target angle [state units/s per rad]."""
+    B_exo_T: np.ndarray
+    """(n_exo, n) state derivative per exogenous input, transposed [state units/s per input unit]."""
+    B_tyre_T: np.ndarray
+    """(4, n) state derivative per lateral tyre force, transposed [state units/s per N]."""
+    tyre_map_state: np.ndarray
+    """(n, 12) slip [rad], camber [rad] and load change [N] per state [per state unit]."""
+    tyre_map_torque: np.ndarray
+    """(12,) the same per applied bar torque [per N m]."""
+    tyre_map_target: np.ndarray
+    """(12,) the same per driver's target angle [per rad]."""
+    tyre_map_exo: np.ndarray
+    """(n_exo, 12) the same per exogenous input [per input unit]."""
+    static_load_n: np.ndarray
+    """(4,) static wheel loads F_z0 [N]."""
+    cornering_n_per_rad: np.ndarray
+    """(4,) cornering stiffness at the static load C_alpha [N/rad] (eq. 2.25, 2.26)."""
+    camber_n_per_rad: np.ndarray
+    """(4,) camber stiffness at the static load K_gamma [N/rad] (eq. 2.35)."""
+    c2_n: np.ndarray
+    """(4,) the load c2 of the stiffness law sin(2 atan(F_z / c2)) [N]."""
+    friction: float
+    """Peak friction coefficient mu [-]: the formula's peak D = mu * F_z."""
+    shape: float
+    """Shape factor C [-]."""
+    curvature: float
+    """Curvature factor E [-]."""
+    static_law: np.ndarray
+    """(4,) sin(2 atan(F_z0 / c2)) [-], the stiffness law at the static load."""
+    max_torque_nm: float
+    """Peak bar torque [N m]: the command is clipped to +-max_torque_nm."""
+    lag_rate_per_s: float
+    """2 pi times the actuator's bandwidth [1/s]."""
+    max_rate_nm_per_s: float
+    """Slew-rate limit of the applied torque [N m/s]."""
+    dahl_gain_per_rad: float
+    """sigma / T_c of the rack friction [1/rad]; 0 without friction (T_c = 0)."""
+    rate_index: int
+    """Index of steering_wheel_rate [rad/s] in the state."""
+    friction_index: int
+    """Index of steering_friction_torque [N m] in the state."""
+    h_s: float
+    """Physics substep [s]."""
+    substeps: int
+    """Substeps per control period [-]."""
+
+
+@njit(cache=True)
+def held_tyre_inputs_into(target, exo, k, out):
+    """The tyre inputs' part from the driver's target angle [rad] and the exogenous inputs exo (n_exo,)
+    into out (12,): target * tyre_map_target + exo @ tyre_map_exo (slip [rad], camber [rad], load change [N])."""
+    m_target, m_exo = k.tyre_map_target, k.tyre_map_exo
+    for i in range(N_TYRE_INPUTS):
+        acc = 0.0
+        for e in range(m_exo.shape[0]):
+            acc += exo[e] * m_exo[e, i]
+        out[i] = target * m_target[i] + acc
+
+
+@njit(cache=True)
+def held_tyre_inputs(target, exo, k):
+    """``held_tyre_inputs_into`` into a new (12,) array."""
+    out = np.empty(N_TYRE_INPUTS)
+    held_tyre_inputs_into(target, exo, k, out)
+    return out
+
+
+@njit(cache=True)
+def _tyre_inputs_into(z, torque, held, m_state, m_torque, v):
+    """v (12,) = z @ m_state + torque * m_torque + held: slip [rad], camber [rad] and load change [N] of
+    each wheel at state z (n,) and applied bar torque [N m]."""
+    for i in range(N_TYRE_INPUTS):
+        v[i] = 0.0
+    for j in range(z.shape[0]):
+        zj = z[j]
+        for i in range(N_TYRE_INPUTS):
+            v[i] += zj * m_state[j, i]
+    for i in range(N_TYRE_INPUTS):
+        v[i] = v[i] + torque * m_torque[i] + held[i]
+
+
+@njit(cache=True)
+def _wheel_force(slip, camber, load, static_load, cornering, camber_stiffness, c2, static_law, mu, shape, curvature):
+    """Lateral force of one wheel [N] (``LateralTyres.force``): the magic formula (thesis eq. 2.2) with peak
+    D = mu * F_z and B*C*D = C_alpha * sin(2 atan(F_z/c2)) / sin(2 atan(F_z0/c2)) (Bakker, Pacejka and
+    Lidner 1989), plus the camber thrust K_gamma * (F_z/F_z0) * gamma; slip and camber [rad], load [N].
+    A lifted wheel (load <= 0) has none. sin(2 atan x) is evaluated as 2x / (1 + x^2), the same value
+    within rounding and two transcendental calls fewer."""
+    if load < 0.0:  # NaN passes, as with np.maximum
+        load = 0.0
+    peak = mu * load
+    floor = peak
+    if floor < 1e-9:
+        floor = 1e-9
+    x = load / c2
+    stiffness = cornering * (2.0 * x / (1.0 + x * x)) / static_law  # B*C*D [N/rad]
+    bx = stiffness / (shape * floor) * slip
+    slip_force = peak * math.sin(shape * math.atan(bx - curvature * (bx - math.atan(bx))))  # eq. 2.2
+    return slip_force + camber_stiffness * (load / static_load) * camber
+
+
+@njit(cache=True)
+def tyre_forces(z, torque, held, k):
+    """Lateral force per wheel [N], (4,), of one car (``NonlinearStepper._tyre_forces_from``): state z (n,),
+    applied bar torque [N m], held (12,) the tyre inputs' part from the driver's target and the road
+    (``held_tyre_inputs``)."""
+    v = np.empty(N_TYRE_INPUTS)
+    forces = np.empty(4)
+    _tyre_inputs_into(z, torque, held, k.tyre_map_state, k.tyre_map_torque, v)
+    static_load, cornering, camber, c2, static_law = (k.static_load_n, k.cornering_n_per_rad, k.camber_n_per_rad,
+                                                      k.c2_n, k.static_law)
+    for w in range(4):
+        forces[w] = _wheel_force(v[w], v[4 + w], static_load[w] + v[8 + w], static_load[w], cornering[w], camber[w],
+                                 c2[w], static_law[w], k.friction, k.shape, k.curvature)
+    return forces
+
+
+@njit(cache=True)
+def _clip(x, low, high):
+    """x limited to [low, high]; NaN passes (as with np.clip)."""
+    if x < low:
+        return low
+    if x > high:
+        return high
+    return x
+
+
+@njit(cache=True)
+def work_length(k):
+    """Length of the work array ``advance_into`` needs [-]."""
+    return 4 * k.A_T.shape[0] + 2 * N_TYRE_INPUTS + 4
+
+
+@njit(cache=True)
+def advance_into(z, torque, command, target, exo_fine, k, work, z_out):
+    """One control period of one car into z_out (n,) (which may be z itself); returns the applied torque
+    [N m] after it. Arguments as ``advance``; work is a float64 array of ``work_length(k)``.
+
+    Per substep, RK4 over [state, applied torque]: the state derivative z @ A^T + torque * B_torque +
+    held + F_y @ B_tyre^T, with the magic-formula forces F_y, plus the Dahl law's sliding term
+    -sigma |omega| T_f / T_c (Dahl 1968); the torque's rate 2 pi f_bw (command - torque), limited to the
+    slew rate. The constants are unpacked once here and the stages' array loops written out: numba
+    counts references on every access to an array in the tuple, and a call with many array arguments
+    costs about as much as the loop it calls."""
+    A_T, B_torque, B_target, B_exo_T, B_tyre_T = k.A_T, k.B_torque, k.B_target, k.B_exo_T, k.B_tyre_T
+    m_state, m_torque, m_target, m_exo = k.tyre_map_state, k.tyre_map_torque, k.tyre_map_target, k.tyre_map_exo
+    static_load, cornering, camber, c2, static_law = (k.static_load_n, k.cornering_n_per_rad, k.camber_n_per_rad,
+                                                      k.c2_n, k.static_law)
+    mu, shape, curvature = k.friction, k.shape, k.curvature
+    lag, max_rate, dahl_gain = k.lag_rate_per_s, k.max_rate_nm_per_s, k.dahl_gain_per_rad
+    rate_index, friction_index = k.rate_index, k.friction_index
+    n, n_exo = z.shape[0], B_exo_T.shape[0]
+    held = work[0:n]
+    z_stage = work[n:2 * n]
+    z_dot = work[2 * n:3 * n]
+    total = work[3 * n:4 * n]
+    tyre_held = work[4 * n:4 * n + N_TYRE_INPUTS]
+    v = work[4 * n + N_TYRE_INPUTS:4 * n + 2 * N_TYRE_INPUTS]
+    forces = work[4 * n + 2 * N_TYRE_INPUTS:4 * n + 2 * N_TYRE_INPUTS + 4]
+    for i in range(n):
+        z_out[i] = z[i]
+    limited = _clip(command, -k.max_torque_nm, k.max_torque_nm)
+    h = k.h_s
+    half = 0.5 * h
+    sixth = h / 6
+    for s in range(k.substeps):
+        for i in range(n):  # inputs held over the substep: exo @ B_exo_T + target * B_target
+            acc = 0.0
+            for e in range(n_exo):
+                acc += exo_fine[s, e] * B_exo_T[e, i]
+            held[i] = acc + target * B_target[i]
+        for i in range(N_TYRE_INPUTS):  # target * tyre_map_target + exo @ tyre_map_exo
+            acc = 0.0
+            for e in range(n_exo):
+                acc += exo_fine[s, e] * m_exo[e, i]
+            tyre_held[i] = target * m_target[i] + acc
+        for i in range(n):
+            z_stage[i] = z_out[i]
+        torque_stage = torque
+        rate_total = 0.0
+        for stage in range(4):  # RK4: total accumulates k1 + 2 k2 + 2 k3 + k4 in that order
+            _tyre_inputs_into(z_stage, torque_stage, tyre_held, m_state, m_torque, v)
+            for w in range(4):
+                forces[w] = _wheel_force(v[w], v[4 + w], static_load[w] + v[8 + w], static_load[w], cornering[w],
+                                         camber[w], c2[w], static_law[w], mu, shape, curvature)
+            for i in range(n):  # z @ A_T + torque * B_torque + held + forces @ B_tyre_T
+                z_dot[i] = 0.0
+            for j in range(n):
+                zj = z_stage[j]
+                for i in range(n):
+                    z_dot[i] += zj * A_T[j, i]
+            for i in range(n):
+                acc = 0.0
+                for w in range(4):
+                    acc += forces[w] * B_tyre_T[w, i]
+                z_dot[i] = z_dot[i] + torque_stage * B_torque[i] + held[i] + acc
+            if dahl_gain != 0.0:  # sliding rack friction (``steering.dahl_correction``)
+                z_dot[friction_index] += -dahl_gain * abs(z_stage[rate_index]) * z_stage[friction_index]
+            rate = _clip(lag * (limited - torque_stage), -max_rate, max_rate)  # actuator lag and slew rate
+            if stage == 0:
+                rate_total = rate
+                for i in range(n):
+                    total[i] = z_dot[i]
+                    z_stage[i] = z_out[i] + half * z_dot[i]
+                torque_stage = torque + half * rate
+            elif stage < 3:
+                rate_total = rate_total + 2 * rate
+                step = half if stage == 1 else h
+                for i in range(n):
+                    total[i] = total[i] + 2 * z_dot[i]
+                    z_stage[i] = z_out[i] + step * z_dot[i]
+                torque_stage = torque + step * rate
+            else:
+                rate_total = rate_total + rate
+                for i in range(n):
+                    z_out[i] = z_out[i] + sixth * (total[i] + z_dot[i])
+        torque = torque + sixth * rate_total
+    return torque
+
+
+@njit(cache=True)
+def advance(z, torque, command, target, exo_fine, k):
+    """One control period of one car (``NonlinearStepper.transition``): the state (n,) and applied bar
+    torque [N m] after it, from state z (n,) and applied torque [N m], under the commanded torque [N m]
+    and the driver's target angle [rad] held over it, with the car's exogenous inputs of this control
+    step per substep, exo_fine (substeps, n_exo); k the constants (``NonlinearConstants``)."""
+    z_next = np.empty(z.shape[0])
+    work = np.empty(work_length(k))
+    torque_next = advance_into(z, torque, command, target, exo_fine, k, work, z_next)
+    return z_next, torque_next
+
+
+@njit(cache=True)
+def advance_cars(z, torque, command, target, exo_fine, steps, k):
+    """``NonlinearStepper.transition`` compiled: one control period of every car, a pure function. z (N, n)
+    and torque [N m] (N,) are the states and applied torques, command [N m] and target [rad] (N,) the
+    commanded torque and the driver's target held over the period, exo_fine (N, K + 1, substeps, n_exo) the
+    cars' exogenous inputs and steps (N,) each car's control step in it. Returns (z_next, torque_next)."""
+    num_cars, n = z.shape
+    z_next = np.empty((num_cars, n))
+    torque_next = np.empty(num_cars)
+    work = np.empty(work_length(k))
+    for car in range(num_cars):
+        torque_next[car] = advance_into(z[car], torque[car], command[car], target[car], exo_fine[car, steps[car]], k,
+                                        work, z_next[car])
+    return z_next, torque_next

@@ -1,0 +1,50 @@
+"""Finished cells of an evaluation kept on disk (``<out_dir>/cells/<cell>.pkl``, written atomically), so that
+an interrupted ``aarb eval`` or ``aarb bench`` given the same output directory resumes where it stopped. An
+entry is used only when its key - what the cell's numbers depend on - is the same; a corrupt one is ignored.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import pickle
+from pathlib import Path
+
+from agents.io import write_atomic_bytes
+from agents.protocol.results import ROW_KEYS
+
+
+def _models(run) -> list:
+    files = [run.path] if run.path.is_file() else [run.path / "best" / "model.zip", run.path / "final" / "model.zip"]
+    return [(str(f), f.stat().st_mtime_ns) for f in files if f.is_file()]
+
+
+def cell_key(suite, cell, specs) -> str:
+    """What a cell's numbers depend on: the row format, the suite (seeds, env options, held-out split), the
+    cell, the policies (a tuned baseline's options, the modification times of an agent's model files)."""
+    policies = [(s.label, s.baseline, s.options, [(r.seed, _models(r)) for r in s.runs]) for s in specs]
+    text = json.dumps({"columns": ROW_KEYS, "suite": suite.to_dict(), "cell": cell.label,
+                       "policies": policies}, sort_keys=True, default=str)
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def _path(cache_dir: str | Path, cell) -> Path:
+    return Path(cache_dir) / f"{cell.slug}.pkl"
+
+
+def load(cache_dir: str | Path, cell, key: str):
+    """(rows, series) of the cell saved with this key, or None."""
+    path = _path(cache_dir, cell)
+    if not path.is_file():
+        return None
+    try:
+        entry = pickle.loads(path.read_bytes())
+        if entry["key"] == key:
+            return entry["rows"], entry["series"]
+    except (pickle.UnpicklingError, EOFError, KeyError, TypeError, AttributeError, ValueError):
+        pass  # a corrupt entry: evaluate again
+    return None
+
+
+def store(cache_dir: str | Path, cell, key: str, rows: list[dict], series: dict) -> None:
+    write_atomic_bytes(_path(cache_dir, cell), pickle.dumps({"key": key, "rows": rows, "series": series}))

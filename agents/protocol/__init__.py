@@ -1,0 +1,23 @@
+"""The evaluation protocol: the frozen episode splits (``splits``), a policy's score on a validation split
+(``validation``), the statistics of Agarwal et al. 2021 (``aggregates``), the normalised scores and tasks of the
+evaluation rows (``scores``), their summaries (``statistics``), Markdown tables (``tables``) and figures
+(``figures``), the files of an evaluation (``results``) and its report (``report``). Names are imported from their
+module at their first use."""
+
+from aarb_env.faces import lazy_exports
+
+__getattr__, __dir__, __all__ = lazy_exports(__name__, {
+    "splits": ["HELDOUT", "MAX_EPISODES", "SPLIT_ENTROPY", "TRAINING_ENTROPY_BOUND", "Split", "check_disjoint",
+               "fixed_manifest", "write_manifests"],
+    "validation": ["ValidationSet", "load_references", "prepare_references", "reference_key"],
+    "aggregates": ["STATISTICS", "Interval", "aggregate", "gap_ok", "iqm", "mean", "median", "normalised_score",
+                   "optimality_gap", "performance_profile", "probability_of_improvement", "stratified_bootstrap"],
+    "scores": ["REFERENCES", "flagged_tasks", "policy_kinds", "score_rows", "task_of", "task_scores"],
+    "statistics": ["improvement", "learning_curves", "profiles", "summary"],
+    "tables": ["aggregates_markdown", "cell_text", "flagged_markdown", "headline_markdown", "improvement_markdown",
+               "markdown_table"],
+    "figures": ["learning_figure", "profile_figure"],
+    "results": ["ROW_KEYS", "jsonable", "kpi_row", "write_results"],
+    "report": ["common_setups", "discrimination", "discrimination_line", "interval", "protocol_text", "summarize",
+               "summary_markdown", "write_report"],
+})

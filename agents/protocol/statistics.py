@@ -1,0 +1,176 @@
+"""The evaluation protocol's aggregates (Agarwal et al., "Deep Reinforcement Learning at the Edge of the Statistical
+Precipice", NeurIPS 2021) over the scored rows of ``agents.protocol.scores``: interquartile means with
+stratified-bootstrap intervals per group of tasks, paired probabilities of improvement, performance profiles and
+learning curves, as data (their Markdown: ``agents.protocol.tables``; their figures: ``agents.protocol.figures``).
+Only the ok rows with a score on unflagged tasks count.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+import agents.protocol.aggregates as aggregates
+from agents.protocol.aggregates import MIN_GAP_RATIO
+from agents.protocol.scores import episodes, flagged_tasks, group, is_heldout, policy_kinds, runs, scored, task_of
+
+# ---------------------------------------------------------------------------------------------------- summary
+
+
+def _interval_entry(tasks: list[np.ndarray], reps: int, seed: int, full: bool) -> dict | None:
+    if not tasks:
+        return None
+    entry = (aggregates.aggregate(tasks, reps=reps, seed=seed) if full
+             else {"iqm": aggregates.stratified_bootstrap(tasks, aggregates.iqm, reps=reps, seed=seed)})
+    return {**entry, "tasks": len(tasks), "runs": int(sum(t.size for t in tasks))}
+
+
+def summary(scored_rows: list[dict], group_by=("driver", "fidelity"), reps: int = 2000, seed: int = 0,
+            min_gap_ratio: float = MIN_GAP_RATIO) -> dict:
+    """The aggregates of every policy over its unflagged tasks::
+
+        {"groups": [group, ..., "all"], "group_by": tuple, "reps": int, "seed": int,
+         "flagged": flagged_tasks(...),
+         "policies": {policy: {"kind": "reference" | "classical" | "learned",
+                               "groups": {group: {"iqm", "median", "mean", "optimality_gap": Interval,
+                                                  "tasks": int, "runs": int} | None},
+                               "thesis": {"iqm": Interval, "tasks", "runs"} | None,
+                               "heldout": {"iqm": Interval, "tasks", "runs"} | None}}}
+
+    A group is the "/"-joined values of ``group_by`` (held-out tasks have scenario "heldout"); None where
+    the policy has no task in it."""
+    kinds = policy_kinds(scored_rows)
+    rows, _ = scored(scored_rows, min_gap_ratio)
+    all_tasks = list(dict.fromkeys(task_of(r) for r in rows))
+    groups = sorted({group(t, group_by) for t in all_tasks}) + ["all"]
+    policies = {}
+    for policy, kind in kinds.items():
+        scores = {task: runs(eps, kind == "learned") for task, eps in episodes(rows, policy).items()}
+        by_group = {}
+        for name in groups:
+            tasks = [x for t, x in scores.items() if name == "all" or group(t, group_by) == name]
+            by_group[name] = _interval_entry(tasks, reps, seed, full=True)
+        policies[policy] = {
+            "kind": kind, "groups": by_group,
+            "thesis": _interval_entry([x for t, x in scores.items() if not is_heldout(t)], reps, seed, full=False),
+            "heldout": _interval_entry([x for t, x in scores.items() if is_heldout(t)], reps, seed, full=False)}
+    return {"groups": groups, "group_by": tuple(group_by), "reps": reps, "seed": seed,
+            "flagged": flagged_tasks(scored_rows, min_gap_ratio), "policies": policies}
+
+
+# ---------------------------------------------------------------------------------------------------- improvement
+
+
+def _paired(agent: dict, baseline: dict) -> tuple[np.ndarray, np.ndarray]:
+    """The agent's episode scores and the baseline's at the same evaluation seed, over the common seeds."""
+    base = {}
+    for (_, seed), score in sorted(baseline.items(), key=lambda kv: kv[0][1]):
+        base.setdefault(seed, score)
+    pairs = [(score, base[seed]) for (train_seed, seed), score in
+             sorted(agent.items(), key=lambda kv: (kv[0][0] is None, kv[0][0] or 0, kv[0][1])) if seed in base]
+    x = np.array([p[0] for p in pairs], dtype=float)
+    y = np.array([p[1] for p in pairs], dtype=float)
+    return x, y
+
+
+def improvement(scored_rows: list[dict], reps: int = 2000, seed: int = 0,
+                min_gap_ratio: float = MIN_GAP_RATIO) -> dict:
+    """The paired comparison of every learned agent with every classical baseline over the unflagged tasks both
+    have: within a task each (training seed, evaluation seed) episode of the agent is paired with the baseline's
+    episode at that evaluation seed. ``{(learned, classical): {part: entry | None}}`` with part "all" and each
+    driver mode (sorted), entry = {"probability": Interval of P(learned > classical) (ties 0.5),
+    "difference": Interval of the mean paired score difference learned - classical, "tasks": int,
+    "pairs": int}; None where the two have no common task."""
+    kinds = policy_kinds(scored_rows)
+    rows, _ = scored(scored_rows, min_gap_ratio)
+    drivers = sorted({task_of(r)[2] for r in rows})
+    learned = [p for p, k in kinds.items() if k == "learned"]
+    classical = [p for p, k in kinds.items() if k == "classical"]
+    by_policy = {p: episodes(rows, p) for p in learned + classical}
+    out = {}
+    for agent in learned:
+        for base in classical:
+            paired = {}
+            for task in by_policy[agent]:
+                if task in by_policy[base]:
+                    x, y = _paired(by_policy[agent][task], by_policy[base][task])
+                    if x.size:
+                        paired[task] = (x, y)
+            parts = {}
+            for part in ["all", *drivers]:
+                chosen = [xy for t, xy in paired.items() if part == "all" or t[2] == part]
+                if not chosen:
+                    parts[part] = None
+                    continue
+                xs, ys = [x for x, _ in chosen], [y for _, y in chosen]
+                parts[part] = {
+                    "probability": aggregates.probability_of_improvement(xs, ys, reps=reps, seed=seed),
+                    "difference": aggregates.stratified_bootstrap([x - y for x, y in chosen], aggregates.mean,
+                                                                  reps=reps, seed=seed),
+                    "tasks": len(chosen), "pairs": int(sum(x.size for x in xs))}
+            out[(agent, base)] = parts
+    return out
+
+
+# ---------------------------------------------------------------------------------------------------- profiles
+
+
+PROFILE_TAUS = np.linspace(-1, 1.05, 83)  # the default thresholds of ``profiles``
+
+
+def profiles(scored_rows: list[dict], taus=PROFILE_TAUS, reps: int = 1000, seed: int = 0,
+             min_gap_ratio: float = MIN_GAP_RATIO) -> dict:
+    """The run-score performance profile of every policy per driver mode::
+
+        {"taus": array, "drivers": {driver: {policy: {"fraction", "low", "high": array over taus,
+                                                       "tasks": int, "runs": int}}}}
+
+    fraction = the share of the policy's runs (over its unflagged tasks of that driver mode) scoring > tau,
+    with a stratified-bootstrap band; policies without a task in a driver mode are absent from it."""
+    taus = np.asarray(taus, dtype=float)
+    kinds = policy_kinds(scored_rows)
+    rows, _ = scored(scored_rows, min_gap_ratio)
+    drivers = sorted({task_of(r)[2] for r in rows})
+    out: dict = {d: {} for d in drivers}
+    for policy, kind in kinds.items():
+        scores = {task: runs(eps, kind == "learned") for task, eps in episodes(rows, policy).items()}
+        for driver in drivers:
+            tasks = [x for t, x in scores.items() if t[2] == driver]
+            if not tasks:
+                continue
+            fraction, low, high = aggregates.performance_profile(tasks, taus, reps=reps, seed=seed)
+            out[driver][policy] = {"fraction": fraction, "low": low, "high": high, "tasks": len(tasks),
+                                   "runs": int(sum(t.size for t in tasks)), "kind": kind}
+    return {"taus": taus, "drivers": out}
+
+
+# ---------------------------------------------------------------------------------------------------- learning curves
+
+
+def learning_curves(histories: dict, reps: int = 1000, seed: int = 0) -> dict:
+    """{label: {"steps": int array, "iqm", "low", "high": float arrays}} from {label: [history, ...]} (one
+    history per training seed, each a list of {"step", "iqm", "scores": [score or None per validation
+    episode]}): at every step all the seeds have, the IQM over the pooled scores with a stratified-bootstrap
+    interval (tasks = validation episodes, runs = seeds; None entries dropped; NaN where no score is left)."""
+    out = {}
+    for label, seeds in histories.items():
+        by_step = [{int(e["step"]): e["scores"] for e in history} for history in seeds]  # the last entry of a step
+        common = sorted(set.intersection(*(set(s) for s in by_step))) if by_step else []
+        iqm, low, high = [], [], []
+        for step in common:
+            width = max(len(s[step]) for s in by_step)
+            tasks = []
+            for k in range(width):
+                values = [s[step][k] for s in by_step if k < len(s[step]) and s[step][k] is not None
+                          and math.isfinite(s[step][k])]
+                if values:
+                    tasks.append(np.array(values, dtype=float))
+            if tasks:
+                i = aggregates.stratified_bootstrap(tasks, aggregates.iqm, reps=reps, seed=seed)
+                iqm.append(i.point), low.append(i.low), high.append(i.high)
+            else:
+                iqm.append(math.nan), low.append(math.nan), high.append(math.nan)
+        out[label] = {"steps": np.array(common, dtype=int), "iqm": np.array(iqm, dtype=float),
+                      "low": np.array(low, dtype=float), "high": np.array(high, dtype=float)}
+    return out

@@ -1,0 +1,90 @@
+"""One way to write a Markdown table: every report of aarb-gym builds its tables here. Below it, the evaluation
+protocol's tables: the headline, the aggregates, the probabilities of improvement and the flagged tasks, from
+``agents.protocol.statistics``'s summary and improvement."""
+
+from __future__ import annotations
+
+import math
+
+from agents.protocol.aggregates import STATISTICS, Interval
+from agents.protocol.scores import task_label
+
+DASH = "–"
+
+
+def markdown_table(header: list[str], rows: list[list[str]]) -> list[str]:
+    """The lines of a Markdown table: the header, the rule, one line per row (cells as given, already text)."""
+    return (["| " + " | ".join(header) + " |", "|---" * len(header) + "|"]
+            + ["| " + " | ".join(row) + " |" for row in rows])
+
+
+def cell_text(text) -> str:
+    """``text`` made safe for one Markdown table cell: pipes escaped, line breaks folded to spaces."""
+    return str(text).replace("|", "\\|").replace("\n", " ")
+
+
+# ---------------------------------------------------------------------------------------------------- protocol
+
+
+def _cell(interval: Interval | None) -> str:
+    return DASH if interval is None else str(interval)
+
+
+def headline_markdown(summary: dict) -> str:
+    """One row per policy, one column per group: "IQM [low, high]" ("–" where the policy has no task)."""
+    rows = []
+    for policy, entry in summary["policies"].items():
+        rows.append([policy] + [_cell(None if entry["groups"][g] is None else entry["groups"][g]["iqm"])
+                                for g in summary["groups"]])
+    return "\n".join(markdown_table(["policy", *summary["groups"]], rows))
+
+
+def aggregates_markdown(summary: dict) -> str:
+    """Per policy over all its tasks: IQM, median, mean, optimality gap (each with its interval), the IQM on
+    thesis-scenario tasks and on held-out tasks, and the numbers of tasks and runs."""
+    rows = []
+    for policy, entry in summary["policies"].items():
+        a = entry["groups"]["all"]
+        cells = [_cell(None if a is None else a[s]) for s in STATISTICS]
+        cells += [_cell(None if entry[p] is None else entry[p]["iqm"]) for p in ("thesis", "heldout")]
+        cells += [str(0 if a is None else a["tasks"]), str(0 if a is None else a["runs"])]
+        rows.append([policy, *cells])
+    header = ["policy", "IQM", "median", "mean", "optimality gap", "IQM thesis", "IQM held-out", "tasks", "runs"]
+    return "\n".join(markdown_table(header, rows))
+
+
+def improvement_markdown(improvement: dict) -> str:
+    """Tables of P(agent > baseline) [interval] (rows: learned agents, columns: classical baselines): over
+    all common tasks, then per driver mode; then the mean paired score difference over all common tasks."""
+    if not improvement:
+        return "No learned agent and classical baseline to compare."
+    agents = list(dict.fromkeys(a for a, _ in improvement))
+    bases = list(dict.fromkeys(b for _, b in improvement))
+    parts = list(next(iter(improvement.values())))
+
+    def table(part, key):
+        rows = []
+        for a in agents:
+            cells = []
+            for b in bases:
+                e = improvement.get((a, b), {}).get(part)
+                cells.append(DASH if e is None else f"{e[key]} ({e['tasks']})")
+            rows.append([a, *cells])
+        return markdown_table(["agent \\ baseline", *bases], rows)
+
+    lines = []
+    for part in parts:
+        title = "all tasks" if part == "all" else f"driver {part}"
+        lines += [f"P(agent > baseline), {title} (number of common tasks in brackets):", "",
+                  *table(part, "probability"), ""]
+    lines += ["Mean paired score difference agent - baseline, all tasks:", "", *table("all", "difference")]
+    return "\n".join(lines)
+
+
+def flagged_markdown(flagged: list) -> str:
+    """The flagged tasks and their median passive / floor ("reference missing" where one is)."""
+    if not flagged:
+        return "No task flagged: every task has both references and a median passive / floor gap large enough."
+    rows = [[task_label(task), "reference missing" if not math.isfinite(ratio) else f"{ratio:.3g}"]
+            for task, ratio in flagged]
+    return "\n".join(markdown_table(["task", "median passive / floor"], rows))

@@ -1,0 +1,10 @@
+"""Beyond one process: hyperparameter sweeps on Optuna (``sweep``, its search space ``search_space``, the study
+storage ``studies``: a journal file on one machine, PostgreSQL across machines) and the benchmark as jobs that
+workers on many machines take (``jobs``)."""
+
+from aarb_env.faces import lazy_exports
+
+__getattr__, __dir__, __all__ = lazy_exports(__name__, {
+    "search_space": ["SearchSpace", "decode", "encode", "load_space", "parse_space"],
+    "sweep": ["export", "pooled_score", "status_table"],
+})
