@@ -7,7 +7,7 @@ TORCH_SPEC ?= torch==2.13.0
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: venv lint test test-fast test-postgres mutate wheel-check bench bench-quick clean
+.PHONY: venv lint test test-long test-fast test-postgres mutate wheel-check bench bench-quick clean
 
 venv: $(STAMP)
 
@@ -22,9 +22,15 @@ $(STAMP): pyproject.toml
 lint: $(STAMP)
 	$(BIN)/ruff check .
 
+# Every test but the long end-to-end runs (CI runs this; about 10 minutes on 2 cores).
 test: $(STAMP)
-	$(BIN)/python -m pytest --cov=aarb_env --cov=baselines --cov=agents --cov-branch --cov-report=
+	$(BIN)/python -m pytest -m "not long" --cov=aarb_env --cov=baselines --cov=agents --cov-branch --cov-report=
 	@$(BIN)/python tools/coverage_line.py
+
+# The long end-to-end runs (marker `long` in pyproject.toml; about 5 minutes): the quick benchmark, two sweep
+# workers, a run killed while writing, rl-zoo3, the compiled nonlinear floor, the quick stress sweep.
+test-long: $(STAMP)
+	$(BIN)/python -m pytest -m long
 
 # The unit tier (about two minutes): everything not marked slow or integration (markers in pyproject.toml).
 test-fast: $(STAMP)

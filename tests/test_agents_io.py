@@ -104,6 +104,7 @@ TINY_RUN = ["total_timesteps=2048", "num_envs=8", "algo.n_steps=64", "algo.batch
 
 @pytest.mark.integration
 @pytest.mark.slow
+@pytest.mark.long
 def test_a_run_killed_while_writing_a_checkpoint_resumes_from_the_previous_complete_one(tmp_path):
     """The second checkpoint's temporary file is a FIFO: the trainer blocks in the middle of writing it (the
     test reads its first bytes, then stops reading), and is killed there with SIGKILL."""

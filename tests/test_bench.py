@@ -14,6 +14,7 @@ from agents.config.experiment import ConfigError
 
 @pytest.mark.integration
 @pytest.mark.slow
+@pytest.mark.long
 def test_quick_benchmark_runs_end_to_end_and_names_every_policy_and_cell(tmp_path):
     out = subprocess.run([sys.executable, "-m", "agents.cli", "bench", "--quick", "--output-dir", str(tmp_path)],
                          capture_output=True, text=True, timeout=600)

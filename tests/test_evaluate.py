@@ -225,7 +225,7 @@ def test_a_trained_agent_drives_the_cells_it_was_trained_for(tmp_path):
     bare = tmp_path / "elsewhere" / "deep" / "down" / "model.zip"
     bare.parent.mkdir(parents=True)
     bare.write_bytes((run_dir / "final" / "model.zip").read_bytes())
-    for policy, message in ((corrupt, r"corrupt\.zip: cannot be loaded: .*not a loadable PPO or SAC model"),
+    for policy, message in ((corrupt, r"corrupt\.zip: cannot be loaded: .*not a loadable PPO model"),
                             (no_model, r"empty_run: cannot be loaded: .*no model found"),
                             (invalid, r"invalid_run/config\.yaml: not a valid training config"),
                             (bare, r"model\.zip: no config\.yaml next to the model")):

@@ -208,6 +208,7 @@ def test_the_constants_are_built_once_as_contiguous_float64():
 
 
 @pytest.mark.slow
+@pytest.mark.long
 def test_the_nonlinear_floor_is_the_same_with_the_compiled_transition():
     """The iterative LQR steps its linearisation lab with the compiled plant on the numba backend (~6x faster);
     its floor equals the numpy backend's to 1e-6 (the ~1e-12 differences of a step, through the iterations)."""

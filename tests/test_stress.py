@@ -64,6 +64,7 @@ def test_the_stress_references_must_be_among_the_policies():
 
 
 @pytest.mark.slow
+@pytest.mark.long
 def test_aarb_eval_stress_quick_writes_its_report(tmp_path):
     out = tmp_path / "stress"
     done = subprocess.run([sys.executable, "-m", "agents.cli", "eval", "--stress", "--quick", "--policies", "passive",

@@ -131,6 +131,7 @@ def test_a_worker_takes_only_queued_slots_and_a_dead_workers_trial_is_queued_aga
 
 @pytest.mark.slow
 @pytest.mark.integration
+@pytest.mark.long
 def test_two_journal_workers_finish_the_budget_once_and_a_killed_workers_trial_is_retried(tmp_path):
     config, space = write_sweep_files(tmp_path, steps=4096)
     journal = f"journal:{tmp_path / 'sweep.journal'}"

@@ -134,6 +134,7 @@ def _run(args: list[str], cwd: Path) -> subprocess.CompletedProcess:
 
 @pytest.mark.slow
 @pytest.mark.integration
+@pytest.mark.long
 @pytest.mark.parametrize("algo, budget", [("ppo", 2048), ("sac", 500)])
 def test_rl_zoo3_trains_and_replays(algo, budget, tmp_path):
     pytest.importorskip("rl_zoo3", reason="rl-zoo3 is not installed (the optional extra: pip install -e '.[zoo]')")
