@@ -34,3 +34,18 @@ def test_the_clairvoyant_names_what_it_cannot_plan_for():
     obs = np.zeros((2, len(policy.observation_names)), dtype=np.float32)
     with pytest.raises(ValueError, match="clairvoyant: got 2 observations for a fleet of 1 cars"):
         policy.predict(obs)
+
+
+@pytest.mark.parametrize("scenario, low, high", [("corner", 1.0, 1.3), ("corner_entry", 3.0, 4.0)])
+def test_the_corner_entry_discriminates_in_the_loop_where_the_thesis_corner_does_not(scenario, low, high):
+    # passive / floor of the penalised cost, design model, setup 1, in the loop: the thesis's corner (a 55 m
+    # clothoid) sits below the protocol's 1.3 cut-off (1.29), the same arc entered over 10 m well above it (3.49;
+    # full 3.55, nonlinear 1.72)
+    from aarb_env.envs.metrics import run_episode
+
+    costs = {}
+    for name in ("passive", "clairvoyant"):
+        env = gym.make("AARB/Corner-v0", scenario=scenario, fidelity="design", driver="in_loop", preview_s=1.0,
+                       sensor_noise=0.002)
+        costs[name] = run_episode(env, baselines.make(name, env.unwrapped), seed=0)["penalised_cost"]
+    assert low < costs["passive"] / costs["clairvoyant"] < high

@@ -175,6 +175,15 @@ def _corner(rng) -> Scenario:
                     duration_s=10.0)
 
 
+def _corner_entry(rng) -> Scenario:
+    # Not in the thesis: its corner enters the 500 m arc over a 55 m clothoid (2 s at 100 km/h), so slowly that in
+    # the loop the bar barely matters (passive / floor 1.29 on the design model, below the protocol's 1.3 cut-off).
+    # The same arc entered over 10 m (0.36 s: a lane's abrupt turn-in) is a transient the bar can shape; hands
+    # off, the 1 N m hand torque rises in 0.15 s to match.
+    return Scenario("corner_entry", road=roads.Flat(), curve=Curve(ramp_m=10.0), hand_torque=HandTorque(ramp_s=0.15),
+                    yaw_rate_scale=1.1, duration_s=10.0)
+
+
 @dataclass(frozen=True)
 class Uniform:
     """A parameter drawn uniformly from [low, high] in its unit."""
@@ -290,7 +299,7 @@ def mixed_table() -> str:
 
 SCENARIOS: dict[str, Callable[[np.random.Generator | None], Scenario]] = {
     "bump": _bump, "double_bump": _double_bump, "bank": _bank, "crown": _crown,
-    "rough_road": _rough_road, "gust": _gust, "corner": _corner, "mixed": _mixed,
+    "rough_road": _rough_road, "gust": _gust, "corner": _corner, "corner_entry": _corner_entry, "mixed": _mixed,
 }
 """Named scenarios: each a function of the episode's random generator (None: the default episode)."""
 
