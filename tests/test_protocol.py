@@ -22,6 +22,8 @@ from agents.protocol import (
     profile_figure,
     profiles,
     score_rows,
+    sensitivity,
+    sensitivity_markdown,
     summary,
     task_scores,
 )
@@ -152,21 +154,21 @@ def test_heldout_rows_are_one_task_per_seed():
     assert heldout == {(f"heldout#{s}", "setup1", "hands_off", "design") for s in SEEDS}
     for task in heldout:
         np.testing.assert_allclose(lqr[task], [0.5])
-        np.testing.assert_allclose(ppo[task], [0.75, 0.25])
+        np.testing.assert_allclose(ppo[task], [[0.75], [0.25]])
     s = summary(scored, reps=50)["policies"]["ppo"]
     assert s["heldout"]["tasks"] == 3 and s["heldout"]["runs"] == 6
     assert s["thesis"]["tasks"] == 2 and s["groups"]["all"]["tasks"] == 5
 
 
-def test_task_scores_of_an_agent_average_over_eval_seeds():
+def test_task_scores_of_an_agent_are_its_seeds_episodes():
     rows = base_rows()
-    # on the first cell give train seed 0 different costs per eval seed: scores 1.0, 0.5, 0.0 -> mean 0.5
+    # on the first cell give train seed 0 different costs per eval seed: scores 1.0, 0.5, 0.0
     for r in _by(rows, policy="ppo", train_seed=0, driver="hands_off"):
         r["penalised_cost"] = {0: 2.0, 1: 6.0, 2: 10.0}[r["seed"]]
     scores = task_scores(score_rows(rows), "ppo")
     assert set(scores) == set(CELLS)
-    np.testing.assert_allclose(scores[CELLS[0]], [0.5, 0.25])
-    np.testing.assert_allclose(scores[CELLS[1]], [0.75, 0.25])
+    np.testing.assert_allclose(scores[CELLS[0]], [[1.0, 0.5, 0.0], [0.25, 0.25, 0.25]])
+    np.testing.assert_allclose(scores[CELLS[1]], [[0.75] * 3, [0.25] * 3])
     np.testing.assert_allclose(task_scores(score_rows(rows), "lqr")[CELLS[1]], [0.5, 0.5, 0.5])
 
 
@@ -178,23 +180,26 @@ def test_summary_iqm_is_the_iqm_of_the_task_scores_and_deterministic():
             r["penalised_cost"] = float(rng.uniform(1.0, 14.0))
     scored = score_rows(rows)
     s = summary(scored, reps=200, seed=3)
-    assert s["groups"] == ["hands_off/design", "in_loop/design", "all"]
+    assert s["groups"] == ["hands_off/design", "in_loop/design", "hands_off/all", "in_loop/all", "all"]
     for policy in ("lqr", "ppo", "passive", "clairvoyant"):
         tasks = task_scores(scored, policy)
         entry = s["policies"][policy]["groups"]["all"]
-        assert entry["iqm"].point == pytest.approx(aggregates.iqm(np.concatenate(list(tasks.values()))))
-        assert entry["mean"].point == pytest.approx(aggregates.mean(np.concatenate(list(tasks.values()))))
+        assert entry["iqm"].point == pytest.approx(aggregates.aggregate_statistic(list(tasks.values()), "iqm"))
+        assert entry["mean"].point == pytest.approx(np.mean([x.mean() for x in tasks.values()]))
         assert entry["iqm"].low <= entry["iqm"].point <= entry["iqm"].high
-        assert entry["tasks"] == 2 and entry["runs"] == sum(x.size for x in tasks.values())
+        assert entry["iqm_runs"].point == entry["iqm"].point
+        assert entry["iqm_runs"].high - entry["iqm_runs"].low <= entry["iqm"].high - entry["iqm"].low + 1e-12
+        assert entry["tasks"] == 2 and entry["runs"] == sum(x.shape[0] for x in tasks.values())
         hands_off = s["policies"][policy]["groups"]["hands_off/design"]
-        assert hands_off["iqm"].point == pytest.approx(aggregates.iqm(tasks[CELLS[0]]))
+        assert hands_off["iqm"].point == pytest.approx(aggregates.aggregate_statistic([tasks[CELLS[0]]], "iqm"))
+        assert s["policies"][policy]["groups"]["hands_off/all"]["iqm"] == hands_off["iqm"]
     assert s["policies"]["ppo"]["groups"]["all"]["runs"] == 4  # 2 tasks x 2 training seeds
     assert s["policies"]["lqr"]["groups"]["all"]["runs"] == 6  # 2 tasks x 3 evaluation seeds
     assert s["policies"]["lqr"]["heldout"] is None
     again = summary(scored, reps=200, seed=3)
     assert jsonable(again) == jsonable(s)
     by_scenario = summary(scored, group_by=("scenario",), reps=20)
-    assert by_scenario["groups"] == ["bump", "all"]
+    assert by_scenario["groups"] == ["bump", "hands_off/all", "in_loop/all", "all"]
 
 
 def _improvement_rows():
@@ -209,6 +214,37 @@ def _improvement_rows():
     rows += [_row("ppo", CELLS[1], s, _cost(v), train_seed=t) for s in SEEDS for t, v in ((0, 0.75), (1, 0.5))]
     rows += [_row("lqi", CELLS[1], s, _cost(0.9)) for s in SEEDS]  # only on the in-loop task
     return rows
+
+
+def test_a_policy_and_its_relabelled_clone_score_the_same():
+    # lqr's own rows relabelled as a learned agent with 3 identical training seeds, on thesis cells (3 evaluation
+    # seeds) and held-out episodes (1 each): every task weighs the same and the episode is the unit, so every
+    # statistic is the same, and P(clone > lqr) is 0.5 (every pair a tie)
+    rng = np.random.default_rng(8)
+    rows = []
+    for cell in CELLS + tuple(("heldout", "setup1", d, "design") for d in ("hands_off", "in_loop")):
+        rows += _references(cell)
+        rows += [_row("lqr", cell, s, float(rng.uniform(1.0, 14.0))) for s in SEEDS]
+    rows += [{**r, "policy": "clone", "train_seed": t} for r in list(rows) if r["policy"] == "lqr" for t in range(3)]
+    scored = score_rows(rows)
+    assert policy_kinds(scored)["clone"] == "learned"
+    for score in ("score", "log_score"):
+        s = summary(scored, reps=100, score=score)["policies"]
+        for group, entry in s["lqr"]["groups"].items():
+            for name in aggregates.STATISTICS:
+                assert s["clone"]["groups"][group][name].point == pytest.approx(entry[name].point), (group, name)
+    p = improvement(scored, reps=100)[("clone", "lqr")]["all"]["probability"]
+    assert (p.point, p.low, p.high) == (0.5, 0.5, 0.5)
+
+
+def test_the_sensitivity_line_rescores_at_each_cut_off():
+    rows = base_rows()
+    for r in _by(rows, policy="passive", driver="in_loop"):
+        r["penalised_cost"] = 2.8  # passive / floor = 1.4: kept at 1.2 and 1.3, left out at 1.5
+    result = sensitivity(score_rows(rows))
+    assert [result[r]["flagged"] for r in (1.2, 1.3, 1.5)] == [0, 0, 1]
+    assert result[1.5]["iqm"]["lqr"] == pytest.approx(0.5)  # only the hands-off cell is left
+    assert "| 1.5 | 1 |" in sensitivity_markdown(result)
 
 
 def test_improvement_by_hand():
@@ -237,7 +273,9 @@ def test_improvement_by_hand():
 def test_markdown_names_policies_and_formats_intervals():
     s = summary(score_rows(base_rows()), reps=50)
     head = headline_markdown(s)
-    assert head.splitlines()[0] == "| policy | hands_off/design | in_loop/design | all |"
+    assert head.splitlines()[:3] == ["Driver hands_off:", "", "| policy | hands_off/design |"]  # one group: not pooled
+    assert "| policy | in_loop/design |" in head and "| policy | all |" in head
+    assert head.index("Driver in_loop") < head.index("Every task pooled")
     for policy in ("passive", "clairvoyant", "lqr", "ppo"):
         assert f"| {policy} |" in head
     assert str(s["policies"]["lqr"]["groups"]["all"]["iqm"]) in head
@@ -246,6 +284,7 @@ def test_markdown_names_policies_and_formats_intervals():
     assert "optimality gap" in table and "| ppo |" in table
     lqr_line = next(line for line in table.splitlines() if line.startswith("| lqr |"))
     assert lqr_line.endswith("| – | 2 | 6 |")  # no held-out tasks; 2 tasks, 6 runs
+    assert "IQM, interval over runs only" in table
     assert flagged_markdown([]).startswith("No task flagged")
 
 
@@ -271,7 +310,8 @@ def test_learning_curves_keep_common_steps():
     curves = learning_curves({"ppo": [h0, h1], "sac": [h0]}, reps=100)
     ppo = curves["ppo"]
     np.testing.assert_array_equal(ppo["steps"], [100, 200])
-    assert ppo["iqm"][0] == pytest.approx(aggregates.iqm([0.1, 0.2, 0.4, 0.0, -3.0, 0.3]))
+    # the validation episodes are the tasks, each weighing the same: the two with one seed's score count twice
+    assert ppo["iqm"][0] == pytest.approx(aggregates.iqm([0.1, 0.0, 0.2, -3.0, 0.3, 0.3, 0.4, 0.4]))
     assert ppo["iqm"][1] == pytest.approx(aggregates.iqm([0.5, 0.6, 0.7, 0.8, 0.2, 0.1, 0.0, 1.0]))
     assert np.all(ppo["low"] <= ppo["iqm"]) and np.all(ppo["iqm"] <= ppo["high"])
     np.testing.assert_array_equal(curves["sac"]["steps"], [100, 200, 300])

@@ -194,7 +194,8 @@ def _episode_scores(rows: list[dict], policy: str, key: str, driver: str) -> np.
 def _median_interval(scores: np.ndarray, reps: int = 2000) -> aggregates.Interval | None:
     if scores.size == 0:
         return None
-    return aggregates.stratified_bootstrap([scores], aggregates.median, reps=reps, seed=0)
+    # each episode its own task: the tasks are resampled (a plain bootstrap of the episodes' median)
+    return aggregates.stratified_bootstrap([[s] for s in scores], "median", reps=reps, seed=0, task_bootstrap=True)
 
 
 def table(result: dict) -> dict:

@@ -17,7 +17,7 @@ from agents.protocol.scores import FLOOR, PASSIVE, REFERENCES
 REFERENCE_STYLE = {PASSIVE: dict(color="0.45", linestyle="--"), FLOOR: dict(color="k", linestyle=":")}
 
 
-def profile_figure(profiles: dict) -> bytes:
+def profile_figure(profiles: dict, score_label: str = "normalised score τ (0 passive, 1 clairvoyant)") -> bytes:
     """PNG: per driver mode, the fraction of runs with score > tau vs tau, one line (and band) per policy."""
     taus = np.asarray(profiles["taus"], dtype=float)
     drivers = list(profiles["drivers"])
@@ -35,7 +35,7 @@ def profile_figure(profiles: dict) -> bytes:
         ax.set_xlim(taus.min(), taus.max())
         ax.set_ylim(-0.02, 1.02)
         ax.set_title(f"driver {driver}", fontsize=10)
-        ax.set_xlabel("normalised score τ (0 passive, 1 clairvoyant)")
+        ax.set_xlabel(score_label)
         ax.set_ylabel("fraction of runs with score > τ")
         ax.grid(alpha=0.3)
     if not drivers:

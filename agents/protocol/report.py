@@ -1,5 +1,5 @@
 """The evaluation report: ``report.md`` with the protocol's headline (``agents.protocol.statistics``: the IQM of the
-normalised score with 95 % stratified-bootstrap intervals per policy x driver mode x fidelity, the
+normalised score, linear and log-gap, with 95 % intervals over tasks and runs per driver mode x fidelity, the
 aggregates, the probabilities of improvement of every learned agent over every classical baseline, the
 performance profiles and the validation learning curves), then tables per cell, and figures in the thesis's
 style (chapter 5: time series of all policies overlaid), from the rows and series of an evaluation in
@@ -24,16 +24,18 @@ import numpy as np
 from scipy import stats
 
 from agents.io import write_atomic_bytes
+from agents.protocol.aggregates import MIN_GAP_RATIO
 from agents.protocol.figures import cell_figure, learning_figure, profile_figure
 from agents.protocol.results import jsonable
 from agents.protocol.scores import score_rows
-from agents.protocol.statistics import improvement, learning_curves, profiles, summary
+from agents.protocol.statistics import improvement, learning_curves, profiles, sensitivity, summary
 from agents.protocol.tables import (
     aggregates_markdown,
     flagged_markdown,
     headline_markdown,
     improvement_markdown,
     markdown_table,
+    sensitivity_markdown,
 )
 
 COLUMNS = (("peak_roll_deg", "peak roll [deg]", ".3f"),
@@ -234,15 +236,18 @@ def write_report(out_dir: str | Path, rows: list[dict], series: dict, suite, tit
     out_dir = Path(out_dir)
     scored = rows if rows and "score" in rows[0] else score_rows(rows)
     cells = summarize(scored)
-    headline = summary(scored)
+    headline, log_headline = summary(scored), summary(scored, score="log_score")
     gains = improvement(scored)
-    performance = profiles(scored)
+    performance, log_performance = profiles(scored), profiles(scored, score="log_score")
     curves = {panel: learning_curves(by_label) for panel, by_label in (histories or {}).items()}
     write_atomic_bytes(out_dir / "figures" / "performance_profiles.png", profile_figure(performance))
+    write_atomic_bytes(out_dir / "figures" / "performance_profiles_log.png",
+                       profile_figure(log_performance, "log-gap score τ (0 passive, 1 clairvoyant)"))
     if curves:
         write_atomic_bytes(out_dir / "figures" / "learning_curves.png", learning_figure(curves))
     write_atomic_bytes(out_dir / "protocol.json", json.dumps(jsonable(
-        {"summary": headline, "improvement": gains, "learning_curves": curves}), indent=1).encode())
+        {"summary": headline, "log_summary": log_headline, "improvement": gains, "learning_curves": curves}),
+        indent=1).encode())
     suite = suite.to_dict()
     lines = [f"# {title}", "", preamble, "",
              f"Suite: scenarios {', '.join(suite['scenarios'])}"
@@ -254,23 +259,37 @@ def write_report(out_dir: str | Path, rows: list[dict], series: dict, suite, tit
              "any early-termination penalty) on the same cell and seed: the fraction of the passive-to-floor gap a "
              "policy closes (passive 0, clairvoyant 1, negative: worse than passive). A task is a thesis scenario "
              "cell or one held-out episode; its runs are a learned agent's training seeds (each the mean over the "
-             "evaluation seeds) or a classical policy's evaluation seeds. IQM over runs x tasks with 95 % "
-             "stratified-bootstrap intervals (Agarwal et al., NeurIPS 2021; 2000 resamples of the runs within each "
-             "task: a deterministic baseline on a held-out episode has one run, so its interval there is the "
-             "tasks' spread only). Tasks whose gap is too small are left out (listed below).", "",
+             "evaluation seeds) or a classical policy's evaluation seeds, and every task weighs the same whatever "
+             "its number of runs (rliable's runs x tasks matrix). IQM over the equal-weight runs with 95 % "
+             "stratified-bootstrap intervals that resample the tasks and the runs within them (Agarwal et al., "
+             "NeurIPS 2021; rliable's task_bootstrap; 2000 resamples); the interval over runs only is beside it "
+             "below. Tasks whose gap is too small are left out (listed below).", "",
              headline_markdown(headline), "",
              *_like_for_like(scored),
+             "### The log-gap score", "",
+             "s_log = 1 - log(J / J_floor) / log(J_passive / J_floor): 0 passive, 1 clairvoyant, and a decade of cost "
+             "weighs the same at every distance from the floor. Hands off, where the passive car costs thousands of "
+             "times the floor, the linear score is near 1 for a policy still far above the floor; this one is not.",
+             "", headline_markdown(log_headline), "",
              "### Over all cells", "",
-             aggregates_markdown(headline), ""]
+             aggregates_markdown(headline), "",
+             "### The task cut-off", "",
+             "The headline's IQM (all tasks pooled, linear score) with the tasks whose median passive / floor is "
+             f"below each cut-off left out (the protocol's is {MIN_GAP_RATIO:g}):", "",
+             sensitivity_markdown(sensitivity(scored)), ""]
     if gains:
         lines += ["## Probability of improvement", "",
                   "P(learned > classical) paired on the same episodes: each episode of an agent's training seed "
                   "against the classical policy's on the same cell and evaluation seed (ties 0.5), averaged over "
-                  "the tasks both drive; 95 % stratified paired-bootstrap interval.", "",
+                  "the tasks both drive; 95 % bootstrap interval resampling the tasks and, within each, the agent's "
+                  "training seeds (the independent unit: a seed's episodes go together).", "",
                   improvement_markdown(gains), ""]
     lines += ["## Performance profiles", "",
-              "Fraction of a policy's runs x tasks with a normalised score above tau, with bootstrap bands.", "",
-              "![performance profiles](figures/performance_profiles.png)", ""]
+              "Fraction of a policy's episodes (every task weighing the same) with a normalised score above tau, with "
+              "bootstrap bands.", "",
+              "![performance profiles](figures/performance_profiles.png)", "",
+              "The same on the log-gap score:", "",
+              "![performance profiles, log-gap score](figures/performance_profiles_log.png)", ""]
     if curves:
         lines += ["## Sample efficiency", "",
                   "Validation IQM (the frozen validation split, never the test) against environment steps, over all "

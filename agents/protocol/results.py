@@ -2,14 +2,13 @@
 ``series.npz`` (the first seed's time series per policy and cell, for the figures), each written atomically.
 
 A row holds the cell, the seed (a held-out cell's: the test episode's index), ``train_seed`` (a learned agent's
-training seed; empty for a classical policy), ``status`` (``ok``, ``n/a`` or ``error`` with the message in \
-``error``), the
-KPIs of ``aarb_env.envs.metrics`` (units there), ``cost`` = the running cost (the thesis's quadratic cost, no
-termination penalty), ``penalised_cost`` = the running cost plus the early-termination penalty
+training seed; empty for a classical policy), ``status`` (``ok``, ``n/a`` or ``error`` with the message in
+``error``), the KPIs of ``aarb_env.envs.metrics`` (units there), ``cost`` = the running cost (the thesis's quadratic
+cost, no termination penalty), ``penalised_cost`` = the running cost plus the early-termination penalty
 r_min / (1 - gamma) if the episode ended early, ``terminated``, ``return``, ``score`` = the normalised score
-(J_passive - J) / (J_passive - J_floor) of the penalised costs on the same cell and seed (empty where the gap is
-too small: ``gap_ratio`` = J_passive / J_floor below 1.3; ``agents.protocol.scores``) and ``gap_ratio``. \
-``series.npz`` maps
+(J_passive - J) / (J_passive - J_floor) and ``log_score`` = the log-gap score 1 - log(J / J_floor) /
+log(J_passive / J_floor) of the penalised costs on the same cell and seed (empty where the gap is too small:
+``gap_ratio`` = J_passive / J_floor below 1.3; ``agents.protocol.scores``) and ``gap_ratio``. ``series.npz`` maps
 ``"<cell label>|<policy>|<signal>"`` to the signal's array (SI units; signals: ``aarb_env.envs.metrics.SERIES``).
 ``jsonable`` writes the protocol's summaries (``protocol.json``, ``stress.json``) as JSON-ready values.
 """
@@ -33,7 +32,7 @@ KPI_KEYS = ("peak_roll_deg", "rms_yaw_rate_error_degps", "peak_lateral_deviation
 deviation [m], RMS steering-wheel torque [N m], roll-torque energy [kN^2 m^2 s], the two costs)."""
 
 ROW_KEYS = ("policy", "scenario", "setup", "driver", "fidelity", "seed", "train_seed", "status", "error", *KPI_KEYS,
-            "terminated", "return", "score", "gap_ratio")
+            "terminated", "return", "score", "log_score", "gap_ratio")
 """Columns of results.csv, in order."""
 
 

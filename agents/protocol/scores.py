@@ -22,7 +22,7 @@ from collections import defaultdict
 
 import numpy as np
 
-from agents.protocol.aggregates import MIN_GAP_RATIO, gap_ok, normalised_score
+from agents.protocol.aggregates import MIN_GAP_RATIO, gap_ok, log_gap_score, normalised_score
 from agents.protocol.splits import HELDOUT
 
 PASSIVE, FLOOR = "passive", "clairvoyant"
@@ -43,9 +43,10 @@ def _cell_seed(row: dict) -> tuple:
 
 def score_rows(rows: list[dict], min_gap_ratio: float = MIN_GAP_RATIO) -> list[dict]:
     """A copy of each row with ``score`` (the normalised score against the passive's and the clairvoyant's
-    penalised cost of the same scenario, setup, driver, fidelity and seed; None where the row is not ok, a
-    reference is missing, the gap is too small or the score is not finite) and ``gap_ratio`` (passive / floor;
-    None where a reference is missing or the floor is not positive)."""
+    penalised cost of the same scenario, setup, driver, fidelity and seed), ``log_score`` (the log-gap score
+    against the same two; ``aggregates.log_gap_score``) - each None where the row is not ok, a reference is
+    missing, the gap is too small or the score is not finite - and ``gap_ratio`` (passive / floor; None where a
+    reference is missing or the floor is not positive)."""
     refs: dict[str, dict] = {name: {} for name in REFERENCES}
     for row in rows:
         if _ok(row) and row["policy"] in refs:
@@ -54,14 +55,18 @@ def score_rows(rows: list[dict], min_gap_ratio: float = MIN_GAP_RATIO) -> list[d
     for row in rows:
         key = _cell_seed(row)
         passive, floor = refs[PASSIVE].get(key), refs[FLOOR].get(key)
-        ratio = score = None
+        ratio = score = log_score = None
         if passive is not None and floor is not None:
             if floor > 0 and math.isfinite(passive) and math.isfinite(floor):
                 ratio = passive / floor
+            cost = float(row["penalised_cost"]) if _ok(row) else math.nan
             if _ok(row) and gap_ok(passive, floor, min_gap_ratio):
-                value = normalised_score(float(row["penalised_cost"]), passive, floor)
+                value = normalised_score(cost, passive, floor)
                 score = value if math.isfinite(value) else None
-        out.append({**row, "score": score, "gap_ratio": ratio})
+                if cost > 0:
+                    value = log_gap_score(cost, passive, floor)
+                    log_score = value if math.isfinite(value) else None
+        out.append({**row, "score": score, "log_score": log_score, "gap_ratio": ratio})
     return out
 
 
@@ -126,40 +131,49 @@ def flagged_tasks(scored_rows: list[dict], min_gap_ratio: float = MIN_GAP_RATIO)
     return out
 
 
-def scored(scored_rows: list[dict], min_gap_ratio: float):
-    """The ok rows with a score on unflagged tasks, and the set of flagged tasks."""
+def scored(scored_rows: list[dict], min_gap_ratio: float, score: str = "score"):
+    """The ok rows with a ``score`` ("score" or "log_score") on unflagged tasks, and the set of flagged tasks."""
     flagged = {task for task, _ in flagged_tasks(scored_rows, min_gap_ratio)}
-    rows = [r for r in scored_rows if _ok(r) and r.get("score") is not None and task_of(r) not in flagged]
+    rows = [r for r in scored_rows if _ok(r) and r.get(score) is not None and task_of(r) not in flagged]
     return rows, flagged
 
 
-def episodes(rows: list[dict], policy: str) -> dict[tuple, dict]:
-    """{task: {(train_seed, seed): score}} of a policy (the first row of a duplicate)."""
+def episodes(rows: list[dict], policy: str, score: str = "score") -> dict[tuple, dict]:
+    """{task: {(train_seed, seed): score}} of a policy (the first row of a duplicate; ``score``: which one)."""
     out: dict[tuple, dict] = {}
     for r in rows:
         if r["policy"] == policy:
-            out.setdefault(task_of(r), {}).setdefault((r.get("train_seed"), r["seed"]), float(r["score"]))
+            out.setdefault(task_of(r), {}).setdefault((r.get("train_seed"), r["seed"]), float(r[score]))
     return out
 
 
 def runs(task_episodes: dict, learned: bool) -> np.ndarray:
-    """The runs of one task from its {(train_seed, seed): score} (``episodes``): per training seed the mean over
-    the evaluation seeds for a learned agent, per evaluation seed for a baseline (sorted by seed)."""
+    """The runs of one task from its {(train_seed, seed): score} (``episodes``): for a learned agent a 2-D array,
+    one row per training seed (sorted) of its episodes at the evaluation seeds every one of its seeds has (sorted);
+    for a baseline a 1-D array, one run per evaluation seed (sorted by seed). The episode is the unit of the
+    statistics, the run the unit of their resampling (``agents.protocol.aggregates``)."""
     if not learned:
         return np.array([s for _, s in sorted(task_episodes.items(), key=lambda kv: kv[0][1])], dtype=float)
-    by_train: dict = defaultdict(list)
-    for (train_seed, _), score in task_episodes.items():
-        by_train[train_seed].append(score)
-    return np.array([np.mean(by_train[t]) for t in sorted(by_train)], dtype=float)
+    by_train: dict = defaultdict(dict)
+    for (train_seed, seed), score in task_episodes.items():
+        by_train[train_seed][seed] = score
+    common = sorted(set.intersection(*(set(v) for v in by_train.values())))
+    return np.array([[by_train[t][s] for s in common] for t in sorted(by_train)], dtype=float)
 
 
-def task_scores(scored_rows: list[dict], policy: str, min_gap_ratio: float = MIN_GAP_RATIO) -> dict[tuple, np.ndarray]:
-    """{task: 1-D array of the policy's runs} over the unflagged tasks where it has a score: one entry per
-    evaluation seed for a classical baseline or reference, one per training seed (the mean over its evaluation
-    seeds) for a learned agent."""
-    rows, _ = scored(scored_rows, min_gap_ratio)
+def run_count(task: np.ndarray) -> int:
+    """A task's number of runs (its independent units): the rows of a 2-D task, the entries of a 1-D one."""
+    return int(task.shape[0])
+
+
+def task_scores(scored_rows: list[dict], policy: str, min_gap_ratio: float = MIN_GAP_RATIO,
+                score: str = "score") -> dict[tuple, np.ndarray]:
+    """{task: array of the policy's runs} over the unflagged tasks where it has a ``score`` (``runs``: one entry per
+    evaluation seed for a classical baseline or reference, one row of episodes per training seed for a learned
+    agent)."""
+    rows, _ = scored(scored_rows, min_gap_ratio, score)
     learned = policy_kinds(scored_rows).get(policy) == "learned"
-    return {task: runs(eps, learned) for task, eps in episodes(rows, policy).items()}
+    return {task: runs(eps, learned) for task, eps in episodes(rows, policy, score).items()}
 
 
 def group(task: tuple, group_by) -> str:

@@ -1,8 +1,9 @@
 """The evaluation protocol's aggregates (Agarwal et al., "Deep Reinforcement Learning at the Edge of the Statistical
 Precipice", NeurIPS 2021) over the scored rows of ``agents.protocol.scores``: interquartile means with
-stratified-bootstrap intervals per group of tasks, paired probabilities of improvement, performance profiles and
-learning curves, as data (their Markdown: ``agents.protocol.tables``; their figures: ``agents.protocol.figures``).
-Only the ok rows with a score on unflagged tasks count.
+intervals over tasks and runs per group of tasks (every task weighing the same), paired probabilities of improvement
+resampled by their independent unit, performance profiles, the task cut-off's sensitivity and learning curves, as data
+(their Markdown: ``agents.protocol.tables``; their figures: ``agents.protocol.figures``), of either score ("score":
+linear, "log_score": log-gap). Only the ok rows with a score on unflagged tasks count.
 """
 
 from __future__ import annotations
@@ -13,81 +14,124 @@ import numpy as np
 
 import agents.protocol.aggregates as aggregates
 from agents.protocol.aggregates import MIN_GAP_RATIO
-from agents.protocol.scores import episodes, flagged_tasks, group, is_heldout, policy_kinds, runs, scored, task_of
+from agents.protocol.scores import (
+    episodes,
+    flagged_tasks,
+    group,
+    is_heldout,
+    policy_kinds,
+    run_count,
+    runs,
+    score_rows,
+    scored,
+    task_of,
+)
 
 # ---------------------------------------------------------------------------------------------------- summary
 
 
 def _interval_entry(tasks: list[np.ndarray], reps: int, seed: int, full: bool) -> dict | None:
+    """The aggregates of equal-weight tasks with intervals over tasks and runs; with ``full`` every statistic and
+    the IQM's interval over runs only (``iqm_runs``), else the IQM alone."""
     if not tasks:
         return None
-    entry = (aggregates.aggregate(tasks, reps=reps, seed=seed) if full
-             else {"iqm": aggregates.stratified_bootstrap(tasks, aggregates.iqm, reps=reps, seed=seed)})
-    return {**entry, "tasks": len(tasks), "runs": int(sum(t.size for t in tasks))}
+    if full:
+        entry = {**aggregates.aggregate(tasks, reps=reps, seed=seed, task_bootstrap=True),
+                 "iqm_runs": aggregates.stratified_bootstrap(tasks, "iqm", reps=reps, seed=seed)}
+    else:
+        entry = {"iqm": aggregates.stratified_bootstrap(tasks, "iqm", reps=reps, seed=seed, task_bootstrap=True)}
+    return {**entry, "tasks": len(tasks), "runs": sum(run_count(t) for t in tasks)}
+
+
+def _in_group(task: tuple, name: str, group_by) -> bool:
+    """Whether a task belongs to a summary group: "all", "<driver>/all" or a ``group_by`` group."""
+    return name == "all" or name == f"{task[2]}/all" or group(task, group_by) == name
 
 
 def summary(scored_rows: list[dict], group_by=("driver", "fidelity"), reps: int = 2000, seed: int = 0,
-            min_gap_ratio: float = MIN_GAP_RATIO) -> dict:
-    """The aggregates of every policy over its unflagged tasks::
+            min_gap_ratio: float = MIN_GAP_RATIO, score: str = "score") -> dict:
+    """The aggregates of every policy's ``score`` ("score" or "log_score") over its unflagged tasks::
 
-        {"groups": [group, ..., "all"], "group_by": tuple, "reps": int, "seed": int,
-         "flagged": flagged_tasks(...),
+        {"groups": [group, ..., "<driver>/all", ..., "all"], "group_by": tuple, "reps": int, "seed": int,
+         "score": str, "flagged": flagged_tasks(...),
          "policies": {policy: {"kind": "reference" | "classical" | "learned",
-                               "groups": {group: {"iqm", "median", "mean", "optimality_gap": Interval,
+                               "groups": {group: {"iqm", "median", "mean", "optimality_gap": Interval over tasks
+                                                  and runs, "iqm_runs": Interval over runs,
                                                   "tasks": int, "runs": int} | None},
                                "thesis": {"iqm": Interval, "tasks", "runs"} | None,
                                "heldout": {"iqm": Interval, "tasks", "runs"} | None}}}
 
-    A group is the "/"-joined values of ``group_by`` (held-out tasks have scenario "heldout"); None where
-    the policy has no task in it."""
+    A group is the "/"-joined values of ``group_by`` (held-out tasks have scenario "heldout"), then each driver
+    mode pooled, then everything pooled; None where the policy has no task in it. Every task weighs the same
+    (``aggregates.runs_matrix``)."""
     kinds = policy_kinds(scored_rows)
-    rows, _ = scored(scored_rows, min_gap_ratio)
+    rows, _ = scored(scored_rows, min_gap_ratio, score)
     all_tasks = list(dict.fromkeys(task_of(r) for r in rows))
-    groups = sorted({group(t, group_by) for t in all_tasks}) + ["all"]
+    drivers = sorted({t[2] for t in all_tasks})
+    groups = sorted({group(t, group_by) for t in all_tasks}) + [f"{d}/all" for d in drivers] + ["all"]
     policies = {}
     for policy, kind in kinds.items():
-        scores = {task: runs(eps, kind == "learned") for task, eps in episodes(rows, policy).items()}
+        scores = {task: runs(eps, kind == "learned") for task, eps in episodes(rows, policy, score).items()}
         by_group = {}
         for name in groups:
-            tasks = [x for t, x in scores.items() if name == "all" or group(t, group_by) == name]
+            tasks = [x for t, x in scores.items() if _in_group(t, name, group_by)]
             by_group[name] = _interval_entry(tasks, reps, seed, full=True)
         policies[policy] = {
             "kind": kind, "groups": by_group,
             "thesis": _interval_entry([x for t, x in scores.items() if not is_heldout(t)], reps, seed, full=False),
             "heldout": _interval_entry([x for t, x in scores.items() if is_heldout(t)], reps, seed, full=False)}
-    return {"groups": groups, "group_by": tuple(group_by), "reps": reps, "seed": seed,
+    return {"groups": groups, "group_by": tuple(group_by), "reps": reps, "seed": seed, "score": score,
             "flagged": flagged_tasks(scored_rows, min_gap_ratio), "policies": policies}
+
+
+SENSITIVITY_RATIOS = (1.2, 1.3, 1.5)
+"""The task cut-offs (passive / floor) of the sensitivity line; the protocol's is ``MIN_GAP_RATIO``."""
+
+
+def sensitivity(scored_rows: list[dict], ratios=SENSITIVITY_RATIOS, score: str = "score") -> dict:
+    """How the verdict moves with the task cut-off: ``{ratio: {"flagged": int, "iqm": {policy: float | None}}}``,
+    each policy's equal-weight IQM (point) over the tasks kept at that cut-off (the rows scored at each)."""
+    out = {}
+    for ratio in ratios:
+        rescored = score_rows(scored_rows, ratio)
+        rows, flagged = scored(rescored, ratio, score)
+        kinds = policy_kinds(rescored)
+        iqms = {}
+        for policy, kind in kinds.items():
+            tasks = [runs(eps, kind == "learned") for eps in episodes(rows, policy, score).values()]
+            iqms[policy] = aggregates.aggregate_statistic(tasks, "iqm") if tasks else None
+        out[ratio] = {"flagged": len(flagged), "iqm": iqms}
+    return out
 
 
 # ---------------------------------------------------------------------------------------------------- improvement
 
 
-def _paired(agent: dict, baseline: dict) -> tuple[np.ndarray, np.ndarray]:
-    """The agent's episode scores and the baseline's at the same evaluation seed, over the common seeds."""
+def _paired(agent: dict, baseline: dict) -> tuple[dict, dict]:
+    """The agent's episodes {(train_seed, seed): score} and the baseline's episode at each one's evaluation seed,
+    keyed alike, over the evaluation seeds both have: the pairs of ``aggregates.probability_of_improvement``."""
     base = {}
     for (_, seed), score in sorted(baseline.items(), key=lambda kv: kv[0][1]):
         base.setdefault(seed, score)
-    pairs = [(score, base[seed]) for (train_seed, seed), score in
-             sorted(agent.items(), key=lambda kv: (kv[0][0] is None, kv[0][0] or 0, kv[0][1])) if seed in base]
-    x = np.array([p[0] for p in pairs], dtype=float)
-    y = np.array([p[1] for p in pairs], dtype=float)
-    return x, y
+    x = {key: score for key, score in agent.items() if key[1] in base}
+    return x, {key: base[key[1]] for key in x}
 
 
 def improvement(scored_rows: list[dict], reps: int = 2000, seed: int = 0,
-                min_gap_ratio: float = MIN_GAP_RATIO) -> dict:
+                min_gap_ratio: float = MIN_GAP_RATIO, score: str = "score") -> dict:
     """The paired comparison of every learned agent with every classical baseline over the unflagged tasks both
     have: within a task each (training seed, evaluation seed) episode of the agent is paired with the baseline's
-    episode at that evaluation seed. ``{(learned, classical): {part: entry | None}}`` with part "all" and each
-    driver mode (sorted), entry = {"probability": Interval of P(learned > classical) (ties 0.5),
-    "difference": Interval of the mean paired score difference learned - classical, "tasks": int,
-    "pairs": int}; None where the two have no common task."""
+    episode at that evaluation seed, and the agent's training seeds are the independent units the interval
+    resamples (with the tasks). ``{(learned, classical): {part: entry | None}}`` with part "all" and each driver
+    mode (sorted), entry = {"probability": Interval of P(learned > classical) (ties 0.5), "difference": Interval of
+    the mean paired score difference learned - classical, "tasks": int, "pairs": int}; None where the two have no
+    common task."""
     kinds = policy_kinds(scored_rows)
-    rows, _ = scored(scored_rows, min_gap_ratio)
+    rows, _ = scored(scored_rows, min_gap_ratio, score)
     drivers = sorted({task_of(r)[2] for r in rows})
     learned = [p for p, k in kinds.items() if k == "learned"]
     classical = [p for p, k in kinds.items() if k == "classical"]
-    by_policy = {p: episodes(rows, p) for p in learned + classical}
+    by_policy = {p: episodes(rows, p, score) for p in learned + classical}
     out = {}
     for agent in learned:
         for base in classical:
@@ -95,7 +139,7 @@ def improvement(scored_rows: list[dict], reps: int = 2000, seed: int = 0,
             for task in by_policy[agent]:
                 if task in by_policy[base]:
                     x, y = _paired(by_policy[agent][task], by_policy[base][task])
-                    if x.size:
+                    if x:
                         paired[task] = (x, y)
             parts = {}
             for part in ["all", *drivers]:
@@ -106,9 +150,8 @@ def improvement(scored_rows: list[dict], reps: int = 2000, seed: int = 0,
                 xs, ys = [x for x, _ in chosen], [y for _, y in chosen]
                 parts[part] = {
                     "probability": aggregates.probability_of_improvement(xs, ys, reps=reps, seed=seed),
-                    "difference": aggregates.stratified_bootstrap([x - y for x, y in chosen], aggregates.mean,
-                                                                  reps=reps, seed=seed),
-                    "tasks": len(chosen), "pairs": int(sum(x.size for x in xs))}
+                    "difference": aggregates.paired_difference(xs, ys, reps=reps, seed=seed),
+                    "tasks": len(chosen), "pairs": int(sum(len(x) for x in xs))}
             out[(agent, base)] = parts
     return out
 
@@ -120,8 +163,8 @@ PROFILE_TAUS = np.linspace(-1, 1.05, 83)  # the default thresholds of ``profiles
 
 
 def profiles(scored_rows: list[dict], taus=PROFILE_TAUS, reps: int = 1000, seed: int = 0,
-             min_gap_ratio: float = MIN_GAP_RATIO) -> dict:
-    """The run-score performance profile of every policy per driver mode::
+             min_gap_ratio: float = MIN_GAP_RATIO, score: str = "score") -> dict:
+    """The run-score performance profile of every policy's ``score`` per driver mode (equal-weight tasks)::
 
         {"taus": array, "drivers": {driver: {policy: {"fraction", "low", "high": array over taus,
                                                        "tasks": int, "runs": int}}}}
@@ -130,18 +173,18 @@ def profiles(scored_rows: list[dict], taus=PROFILE_TAUS, reps: int = 1000, seed:
     with a stratified-bootstrap band; policies without a task in a driver mode are absent from it."""
     taus = np.asarray(taus, dtype=float)
     kinds = policy_kinds(scored_rows)
-    rows, _ = scored(scored_rows, min_gap_ratio)
+    rows, _ = scored(scored_rows, min_gap_ratio, score)
     drivers = sorted({task_of(r)[2] for r in rows})
     out: dict = {d: {} for d in drivers}
     for policy, kind in kinds.items():
-        scores = {task: runs(eps, kind == "learned") for task, eps in episodes(rows, policy).items()}
+        scores = {task: runs(eps, kind == "learned") for task, eps in episodes(rows, policy, score).items()}
         for driver in drivers:
             tasks = [x for t, x in scores.items() if t[2] == driver]
             if not tasks:
                 continue
             fraction, low, high = aggregates.performance_profile(tasks, taus, reps=reps, seed=seed)
             out[driver][policy] = {"fraction": fraction, "low": low, "high": high, "tasks": len(tasks),
-                                   "runs": int(sum(t.size for t in tasks)), "kind": kind}
+                                   "runs": sum(run_count(t) for t in tasks), "kind": kind}
     return {"taus": taus, "drivers": out}
 
 
@@ -167,7 +210,7 @@ def learning_curves(histories: dict, reps: int = 1000, seed: int = 0) -> dict:
                 if values:
                     tasks.append(np.array(values, dtype=float))
             if tasks:
-                i = aggregates.stratified_bootstrap(tasks, aggregates.iqm, reps=reps, seed=seed)
+                i = aggregates.stratified_bootstrap(tasks, "iqm", reps=reps, seed=seed)
                 iqm.append(i.point), low.append(i.low), high.append(i.high)
             else:
                 iqm.append(math.nan), low.append(math.nan), high.append(math.nan)

@@ -30,27 +30,55 @@ def _cell(interval: Interval | None) -> str:
     return DASH if interval is None else str(interval)
 
 
-def headline_markdown(summary: dict) -> str:
-    """One row per policy, one column per group: "IQM [low, high]" ("–" where the policy has no task)."""
+def _group_table(summary: dict, groups: list[str]) -> list[str]:
     rows = []
     for policy, entry in summary["policies"].items():
-        rows.append([policy] + [_cell(None if entry["groups"][g] is None else entry["groups"][g]["iqm"])
-                                for g in summary["groups"]])
-    return "\n".join(markdown_table(["policy", *summary["groups"]], rows))
+        by_group = entry["groups"]
+        rows.append([policy] + [_cell(None if by_group[g] is None else by_group[g]["iqm"]) for g in groups])
+    return markdown_table(["policy", *groups], rows)
+
+
+def headline_markdown(summary: dict) -> str:
+    """Per driver mode, one row per policy and one column per group of that mode, then its groups pooled: "IQM
+    [low, high]" ("–" where the policy has no task); after them, every task pooled, whose driver modes' scales
+    differ (hands-off passive / floor ratios are in the thousands, in-loop ones about 2)."""
+    drivers = [g[:-len("/all")] for g in summary["groups"] if g.endswith("/all")]
+    lines = []
+    for driver in drivers:
+        groups = [g for g in summary["groups"] if g.startswith(driver + "/")]
+        groups = [g for g in groups if g != f"{driver}/all"]
+        groups += [f"{driver}/all"] if len(groups) > 1 else []  # the mode pooled, where it has several groups
+        lines += [f"Driver {driver}:", "", *_group_table(summary, groups), ""]
+    lines += ["Every task pooled (after the per-mode tables: it mixes their scales):", "",
+              *_group_table(summary, ["all"])]
+    return "\n".join(lines)
 
 
 def aggregates_markdown(summary: dict) -> str:
-    """Per policy over all its tasks: IQM, median, mean, optimality gap (each with its interval), the IQM on
-    thesis-scenario tasks and on held-out tasks, and the numbers of tasks and runs."""
+    """Per policy over all its tasks: IQM, median, mean, optimality gap (each with its interval over tasks and runs),
+    the IQM's interval over runs only, the IQM on thesis-scenario tasks and on held-out tasks, and the numbers of
+    tasks and runs."""
     rows = []
     for policy, entry in summary["policies"].items():
         a = entry["groups"]["all"]
         cells = [_cell(None if a is None else a[s]) for s in STATISTICS]
+        cells.append(_cell(None if a is None else a["iqm_runs"]))
         cells += [_cell(None if entry[p] is None else entry[p]["iqm"]) for p in ("thesis", "heldout")]
         cells += [str(0 if a is None else a["tasks"]), str(0 if a is None else a["runs"])]
         rows.append([policy, *cells])
-    header = ["policy", "IQM", "median", "mean", "optimality gap", "IQM thesis", "IQM held-out", "tasks", "runs"]
+    header = ["policy", "IQM", "median", "mean", "optimality gap", "IQM, interval over runs only", "IQM thesis",
+              "IQM held-out", "tasks", "runs"]
     return "\n".join(markdown_table(header, rows))
+
+
+def sensitivity_markdown(sensitivity: dict) -> str:
+    """One row per task cut-off (passive / floor): the tasks left out and each policy's IQM (point)."""
+    ratios = list(sensitivity)
+    policies = list(dict.fromkeys(p for r in ratios for p in sensitivity[r]["iqm"]))
+    rows = [[f"{r:g}", str(sensitivity[r]["flagged"]),
+             *[DASH if sensitivity[r]["iqm"].get(p) is None else f"{sensitivity[r]['iqm'][p]:.3g}" for p in policies]]
+            for r in ratios]
+    return "\n".join(markdown_table(["cut-off", "tasks left out", *policies], rows))
 
 
 def improvement_markdown(improvement: dict) -> str:

@@ -142,7 +142,7 @@ def pooled_score(per_seed_scores: list[np.ndarray], reps: int = 2000, seed: int 
     matrix = np.vstack(per_seed_scores)  # (seeds, episodes)
     scored = np.all(np.isfinite(matrix), axis=0)
     tasks = [matrix[:, e] for e in np.flatnonzero(scored)]
-    interval = stratified_bootstrap(tasks, iqm, reps=reps, seed=seed)
+    interval = stratified_bootstrap(tasks, "iqm", reps=reps, seed=seed)
     return interval.point, interval
 
 
