@@ -108,6 +108,7 @@ def test_eval_writes_the_three_files_and_the_table_matches_results_csv(tmp_path)
     assert f"| **{min(realisable, key=realisable.get)}** |" in report
 
 
+@pytest.mark.long
 @pytest.mark.integration
 @pytest.mark.slow
 def test_rows_do_not_depend_on_the_number_of_workers():
@@ -196,6 +197,7 @@ def test_results_are_written_atomically(tmp_path, monkeypatch):
     assert path.read_bytes() == b"old"
 
 
+@pytest.mark.long
 @pytest.mark.integration
 @pytest.mark.slow
 def test_a_trained_agent_drives_the_cells_it_was_trained_for(tmp_path):

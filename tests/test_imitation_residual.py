@@ -210,6 +210,7 @@ def test_the_regression_fits_a_linear_teacher():
     assert after < 0.02 * before and after < 1e-4
 
 
+@pytest.mark.long
 @pytest.mark.integration
 @pytest.mark.slow
 def test_a_dagger_run_validates_each_iteration_resumes_and_fine_tunes(tmp_path):

@@ -115,6 +115,7 @@ def test_training_configs_validate_the_validation_split():
         load("configs/ppo_mixed_in_loop.yaml", ["eval.validation_episodes=0"])
 
 
+@pytest.mark.long
 @pytest.mark.slow
 def test_validation_scores_put_passive_at_0_and_the_floor_at_1_and_cache_the_references(tmp_path):
     env = make_config(scenario="mixed", driver="hands_off", setup="setup1")
@@ -131,6 +132,7 @@ def test_validation_scores_put_passive_at_0_and_the_floor_at_1_and_cache_the_ref
     assert all(np.array_equal(again[k], validation.references[k]) for k in again)
 
 
+@pytest.mark.long
 @pytest.mark.slow
 def test_tuning_picks_the_best_validation_iqm_of_the_grid(tmp_path):
     env = make_config(scenario="mixed", driver="hands_off", setup="setup1", fidelity="full")

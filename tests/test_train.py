@@ -40,6 +40,7 @@ def _tags(folder: Path) -> set[str]:
 @pytest.mark.slow
 @pytest.mark.parametrize("config_file, overrides", [("configs/ppo_mixed_hands_off.yaml", TINY_PPO),
                                                     ("configs/sac_mixed_in_loop.yaml", TINY_SAC)])
+@pytest.mark.long
 def test_tiny_run_writes_kpis_and_reference_lines(tmp_path, config_file, overrides):
     config = load(config_file, overrides + [f"output_dir={tmp_path}"])
     run_dir = train(config, progress_bar=False, log=lambda line: None)
@@ -75,6 +76,7 @@ def test_tiny_run_writes_kpis_and_reference_lines(tmp_path, config_file, overrid
     AgentPolicy.load(run_dir)  # loadable as a policy
 
 
+@pytest.mark.long
 @pytest.mark.integration
 @pytest.mark.slow
 def test_resume_continues_from_the_saved_step_count(tmp_path):
@@ -92,6 +94,7 @@ def test_resume_continues_from_the_saved_step_count(tmp_path):
             == Split("validation", 4).sha256)
 
 
+@pytest.mark.long
 @pytest.mark.integration
 @pytest.mark.slow
 def test_a_resumed_run_does_not_keep_a_best_model_chosen_on_another_split(tmp_path):
@@ -110,6 +113,7 @@ def test_a_resumed_run_does_not_keep_a_best_model_chosen_on_another_split(tmp_pa
     assert [e["step"] for e in history["evaluations"]] == [1536]  # the other split's history starts afresh
 
 
+@pytest.mark.long
 @pytest.mark.integration
 @pytest.mark.slow
 def test_sigint_leaves_a_loadable_checkpoint(tmp_path):
@@ -141,6 +145,7 @@ def test_bad_configs_name_the_key(overrides, message):
         load("configs/ppo_mixed_hands_off.yaml", overrides)
 
 
+@pytest.mark.long
 @pytest.mark.integration
 @pytest.mark.slow
 def test_policy_observation_feeds_the_network_a_subset(tmp_path):
