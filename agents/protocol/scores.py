@@ -6,13 +6,14 @@ Markdown ``agents.protocol.tables`` and their PNG figures ``agents.protocol.figu
 A row is one episode (``policy``, ``scenario``, ``setup``, ``driver``, ``fidelity``, ``seed``, ``train_seed``,
 ``status``, ``penalised_cost``, ...); only rows with status "ok" count. Its score is the normalised score
 (J_passive - J) / (J_passive - J_floor) against the passive car's and the clairvoyant floor's penalised cost
-on the same cell and seed (``agents.protocol.aggregates``).
+on the same cell and seed, and its log-gap score 1 - log(J / J_floor) / log(J_passive / J_floor) beside it
+(``agents.protocol.aggregates``).
 
 A *task* is (scenario, setup, driver, fidelity) for a thesis scenario; each held-out episode is its own task,
 ("heldout#<seed>", setup, driver, fidelity). A task is *flagged* - left out of every aggregate and listed in
 the report - when the median over its seeds of passive / floor is below ``min_gap_ratio`` or a reference row is
 missing. The runs of a task are the evaluation seeds for a classical baseline and the training seeds for a
-learned agent (each the mean over its evaluation seeds).
+learned agent (each with its episodes at the evaluation seeds); the episode is the statistics' unit.
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ from collections import defaultdict
 
 import numpy as np
 
-from agents.protocol.aggregates import MIN_GAP_RATIO, gap_ok, log_gap_score, normalised_score
+from agents.protocol.aggregates import MIN_GAP_RATIO, SCORES, gap_ok, log_gap_score, normalised_score
 from agents.protocol.splits import HELDOUT
 
 PASSIVE, FLOOR = "passive", "clairvoyant"
@@ -132,7 +133,9 @@ def flagged_tasks(scored_rows: list[dict], min_gap_ratio: float = MIN_GAP_RATIO)
 
 
 def scored(scored_rows: list[dict], min_gap_ratio: float, score: str = "score"):
-    """The ok rows with a ``score`` ("score" or "log_score") on unflagged tasks, and the set of flagged tasks."""
+    """The ok rows with a ``score`` (one of ``aggregates.SCORES``) on unflagged tasks, and the set of flagged tasks."""
+    if score not in SCORES:
+        raise ValueError(f"score {score!r} is not known; allowed: {list(SCORES)}")
     flagged = {task for task, _ in flagged_tasks(scored_rows, min_gap_ratio)}
     rows = [r for r in scored_rows if _ok(r) and r.get(score) is not None and task_of(r) not in flagged]
     return rows, flagged
