@@ -58,14 +58,14 @@ nav:
   - Getting started: getting-started.md
   - Environments:
       - envs/index.md
-      - envs/Bump-v1.md
-      - envs/DoubleBump-v1.md
-      - envs/Bank-v1.md
-      - envs/Crown-v1.md
-      - envs/Corner-v1.md
-      - envs/RoughRoad-v1.md
-      - envs/Gust-v1.md
-      - envs/Mixed-v1.md
+      - envs/Bump-v2.md
+      - envs/DoubleBump-v2.md
+      - envs/Bank-v2.md
+      - envs/Crown-v2.md
+      - envs/Corner-v2.md
+      - envs/RoughRoad-v2.md
+      - envs/Gust-v2.md
+      - envs/Mixed-v2.md
   - Physics:
       - physics/model.md
       - physics/vehicles.md

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import gymnasium
 
-VERSION = 1
+VERSION = 2
 """The current version of every AARB env ID."""
 
 SCENARIO_IDS: dict[str, dict] = {
@@ -47,12 +47,15 @@ VERSION_HISTORY: dict[int, str] = {
        "its pneumatic trail and the tyres' aligning moments, the rack friction's describing function hands off on "
        "the linear fidelities, a body-fixed accelerometer for the production IMU, the preset named large_suv "
        "(formerly sedan) with its CoG at 0.67 m; vehicle= takes presets, files and mappings. Moves every score.",
+    2: "aarb-gym 0.3: the production sensors gain the front lane camera (lateral offset and heading to the lane, "
+       "15 frames/s, 100 ms late): sensors='production' observes 17 entries (v1: 15) and LQG keeps the lane hands "
+       "off. Full-state envs are unchanged (their numbers are v1's); runs of v1 load and drive v2.",
 }
 """What each version of the IDs is, and what it moved."""
 
 
 def former_id(env_id: str) -> str | None:
-    """The current ID of a former version's ``env_id`` (``AARB/Bump-v0`` -> ``AARB/Bump-v1``), None otherwise."""
+    """The current ID of a former version's ``env_id`` (``AARB/Bump-v1`` -> ``AARB/Bump-v2``), None otherwise."""
     base, sep, version = env_id.rpartition("-v")
     if not sep or not version.isdigit() or int(version) >= VERSION:
         return None
@@ -61,7 +64,7 @@ def former_id(env_id: str) -> str | None:
 
 
 def env_id_of(scenario: str) -> str:
-    """The ID whose defaults are ``scenario`` (``AARB/Mixed-v1`` for the held-out episodes of the mixed
+    """The ID whose defaults are ``scenario`` (``AARB/Mixed-v2`` for the held-out episodes of the mixed
     distribution)."""
     for env_id, kwargs in ENV_IDS.items():
         if kwargs["scenario"] == scenario:

@@ -11,18 +11,22 @@ system, and the filter knows its own torque commands. Three things differ from a
 because these sensors cannot resolve what the LQR would need:
 
 - Offsets. A sensor's bias is a constant of the episode that no other sensor can tell apart from a signal
-  (the IMU's yaw-rate offset, 0.1 deg/s, exceeds the peak yaw rate of the thesis's bump, 0.07 deg/s, and
-  no sensor sees the lane the offset would steer the car off): the controller calibrates
+  (the IMU's yaw-rate offset, 0.1 deg/s, exceeds the peak yaw rate of the thesis's bump, 0.07 deg/s): the
+  controller calibrates
   at the episode's start, where every scenario holds the car at rest in its equilibrium, as an ECU does at
   standstill. For ``calibration_s`` [s] it commands no torque and averages each sensor's reading there
   (its offset: the readings at rest are 0); then it subtracts the offsets. Without it the hands-off bump
-  costs hundreds of times the passive car's (the offsets steer the car off its lane). Sensors without
+  costs hundreds of times the passive car's without a lane sensor (the offsets steer the car off its
+  lane). Sensors without
   offsets (``production_ideal``) are not calibrated.
 - Relative attitude. Ride heights measure the body against the road, and the roll gyro's integral drifts
   with its remaining offset: the absolute heave, pitch and roll are not observable to the precision a gain
   needs. The gain acts on them relative to the body's rest attitude on the estimated road
   (``DesignModel.rest``), which is what the ride heights resolve (``relative``; not for an ideal roll gyro).
-- No lane. No sensor sees the lane, so the reward's lane terms (hands off) stay out of the gain (8 states).
+- The lane from the camera. The front camera's lateral offset and heading to the lane (sampled at its frame
+  rate, 100 ms late) are fed back as measured, not calibrated (a car at rest is not known to be at its lane's
+  centre: the camera's offsets stay); the gain is the LQR's with the lane states (hands off, where the
+  reward prices the lane).
 
 Full-state envs (``sensors="full_state"``). The filter reads the design model's states the observation
 holds, with the env's ``sensor_noise`` (that fraction of each nominal scale, at least
@@ -47,6 +51,8 @@ from baselines.lqi import lqi_design
 from baselines.lqr import check_scale, check_tuning, lqr_design
 
 YAW = REDUCED_STATES.index("yaw_rate")
+LANE_CAMERA = ("camera_lateral_offset", "camera_heading")
+"""The production sensors that see the lane (``aarb_env.episode.sensors``): lateral offset [m], heading [rad]."""
 FULL_STATE_NOISE_FLOOR = 1e-4
 """The least measurement noise a full-state filter assumes [nominal scales]: a regular noise covariance."""
 
@@ -101,15 +107,15 @@ class LQG(Policy):
         passes = not self.production and self.config.sensor_noise == 0 and len(channels) == len(REDUCED_STATES)
         self.filter = None if passes else KalmanFilter(self.model, channels, self.dt, self.process_noise_scale)
         """None where the measured state is the estimate (a noise-free full-state env)."""
-        self._lane_observed = not self.production and all(n in self.observation_names
-                                                          for n in ("lateral_deviation", "heading"))
+        self._lane_names = LANE_CAMERA if self.production else ("lateral_deviation", "heading")
+        self._lane_observed = all(n in self.observation_names for n in self._lane_names)
         A, B = design_model(self)
         self.Q, self.R, self.gain, self.closed_loop_poles, self.state_names = self.design(A, B, self.params.speed_mps)
         self.lane = not self.integral and len(self.state_names) > len(REDUCED_STATES)
         """Whether the gain feeds back the measured lane states (observed, and priced by the reward)."""
         self.require(tuple(dict.fromkeys(e for c in channels for e in c.entries))
                      + ((self._steer_name,) if self._steer_name else ()) + (self._reference_name,)
-                     + (("lateral_deviation", "heading") if self.lane else ()))
+                     + (self._lane_names if self.lane else ()))
         self._depth = max([c.latency for c in channels] + [self._steer_latency]) + 2
         self.reset()
 
@@ -193,7 +199,7 @@ class LQG(Policy):
             self._integral += x[:, YAW] * self.dt
             return np.column_stack([x, self._integral])
         if self.lane:
-            return np.column_stack([x, v["lateral_deviation"], v["heading"]])
+            return np.column_stack([x] + [v[name] for name in self._lane_names])
         return x
 
     def torque_of(self, x: np.ndarray, v: dict) -> np.ndarray:

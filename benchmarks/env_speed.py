@@ -7,7 +7,7 @@ Absolute times on a shared machine vary (~3x from day to day): read the ratios, 
 measured in the same run, its repeats interleaved with the measured env's.
 
 1. Scalar envs (``gymnasium.make``, default wrappers): microseconds per step and the ratio to CartPole-v1, for
-   CartPole-v1, Pendulum-v1 and AARB/Bump-v1 per fidelity (design, full, nonlinear), with the default info and
+   CartPole-v1, Pendulum-v1 and AARB/Bump-v2 per fidelity (design, full, nonlinear), with the default info and
    with ``info_signals=False`` (the trainers' fast path). A fixed action (0: CartPole's push left, no torque,
    no bar torque); an ended episode is reset inside the timed loop, so its reset is part of the cost. The AARB
    repeats cover whole episodes.
@@ -20,7 +20,7 @@ measured in the same run, its repeats interleaved with the measured env's.
    env-steps / (episode steps x step time + reset time). CartPole's episodes end every ~10 steps with a fixed
    action, so its autoresets are inside its stepping rate.
 
-3. Randomised vector envs (``--only randomised``): ``AARB/Mixed-v1`` at N = 1024 with every vehicle and
+3. Randomised vector envs (``--only randomised``): ``AARB/Mixed-v2`` at N = 1024 with every vehicle and
    driver key randomised against the same env unrandomised, per fidelity and driver, in continuous runs
    with their autoresets: env-steps per second and their ratio.
 
@@ -42,7 +42,7 @@ import gymnasium as gym
 import numpy as np
 from bench_common import finish, header, load_average, median, single_thread
 
-ENV_ID = "AARB/Bump-v1"
+ENV_ID = "AARB/Bump-v2"
 FIDELITIES = ("design", "full", "nonlinear")
 SIZES = (64, 256, 1024, 4096)
 SYNC_SIZE = 16
@@ -66,7 +66,7 @@ class Case:
 # ----------------------------------------------------------------------------------------------- helpers
 
 def episode_steps(fidelity: str) -> int:
-    """Steps of one AARB/Bump-v1 episode: the scenario's duration over the control step (public API)."""
+    """Steps of one AARB/Bump-v2 episode: the scenario's duration over the control step (public API)."""
     env = gym.make(ENV_ID, fidelity=fidelity, info_signals=False)
     _, info = env.reset(seed=0)
     steps = int(round(info["duration_s"] / env.unwrapped.dt))
@@ -277,7 +277,7 @@ RANDOMISED_SIZE = 1024
 
 
 def run_randomised(repeats: int, quick: bool, n: int) -> list[dict]:
-    """Training throughput with domain randomisation: ``AARB/Mixed-v1`` (info_signals=False), the native
+    """Training throughput with domain randomisation: ``AARB/Mixed-v2`` (info_signals=False), the native
     vector env of N cars with every key randomised against the same env unrandomised, per fidelity and
     driver. Each runs continuously from one reset (autoresets inside: a randomised car's new episode builds
     its vehicle's model and prices its passive normaliser), after a warm-up long enough for the episodes'
@@ -285,7 +285,7 @@ def run_randomised(repeats: int, quick: bool, n: int) -> list[dict]:
     steps = {"design": 60 if quick else 300, "full": 60 if quick else 300, "nonlinear": 10 if quick else 40}
     warm = {"design": 300 if quick else 1500, "full": 300 if quick else 1500, "nonlinear": 20 if quick else 100}
     print()
-    print(f"randomised vector envs, AARB/Mixed-v1, N = {n}, medians of {repeats} windows of a continuous run "
+    print(f"randomised vector envs, AARB/Mixed-v2, N = {n}, medians of {repeats} windows of a continuous run "
           "(autoresets inside); ratio = randomised / unrandomised env-steps per second (higher is better)")
     print(f"{'fidelity':10} {'driver':10} {'unrandomised':>13} {'randomised':>12} {'ratio':>7} {'resets/step':>12}")
     rows = []
@@ -293,7 +293,7 @@ def run_randomised(repeats: int, quick: bool, n: int) -> list[dict]:
         for driver in ("in_loop", "hands_off"):
             envs, samples, resets = {}, {"nominal": [], "randomised": []}, {"nominal": 0, "randomised": 0}
             for label, randomize in (("nominal", {}), ("randomised", RANDOMISED)):
-                env = gym.make_vec("AARB/Mixed-v1", num_envs=n, vectorization_mode="vector_entry_point",
+                env = gym.make_vec("AARB/Mixed-v2", num_envs=n, vectorization_mode="vector_entry_point",
                                    fidelity=fidelity, driver=driver, info_signals=False, randomize=randomize)
                 env.reset(seed=0)
                 action = np.zeros(env.action_space.shape, dtype=env.action_space.dtype)

@@ -2,7 +2,7 @@
 
     python benchmarks/train_speed.py [--quick] [--rollouts K] [--repeats R] [--no-sac] [--json PATH]
 
-PPO with the shipped config ``ppo_mixed_in_loop`` (AARB/Mixed-v1, driver in the loop; 64 cars, n_steps 256,
+PPO with the shipped config ``ppo_mixed_in_loop`` (AARB/Mixed-v2, driver in the loop; 64 cars, n_steps 256,
 batch 4096, 5 epochs), on the design model as shipped and on the nonlinear plant
 (``env.kwargs.fidelity=nonlinear``, as ``aarb bench`` trains it). The VecEnv and the model are the trainer's
 own (``agents.training.train.make_env`` / ``make_model``), with one torch thread and one BLAS thread as ``aarb train``

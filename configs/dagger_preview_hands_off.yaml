@@ -3,7 +3,7 @@
 # it on `full` (linear, as fast). The network is a PPO policy's actor, so `algo.finetune` can go on with PPO.
 name: dagger_preview_hands_off
 env:
-  id: AARB/Mixed-v1
+  id: AARB/Mixed-v2
   kwargs: {driver: hands_off, setup: setup1, fidelity: design, preview_s: 1.0, normalize_floor: 0.001}
 algo:
   name: dagger

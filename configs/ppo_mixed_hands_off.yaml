@@ -4,7 +4,7 @@
 # the same speed: with the frictionless steering of earlier versions best score 3.4 (seed 0) and 21.7 (seed 1) at 3 M steps, vs passive 34 on full.
 base: base_ppo.yaml
 env:
-  id: AARB/Mixed-v1
+  id: AARB/Mixed-v2
   # normalize_floor: passive cost + 0.001 per second as the normaliser (see aarb_env/episode/fleet.py)
   kwargs: {driver: hands_off, normalize_floor: 0.001}
 algo:

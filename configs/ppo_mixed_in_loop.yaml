@@ -5,7 +5,7 @@
 # it transfers to design and full (1.3-1.5 on the bumps, LQI 1.9-4.0).
 base: base_ppo.yaml
 env:
-  id: AARB/Mixed-v1
+  id: AARB/Mixed-v2
   # normalize_floor: the normaliser is the passive cost + 0.001 per second (a constant 10 % torque's cost),
   # so that a small bump's cost is not amplified thousands of times (see aarb_env/episode/fleet.py)
   kwargs: {normalize_floor: 0.001}

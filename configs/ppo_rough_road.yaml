@@ -1,4 +1,4 @@
 # PPO on the thesis's rough_road scenario alone (in loop).
 base: base_ppo.yaml
-env: {id: AARB/RoughRoad-v1}
+env: {id: AARB/RoughRoad-v2}
 eval: {scenarios: [rough_road], figure_scenario: rough_road}

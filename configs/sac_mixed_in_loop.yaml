@@ -3,7 +3,7 @@
 # 5 evaluations): best score 1.38 (seed 0, at 20 k) and 1.37 (seed 1, at 30 k) vs passive 1.96, LQR 2.51;
 # with more steps the bump gains overgrow (4-50 by 60-80 k), so the best model is the one kept.
 env:
-  id: AARB/Mixed-v1
+  id: AARB/Mixed-v2
   # normalize_floor: as PPO's (passive cost + 0.001 per second), so small bumps are not amplified thousands of times
   kwargs: {driver: in_loop, setup: setup1, fidelity: design, normalize_floor: 0.001}
 algo:

@@ -1,5 +1,5 @@
 # rl-zoo3 hyperparameters of PPO on the AARB environments (`python -m rl_zoo3.train --algo ppo
-# --env AARB/Bump-v1 --gym-packages aarb_env --conf-file hyperparams/ppo.yml`).
+# --env AARB/Bump-v2 --gym-packages aarb_env --conf-file hyperparams/ppo.yml`).
 # From configs/base_ppo.yaml with the per-scenario configs/ppo_<scenario>.yaml (Bump-v1 ... Gust-v1) and
 # configs/ppo_mixed_in_loop.yaml (Mixed-v1). n_timesteps is the config's total_timesteps, n_envs its num_envs.
 # env_kwargs holds the env's gamma (it prices an early termination as r_min / (1 - gamma)), equal to the
@@ -11,7 +11,7 @@
 # vector env and has no rl-zoo3 equivalent.
 
 # configs/base_ppo.yaml + configs/ppo_bump.yaml
-AARB/Bump-v1:
+AARB/Bump-v2:
   n_envs: 64
   n_timesteps: !!float 1e6
   policy: 'MlpPolicy'
@@ -31,7 +31,7 @@ AARB/Bump-v1:
   env_kwargs: {gamma: 0.995}
 
 # configs/base_ppo.yaml + configs/ppo_double_bump.yaml
-AARB/DoubleBump-v1:
+AARB/DoubleBump-v2:
   n_envs: 64
   n_timesteps: !!float 1e6
   policy: 'MlpPolicy'
@@ -51,7 +51,7 @@ AARB/DoubleBump-v1:
   env_kwargs: {gamma: 0.995}
 
 # configs/base_ppo.yaml + configs/ppo_bank.yaml
-AARB/Bank-v1:
+AARB/Bank-v2:
   n_envs: 64
   n_timesteps: !!float 1e6
   policy: 'MlpPolicy'
@@ -71,7 +71,7 @@ AARB/Bank-v1:
   env_kwargs: {gamma: 0.995}
 
 # configs/base_ppo.yaml + configs/ppo_crown.yaml
-AARB/Crown-v1:
+AARB/Crown-v2:
   n_envs: 64
   n_timesteps: !!float 1e6
   policy: 'MlpPolicy'
@@ -91,7 +91,7 @@ AARB/Crown-v1:
   env_kwargs: {gamma: 0.995}
 
 # configs/base_ppo.yaml + configs/ppo_corner.yaml
-AARB/Corner-v1:
+AARB/Corner-v2:
   n_envs: 64
   n_timesteps: !!float 1e6
   policy: 'MlpPolicy'
@@ -111,7 +111,7 @@ AARB/Corner-v1:
   env_kwargs: {gamma: 0.995}
 
 # configs/base_ppo.yaml + configs/ppo_rough_road.yaml
-AARB/RoughRoad-v1:
+AARB/RoughRoad-v2:
   n_envs: 64
   n_timesteps: !!float 1e6
   policy: 'MlpPolicy'
@@ -131,7 +131,7 @@ AARB/RoughRoad-v1:
   env_kwargs: {gamma: 0.995}
 
 # configs/base_ppo.yaml + configs/ppo_gust.yaml
-AARB/Gust-v1:
+AARB/Gust-v2:
   n_envs: 64
   n_timesteps: !!float 1e6
   policy: 'MlpPolicy'
@@ -154,7 +154,7 @@ AARB/Gust-v1:
 # only (agents.training.features.ObservationSubset; indices 4, 6-14 of the env's 15: roll, v_y, yaw_rate, yaw_rate_ref,
 # yaw_rate_error_integral, lateral_deviation, heading, steering_wheel_angle, steering_wheel_torque,
 # previous_action), the env still observes every state
-AARB/Mixed-v1:
+AARB/Mixed-v2:
   n_envs: 64
   n_timesteps: !!float 1.5e6
   policy: 'MlpPolicy'

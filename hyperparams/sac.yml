@@ -1,5 +1,5 @@
 # rl-zoo3 hyperparameters of SAC on the AARB environments (`python -m rl_zoo3.train --algo sac
-# --env AARB/Mixed-v1 --gym-packages aarb_env --conf-file hyperparams/sac.yml`).
+# --env AARB/Mixed-v2 --gym-packages aarb_env --conf-file hyperparams/sac.yml`).
 # From configs/sac_mixed_in_loop.yaml (Mixed-v1), the only SAC settings we tuned. The single-scenario IDs
 # (Bump-v1 ... Gust-v1), which no SAC config of ours trains on, take the same algorithm and policy settings
 # untuned, on their IDs' own env defaults.
@@ -16,7 +16,7 @@
 # still observes every state.
 
 # configs/sac_mixed_in_loop.yaml
-AARB/Mixed-v1:
+AARB/Mixed-v2:
   n_envs: 8
   n_timesteps: !!float 4e4
   policy: 'agents.training.features.OddSACPolicy'
@@ -36,7 +36,7 @@ AARB/Mixed-v1:
   env_kwargs: {normalize_floor: 0.001, gamma: 0.99}
 
 # configs/sac_mixed_in_loop.yaml's settings, untuned on bump
-AARB/Bump-v1:
+AARB/Bump-v2:
   n_envs: 8
   n_timesteps: !!float 4e4
   policy: 'agents.training.features.OddSACPolicy'
@@ -56,7 +56,7 @@ AARB/Bump-v1:
   env_kwargs: {gamma: 0.99}
 
 # configs/sac_mixed_in_loop.yaml's settings, untuned on double_bump
-AARB/DoubleBump-v1:
+AARB/DoubleBump-v2:
   n_envs: 8
   n_timesteps: !!float 4e4
   policy: 'agents.training.features.OddSACPolicy'
@@ -76,7 +76,7 @@ AARB/DoubleBump-v1:
   env_kwargs: {gamma: 0.99}
 
 # configs/sac_mixed_in_loop.yaml's settings, untuned on bank
-AARB/Bank-v1:
+AARB/Bank-v2:
   n_envs: 8
   n_timesteps: !!float 4e4
   policy: 'agents.training.features.OddSACPolicy'
@@ -96,7 +96,7 @@ AARB/Bank-v1:
   env_kwargs: {gamma: 0.99}
 
 # configs/sac_mixed_in_loop.yaml's settings, untuned on crown
-AARB/Crown-v1:
+AARB/Crown-v2:
   n_envs: 8
   n_timesteps: !!float 4e4
   policy: 'agents.training.features.OddSACPolicy'
@@ -116,7 +116,7 @@ AARB/Crown-v1:
   env_kwargs: {gamma: 0.99}
 
 # configs/sac_mixed_in_loop.yaml's settings, untuned on corner
-AARB/Corner-v1:
+AARB/Corner-v2:
   n_envs: 8
   n_timesteps: !!float 4e4
   policy: 'agents.training.features.OddSACPolicy'
@@ -136,7 +136,7 @@ AARB/Corner-v1:
   env_kwargs: {gamma: 0.99}
 
 # configs/sac_mixed_in_loop.yaml's settings, untuned on rough_road
-AARB/RoughRoad-v1:
+AARB/RoughRoad-v2:
   n_envs: 8
   n_timesteps: !!float 4e4
   policy: 'agents.training.features.OddSACPolicy'
@@ -156,7 +156,7 @@ AARB/RoughRoad-v1:
   env_kwargs: {gamma: 0.99}
 
 # configs/sac_mixed_in_loop.yaml's settings, untuned on gust
-AARB/Gust-v1:
+AARB/Gust-v2:
   n_envs: 8
   n_timesteps: !!float 4e4
   policy: 'agents.training.features.OddSACPolicy'

@@ -32,7 +32,7 @@ from agents.training.policy import AgentPolicy, model_files
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
 BUMP = next(env_id for env_id, kwargs in ENV_IDS.items() if kwargs["scenario"] == "bump")
-"""The hands-off bump's ID (``AARB/Bump-v1``)."""
+"""The hands-off bump's ID (``AARB/Bump-v2``)."""
 ALGORITHMS = {"ppo": (PPO, {"n_steps": 8, "batch_size": 8}), "a2c": (A2C, {"n_steps": 8}),
               "sac": (SAC, {"buffer_size": 64}), "td3": (TD3, {"buffer_size": 64}),
               "ddpg": (DDPG, {"buffer_size": 64}), "tqc": (TQC, {"buffer_size": 64}),
@@ -202,7 +202,7 @@ def _bad_inputs(models, tmp_path) -> list[tuple[str, str]]:
                                        r"stable_baselines3\.dqn\.policies.*known: PPO, A2C, SAC"),
         (f"x={corrupt}?env_id={BUMP}", r"corrupt\.zip: cannot be loaded: .*not a zip archive"),
         (f"x={models['sac']}", r"sac\.zip has no config\.yaml .* no rl-zoo3 run folder.*give env_id="),
-        (f"x={models['sac']}?env_id=AARB/Nowhere-v1", r"option env_id='AARB/Nowhere-v1' is not a registered env ID"),
+        (f"x={models['sac']}?env_id=AARB/Nowhere-v2", r"option env_id='AARB/Nowhere-v2' is not a registered env ID"),
         (f"x={preview}?env_id={BUMP}", r"preview\.zip: the model's observation space has shape \(35,\).*\(15,\)"),
         (f"x={models['ppo']}?env_id={BUMP}&preview_s=1.0", r"ppo\.zip: the model's observation space has shape \(15,\)"
                                                          r".*\(35,\)"),

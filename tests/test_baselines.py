@@ -12,7 +12,7 @@ from aarb_env.envs.metrics import run_episode
 
 
 def test_lqr_gain_is_the_riccati_solution():
-    env = gym.make("AARB/Bump-v1", driver="hands_off")
+    env = gym.make("AARB/Bump-v2", driver="hands_off")
     policy = baselines.make("lqr", env)
     from baselines.base import design_model, with_lane
     A, B = with_lane(*design_model(policy), policy.params.speed_mps)
@@ -38,7 +38,7 @@ def _augmented(A, B):
 @pytest.mark.parametrize("driver,setup,weighting", sorted(THESIS_LQI_Q))
 def test_thesis_lqi_gain_is_the_riccati_solution_on_the_tables_weights(driver, setup, weighting):
     from baselines.base import design_model
-    env = gym.make("AARB/Bump-v1", driver=driver, setup=setup)
+    env = gym.make("AARB/Bump-v2", driver=driver, setup=setup)
     policy = baselines.make("lqi", env, tuning="thesis", weighting=weighting, torque_weight_scale=2.0)
     q = np.ones(9)
     for i, value in THESIS_LQI_Q[(driver, setup, weighting)].items():
@@ -58,7 +58,7 @@ def test_reward_lqi_weights_are_the_rewards_and_its_torque_acts_on_the_yaw_rate_
     is -K [x with the yaw rate minus its reference; the env's integral]."""
     from aarb_env.episode.rewards import quadratic_weights
     from baselines.base import design_model
-    env = gym.make("AARB/Bump-v1", driver=driver)
+    env = gym.make("AARB/Bump-v2", driver=driver)
     policy = baselines.make("lqi", env)
     w = quadratic_weights(policy.config.weights)
     R = w["roll_torque"]
@@ -89,7 +89,7 @@ def test_every_baseline_closes_a_stable_loop(setup, speed_kmh):
     """After a bump the car settles (design fidelity, both drivers): no growing oscillation. Not with setup 2
     hands off (``test_setup2_hands_off_runs_away_on_its_locked_wheel_design_model``)."""
     for driver in ("hands_off", "in_loop") if setup == "setup1" else ("in_loop",):
-        env = gym.make("AARB/Bump-v1", driver=driver, setup=setup, speed_kmh=speed_kmh)
+        env = gym.make("AARB/Bump-v2", driver=driver, setup=setup, speed_kmh=speed_kmh)
         for name, options in (("lqr", {}), ("lqi", {}), ("lqr", {"tuning": "thesis"}), ("lqi", {"tuning": "thesis"}),
                               ("clairvoyant", {})):
             policy = baselines.make(name, env, **options)
@@ -116,7 +116,7 @@ def test_setup2_hands_off_runs_away_on_its_locked_wheel_design_model():
     8-state design model (thesis eq. 2.44, steering wheel held) says against it: LQR's feedback has the wrong
     sign, and its torque runs to the 2000 N m limit after the bump (roll -5.2 deg, yaw rate 3.3e-3 rad/s). A
     design model with the steering states would close this loop; until then this test fails, as it should."""
-    env = gym.make("AARB/Bump-v1", driver="hands_off", setup="setup2")
+    env = gym.make("AARB/Bump-v2", driver="hands_off", setup="setup2")
     policy = baselines.make("lqr", env)
     obs, _ = env.reset(seed=0)
     torques = []
@@ -129,10 +129,10 @@ def test_setup2_hands_off_runs_away_on_its_locked_wheel_design_model():
     assert max(torques[-50:]) < 1000.0  # N m, half the limit
 
 
-NON_TERMINATING = [("AARB/Bump-v1", "hands_off"), ("AARB/Bump-v1", "in_loop"), ("AARB/DoubleBump-v1", "in_loop"),
-                   ("AARB/DoubleBump-v1", "hands_off"), ("AARB/Bank-v1", "in_loop"), ("AARB/Crown-v1", "in_loop"),
-                   ("AARB/Corner-v1", "in_loop"), ("AARB/Corner-v1", "hands_off"), ("AARB/Gust-v1", "in_loop"),
-                   ("AARB/RoughRoad-v1", "in_loop"), ("AARB/RoughRoad-v1", "hands_off")]
+NON_TERMINATING = [("AARB/Bump-v2", "hands_off"), ("AARB/Bump-v2", "in_loop"), ("AARB/DoubleBump-v2", "in_loop"),
+                   ("AARB/DoubleBump-v2", "hands_off"), ("AARB/Bank-v2", "in_loop"), ("AARB/Crown-v2", "in_loop"),
+                   ("AARB/Corner-v2", "in_loop"), ("AARB/Corner-v2", "hands_off"), ("AARB/Gust-v2", "in_loop"),
+                   ("AARB/RoughRoad-v2", "in_loop"), ("AARB/RoughRoad-v2", "hands_off")]
 
 
 @pytest.mark.slow
@@ -151,8 +151,8 @@ def test_clairvoyant_cost_is_the_floor(env_id, driver):
 
 def test_another_observation_set_works_or_fails_clearly():
     shuffled = list(reversed(aarb_env.episode.config.DEFAULT_OBSERVATION))
-    a = gym.make("AARB/Bank-v1")
-    b = gym.make("AARB/Bank-v1", observation=shuffled)
+    a = gym.make("AARB/Bank-v2")
+    b = gym.make("AARB/Bank-v2", observation=shuffled)
     pa, pb = baselines.make("lqi", a), baselines.make("lqi", b)
     obs_a, _ = a.reset(seed=0)
     obs_b, _ = b.reset(seed=0)
@@ -162,13 +162,13 @@ def test_another_observation_set_works_or_fails_clearly():
         np.testing.assert_allclose(act_a, act_b, rtol=1e-6, atol=1e-7)
         obs_a, *_ = a.step(act_a)
         obs_b, *_ = b.step(act_b)
-    narrow = gym.make("AARB/Bank-v1", observation=["roll", "yaw_rate"])
+    narrow = gym.make("AARB/Bank-v2", observation=["roll", "yaw_rate"])
     with pytest.raises(ValueError, match=r"lqr needs the observation entries \['z', 'z_dot'"):
         baselines.make("lqr", narrow)
 
 
 def test_make_rejects_unknown_names_and_options():
-    env = gym.make("AARB/Bump-v1")
+    env = gym.make("AARB/Bump-v2")
     with pytest.raises(ValueError, match=r"unknown baseline 'pid'; known: \['passive', 'lqr'"):
         baselines.make("pid", env)
     with pytest.raises(ValueError, match=r"unknown option\(s\) \['gain'\] for 'lqr'; "
@@ -179,7 +179,7 @@ def test_make_rejects_unknown_names_and_options():
 
 
 def test_batched_predict_matches_single():
-    env = gym.make("AARB/Bank-v1")
+    env = gym.make("AARB/Bank-v2")
     policy = baselines.make("lqr", env)
     obs = np.random.default_rng(0).normal(size=(5, env.observation_space.shape[0])).astype(np.float32)
     batch, _ = policy.predict(obs)
@@ -194,7 +194,7 @@ def test_nonlinear_clairvoyant_improves_on_its_linear_twin_and_predicts_its_cost
     """On the nonlinear plant the twin's linear law costs more than the passive car in the loop (the rack
     friction sticks where the twin's linearised friction relaxes); iterative LQR on the nonlinear plant
     brings the floor below both, and its predicted cost is the env's realised one."""
-    env = gym.make("AARB/Bump-v1", driver="in_loop", setup="setup2", fidelity="nonlinear")
+    env = gym.make("AARB/Bump-v2", driver="in_loop", setup="setup2", fidelity="nonlinear")
     passive = run_episode(env, baselines.make("passive", env), seed=0)["cost"]
     clairvoyant = baselines.make("clairvoyant", env)
     floor = run_episode(env, clairvoyant, seed=0)
@@ -211,7 +211,7 @@ def test_the_clairvoyant_reads_through_the_wrappers_and_defaults_to_car_0():
     from aarb_env.envs.vector import AARBVectorEnv
     from aarb_env.optimal.lq import EpisodeLQ, augmented_state
 
-    env = gym.make("AARB/Mixed-v1", driver="hands_off")
+    env = gym.make("AARB/Mixed-v2", driver="hands_off")
     wrapped = run_episode(env, baselines.make("clairvoyant", env), seed=3)["cost"]
     venv = AARBVectorEnv(num_envs=2, scenario="mixed", driver="hands_off")
     policy = baselines.make("clairvoyant", venv)

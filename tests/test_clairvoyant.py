@@ -27,7 +27,7 @@ def test_the_clairvoyant_is_optimal_under_exogenous_inputs_in_the_loop(kind, del
 def test_the_clairvoyant_names_what_it_cannot_plan_for():
     with pytest.raises(TypeError, match="lqr: expected an AARB env or a DesignSpec, got TimeLimit"):
         baselines.make("lqr", gym.make("CartPole-v1"))
-    env = gym.make("AARB/Bump-v1")
+    env = gym.make("AARB/Bump-v2")
     with pytest.raises(TypeError, match="clairvoyant: needs an AARB env \\(its oracle hook\\), got DesignSpec"):
         baselines.make("clairvoyant", env.unwrapped.design_spec)  # a design spec has no road to know
     policy = baselines.make("clairvoyant", env)
@@ -47,7 +47,7 @@ def test_both_corners_discriminate_in_the_loop(scenario, low, high):
 
     costs = {}
     for name in ("passive", "clairvoyant"):
-        env = gym.make("AARB/Corner-v1", scenario=scenario, fidelity="design", driver="in_loop", preview_s=1.0,
+        env = gym.make("AARB/Corner-v2", scenario=scenario, fidelity="design", driver="in_loop", preview_s=1.0,
                        sensor_noise=0.002)
         costs[name] = run_episode(env, baselines.make(name, env.unwrapped), seed=0)["penalised_cost"]
     assert low < costs["passive"] / costs["clairvoyant"] < high

@@ -12,7 +12,7 @@ from agents.config.experiment import SB3_GAMMA, ConfigError, load, parse
 from agents.config.files import deep_merge, read_config
 from agents.config.shipped import is_base, shipped_dir, shipped_names
 
-PPO_MIN = {"env": {"id": "AARB/Bump-v1"}, "algo": {"name": "ppo"}}
+PPO_MIN = {"env": {"id": "AARB/Bump-v2"}, "algo": {"name": "ppo"}}
 
 
 def _write(path, data) -> None:
@@ -28,7 +28,7 @@ def test_deep_merge_merges_mappings_and_replaces_everything_else():
 
 def test_a_config_inherits_its_base_relative_to_its_own_folder(tmp_path):
     (tmp_path / "sub").mkdir()
-    _write(tmp_path / "sub" / "parent.yaml", {**PPO_MIN, "env": {"id": "AARB/Bump-v1", "kwargs": {"setup": "setup2"}},
+    _write(tmp_path / "sub" / "parent.yaml", {**PPO_MIN, "env": {"id": "AARB/Bump-v2", "kwargs": {"setup": "setup2"}},
                                               "num_envs": 4, "policy": {"net_arch": [8, 8]}})
     _write(tmp_path / "child.yaml", {"base": "sub/parent.yaml", "env": {"kwargs": {"speed_kmh": 80.0}},
                                      "policy": {"net_arch": [16]}})
@@ -93,12 +93,12 @@ def test_the_resolved_config_is_fully_expanded_and_reads_back_the_same(tmp_path)
 
 
 def test_the_env_is_resolved_once_from_the_id_defaults_and_the_kwargs():
-    config = parse({**PPO_MIN, "env": {"id": "AARB/Bump-v1", "kwargs": {"fidelity": "full", "preview_s": 0.5}}})
+    config = parse({**PPO_MIN, "env": {"id": "AARB/Bump-v2", "kwargs": {"fidelity": "full", "preview_s": 0.5}}})
     assert isinstance(config.env, EnvConfig)
     assert (config.env.scenario, config.env.driver) == ("bump", "hands_off")  # the ID's defaults
     assert (config.env.fidelity, config.env.preview_s) == ("full", 0.5)
     with pytest.raises(ConfigError, match=r"<dict>: env\.kwargs: speed_kmh=500 is out of range"):
-        parse({**PPO_MIN, "env": {"id": "AARB/Bump-v1", "kwargs": {"speed_kmh": 500}}})
+        parse({**PPO_MIN, "env": {"id": "AARB/Bump-v2", "kwargs": {"speed_kmh": 500}}})
 
 
 def test_sb3_gamma_is_stable_baselines3_default():
@@ -113,7 +113,7 @@ def test_sb3_gamma_is_stable_baselines3_default():
     (0.995, 0.995, 0.995),      # both, the same
 ])
 def test_env_and_algorithm_share_one_gamma(env_gamma, algo_gamma, expected):
-    data = {"env": {"id": "AARB/Bank-v1", "kwargs": {} if env_gamma is None else {"gamma": env_gamma}},
+    data = {"env": {"id": "AARB/Bank-v2", "kwargs": {} if env_gamma is None else {"gamma": env_gamma}},
             "algo": {"name": "sac", **({} if algo_gamma is None else {"gamma": algo_gamma})}}
     config = parse(data)
     assert config.env.gamma == expected and config.algo.params["gamma"] == expected
@@ -121,7 +121,7 @@ def test_env_and_algorithm_share_one_gamma(env_gamma, algo_gamma, expected):
 
 
 def test_different_env_and_algorithm_gammas_are_an_error_naming_both():
-    data = {"env": {"id": "AARB/Bank-v1", "kwargs": {"gamma": 0.995}}, "algo": {"name": "sac", "gamma": 0.99}}
+    data = {"env": {"id": "AARB/Bank-v2", "kwargs": {"gamma": 0.995}}, "algo": {"name": "sac", "gamma": 0.99}}
     with pytest.raises(ConfigError, match=r"x\.yaml: env\.kwargs\.gamma: 0\.995 differs from algo\.gamma 0\.99"):
         parse(data, "x.yaml")
     with pytest.raises(ConfigError, match=r"algo\.gamma: the env takes the algorithm's gamma \(env\.kwargs\.gamma is "
@@ -144,7 +144,7 @@ def test_a_shipped_base_alone_says_it_is_a_base():
 def test_a_bias_free_actor_needs_an_odd_activation():
     from agents.config.experiment import parse
 
-    data = {"name": "x", "env": {"id": "AARB/Bump-v1"}, "algo": {"name": "ppo"},
+    data = {"name": "x", "env": {"id": "AARB/Bump-v2"}, "algo": {"name": "ppo"},
             "policy": {"activation": "relu", "actor_bias": False}}
     with pytest.raises(ConfigError, match=r"policy.actor_bias: false needs an odd activation \['tanh'\].*'relu'"):
         parse(data)
@@ -153,7 +153,7 @@ def test_a_bias_free_actor_needs_an_odd_activation():
 
 
 def test_the_old_normalize_key_names_its_new_name():
-    data = {"name": "x", "env": {"id": "AARB/Bump-v1"}, "algo": {"name": "ppo"}, "normalize": {"reward": True}}
+    data = {"name": "x", "env": {"id": "AARB/Bump-v2"}, "algo": {"name": "ppo"}, "normalize": {"reward": True}}
     with pytest.raises(ConfigError, match=r"normalize: is now `vec_normalize`"):
         parse(data)
     del data["normalize"]

@@ -17,7 +17,7 @@ from baselines.lqr import LQR
 
 
 def test_a_controller_built_from_the_spec_alone_equals_one_built_from_the_env():
-    env = gym.make("AARB/Bank-v1", speed_kmh=80.0)
+    env = gym.make("AARB/Bank-v2", speed_kmh=80.0)
     spec = env.unwrapped.design_spec
     assert isinstance(spec, DesignSpec) and spec.params.speed_mps == pytest.approx(80.0 / 3.6)
     assert spec.max_torque_nm == spec.params.actuator.max_roll_torque_nm and spec.dt == 0.01
@@ -29,7 +29,7 @@ def test_a_controller_built_from_the_spec_alone_equals_one_built_from_the_env():
 
 
 def test_the_spec_is_a_copy_a_controller_cannot_change_the_env_through():
-    env = gym.make("AARB/Bump-v1").unwrapped
+    env = gym.make("AARB/Bump-v2").unwrapped
     spec = env.design_spec
     spec.observation_scales[:] = 0.0
     assert np.all(env.observation_scales > 0)
@@ -38,7 +38,7 @@ def test_the_spec_is_a_copy_a_controller_cannot_change_the_env_through():
 
 
 def test_the_clairvoyant_needs_the_oracle_hook():
-    env = gym.make("AARB/Bump-v1")
+    env = gym.make("AARB/Bump-v2")
     with pytest.raises(TypeError, match="oracle"):
         Clairvoyant(env.unwrapped.design_spec)
     obs, _ = env.reset(seed=0)

@@ -42,7 +42,7 @@ def _episode(env, seed, actions):
 
 def test_same_seed_same_episode_bit_for_bit():
     actions = np.random.default_rng(0).uniform(-1, 1, size=(300, 1)).astype(np.float32)
-    for env_id in ("AARB/Mixed-v1", "AARB/RoughRoad-v1"):
+    for env_id in ("AARB/Mixed-v2", "AARB/RoughRoad-v2"):
         env = gym.make(env_id, sensor_noise=0.05)
         a, b = _episode(env, 11, actions), _episode(env, 11, actions)
         assert all(np.array_equal(x, y) for x, y in zip(a, b))
@@ -51,7 +51,7 @@ def test_same_seed_same_episode_bit_for_bit():
 
 
 def test_zero_torque_reward_is_the_sum_of_its_named_terms():
-    env = gym.make("AARB/Bank-v1", driver="in_loop")
+    env = gym.make("AARB/Bank-v2", driver="in_loop")
     env.reset(seed=0)
     total, terms = 0.0, 0.0
     while True:
@@ -68,7 +68,7 @@ def test_zero_torque_reward_is_the_sum_of_its_named_terms():
 
 
 def test_terminated_is_physical_and_truncated_is_time_up():
-    env = gym.make("AARB/Bank-v1", driver="hands_off")  # the passive car leaves its lane
+    env = gym.make("AARB/Bank-v2", driver="hands_off")  # the passive car leaves its lane
     env.reset(seed=0)
     steps = 0
     while True:
@@ -82,7 +82,7 @@ def test_terminated_is_physical_and_truncated_is_time_up():
 
 
 def test_observation_names_and_scales_give_physical_values():
-    env = gym.make("AARB/Bank-v1")
+    env = gym.make("AARB/Bank-v2")
     env.reset(seed=0)
     for _ in range(400):
         obs, *_, info = env.step(np.zeros(1, dtype=np.float32))
@@ -93,7 +93,7 @@ def test_observation_names_and_scales_give_physical_values():
 
 
 def test_actions_are_clipped_and_nan_is_rejected():
-    env = gym.make("AARB/Bump-v1")
+    env = gym.make("AARB/Bump-v2")
     env.reset(seed=0)
     _, _, _, _, info = env.step(np.array([5.0], dtype=np.float32))
     assert info["signals"]["roll_torque"] == pytest.approx(2000.0)
@@ -102,7 +102,7 @@ def test_actions_are_clipped_and_nan_is_rejected():
 
 
 def test_preview_adds_road_heights_ahead():
-    env = gym.make("AARB/Bump-v1", preview_s=1.0)
+    env = gym.make("AARB/Bump-v2", preview_s=1.0)
     obs, _ = env.reset(seed=0)
     names = env.unwrapped.observation_names
     assert len(names) == 15 + 20 and names[-1] == "preview_right_9"
@@ -131,11 +131,11 @@ def test_preview_adds_road_heights_ahead():
 ])
 def test_bad_kwargs_name_the_key_and_the_allowed_values(kwargs, message):
     with pytest.raises(ValueError, match=message):
-        gym.make("AARB/Bump-v1", **kwargs)
+        gym.make("AARB/Bump-v2", **kwargs)
 
 
 def test_domain_randomisation_draws_from_the_env_generator():
-    env = gym.make("AARB/Bump-v1", randomize={"mass_scale": [0.8, 1.2], "speed_kmh": [80, 120]})
+    env = gym.make("AARB/Bump-v2", randomize={"mass_scale": [0.8, 1.2], "speed_kmh": [80, 120]})
     speeds = set()
     for seed in (1, 2, 3):
         env.reset(seed=seed)
@@ -148,7 +148,7 @@ def test_domain_randomisation_draws_from_the_env_generator():
 
 
 def test_steering_friction_and_assist_can_be_randomised():
-    env = gym.make("AARB/Bump-v1", driver="hands_off",
+    env = gym.make("AARB/Bump-v2", driver="hands_off",
                    randomize={"steering_friction_nm": [1.0, 3.0], "eps_assist_gain": [1.0, 2.0]})
     drawn = set()
     for seed in (1, 2):
@@ -159,11 +159,11 @@ def test_steering_friction_and_assist_can_be_randomised():
         env.step(np.zeros(1))
     assert len(drawn) == 2
     with pytest.raises(ValueError, match=r"randomize\['steering_friction_nm'\]=\[0.0, 1.0\]"):
-        gym.make("AARB/Bump-v1", randomize={"steering_friction_nm": [0.0, 1.0]})
+        gym.make("AARB/Bump-v2", randomize={"steering_friction_nm": [0.0, 1.0]})
 
 
 def test_mixed_rewards_are_normalised_by_the_passive_episode():
-    env = gym.make("AARB/Mixed-v1")
+    env = gym.make("AARB/Mixed-v2")
     _, info = env.reset(seed=5)
     total = 0.0
     while True:
@@ -176,7 +176,7 @@ def test_mixed_rewards_are_normalised_by_the_passive_episode():
 
 
 def test_render_returns_an_rgb_frame():
-    env = gym.make("AARB/Bump-v1", render_mode="rgb_array")
+    env = gym.make("AARB/Bump-v2", render_mode="rgb_array")
     env.reset(seed=0)
     for _ in range(50):
         env.step(np.array([0.3], dtype=np.float32))
@@ -192,7 +192,7 @@ def test_registration_works_in_a_spawned_subprocess(tmp_path):
         "import multiprocessing as mp\n"
         "def make(_):\n"
         "    import gymnasium as gym\n"
-        "    env = gym.make('aarb_env:AARB/Bump-v1')\n"
+        "    env = gym.make('aarb_env:AARB/Bump-v2')\n"
         "    return env.reset(seed=0)[0].shape\n"
         "if __name__ == '__main__':\n"
         "    with mp.get_context('spawn').Pool(1) as pool:\n"
@@ -201,12 +201,12 @@ def test_registration_works_in_a_spawned_subprocess(tmp_path):
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == "(15,)"
     aarb_env.register_envs()  # idempotent
-    assert isinstance(gym.make("AARB/Bump-v1").unwrapped, AARBEnv)
+    assert isinstance(gym.make("AARB/Bump-v2").unwrapped, AARBEnv)
 
 
 def test_normalize_floor_adds_a_budget_per_second_to_the_passive_cost():
-    passive = gym.make("AARB/Mixed-v1", driver="in_loop")
-    floored = gym.make("AARB/Mixed-v1", driver="in_loop", normalize_floor=0.001)
+    passive = gym.make("AARB/Mixed-v2", driver="in_loop")
+    floored = gym.make("AARB/Mixed-v2", driver="in_loop", normalize_floor=0.001)
     _, info = passive.reset(seed=5)
     _, info_floored = floored.reset(seed=5)
     duration = info_floored["duration_s"]
@@ -217,12 +217,12 @@ def test_normalize_floor_adds_a_budget_per_second_to_the_passive_cost():
     assert step_info_floored["cost"] == step_info["cost"]  # the env's cost is never normalised
     assert reward_floored == pytest.approx(-step_info["cost"] / info_floored["reference_cost"], rel=1e-9)
     with pytest.raises(ValueError, match=r"normalize_floor=-1 is out of range"):
-        gym.make("AARB/Mixed-v1", normalize_floor=-1)
+        gym.make("AARB/Mixed-v2", normalize_floor=-1)
 
 
 def test_reset_options_choose_the_scenario_as_its_own_id_would():
-    chosen = gym.make("AARB/Crown-v1")  # driver in the loop, like Bank-v1
-    own = gym.make("AARB/Bank-v1")
+    chosen = gym.make("AARB/Crown-v2")  # driver in the loop, like Bank-v1
+    own = gym.make("AARB/Bank-v2")
     obs, info = chosen.reset(seed=4, options={"scenario": "bank"})
     obs_own, info_own = own.reset(seed=4)
     assert info["scenario"] == info_own["scenario"] == "bank" and np.array_equal(obs, obs_own)
@@ -238,12 +238,12 @@ def test_reset_options_choose_the_scenario_as_its_own_id_would():
 
 
 def test_a_chosen_scenario_on_mixed_is_priced_and_leaves_the_later_episodes_alone():
-    env = gym.make("AARB/Mixed-v1")
+    env = gym.make("AARB/Mixed-v2")
     _, first = env.reset(seed=2)
     _, second = env.reset()
     _, chosen = env.reset(seed=2, options={"scenario": "corner"})
     _, after = env.reset()
-    passive = gym.make("AARB/Corner-v1", normalize=True)
+    passive = gym.make("AARB/Corner-v2", normalize=True)
     assert chosen["scenario"] == "corner"
     assert chosen["reference_cost"] == pytest.approx(passive.reset(seed=2)[1]["reference_cost"], rel=1e-12)
     assert (after["scenario"], after["reference_cost"]) == (second["scenario"], second["reference_cost"])

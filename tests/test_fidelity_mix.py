@@ -10,7 +10,7 @@ from agents.training.vec_env import FleetVecEnv, fidelity_cars
 
 
 def _config(**env):
-    return {"env": {"id": "AARB/Mixed-v1", **env}, "algo": {"name": "ppo"}, "num_envs": 8}
+    return {"env": {"id": "AARB/Mixed-v2", **env}, "algo": {"name": "ppo"}, "num_envs": 8}
 
 
 def test_the_mix_splits_the_cars_and_each_fleet_steps_its_own_plant():

@@ -15,7 +15,7 @@ def test_each_step_keeps_its_books_and_a_reset_clears_them(backend):
     is the running sum times dt (in info and in the observation), the reward is -(cost) plus the termination
     penalty over the reference cost, the episode's cost is the sum of the steps' costs; a reset zeroes the books."""
     names = ("yaw_rate_error", "yaw_rate_error_integral", "previous_action")
-    env = gym.make("AARB/Mixed-v1", driver="hands_off", backend=backend, observation=names)
+    env = gym.make("AARB/Mixed-v2", driver="hands_off", backend=backend, observation=names)
     fleet, dt = env.unwrapped.fleet, env.unwrapped.dt
     scales = np.asarray(env.unwrapped.observation_scales)[:3]
     for _ in range(2):

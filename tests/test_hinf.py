@@ -22,7 +22,7 @@ TUNINGS = [("in_loop", "setup1", "yaw_rate"), ("in_loop", "setup1", "roll"), ("i
 _CACHE = {}
 
 
-def _policy(driver, setup, weighting="yaw_rate", env_id="AARB/Bank-v1"):
+def _policy(driver, setup, weighting="yaw_rate", env_id="AARB/Bank-v2"):
     key = (driver, setup, weighting, env_id)
     if key not in _CACHE:
         env = gym.make(env_id, driver=driver, setup=setup)
@@ -206,7 +206,7 @@ def test_in_loop_bank_levels_the_body_and_setup1_gains_most():
 
 
 def test_hands_off_bump_beats_the_passive_car():
-    env, policy = _policy("hands_off", "setup1", "yaw_rate", env_id="AARB/Bump-v1")
+    env, policy = _policy("hands_off", "setup1", "yaw_rate", env_id="AARB/Bump-v2")
     passive, _ = _episode(env, Passive(env))
     active, _ = _episode(env, policy)
     assert active > 1.2 * passive  # rewards are negative: at least 20 % less cost
@@ -244,7 +244,7 @@ def test_reset_zeroes_the_controller_state():
 
 
 def test_bad_options_raise_and_name_the_allowed_values():
-    env = gym.make("AARB/Bank-v1")
+    env = gym.make("AARB/Bank-v2")
     with pytest.raises(ValueError, match=r"tuning='reward'.*allowed.*thesis"):
         HInf(env, tuning="reward")
     with pytest.raises(ValueError, match=r"weighting='heave'.*allowed.*roll.*yaw_rate"):
@@ -252,7 +252,7 @@ def test_bad_options_raise_and_name_the_allowed_values():
 
 
 def test_missing_observation_entries_raise():
-    env = gym.make("AARB/Bank-v1", observation=("roll", "roll_rate", "yaw_rate"))
+    env = gym.make("AARB/Bank-v2", observation=("roll", "roll_rate", "yaw_rate"))
     with pytest.raises(ValueError, match=r"hinf needs the observation entries .*yaw_rate_ref"):
         HInf(env)
 
@@ -266,8 +266,8 @@ def test_vector_env_cars_keep_their_own_controller_across_autoresets():
     from aarb_env.envs.vector import AARBVectorEnv
 
     n, steps = 2, 1300
-    vec = AARBVectorEnv(num_envs=n, **gym.spec("AARB/Mixed-v1").kwargs)
-    scalars = [gym.make("AARB/Mixed-v1") for _ in range(n)]
+    vec = AARBVectorEnv(num_envs=n, **gym.spec("AARB/Mixed-v2").kwargs)
+    scalars = [gym.make("AARB/Mixed-v2") for _ in range(n)]
     policy, singles = HInf(vec), [HInf(env) for env in scalars]
     obs_v, _ = vec.reset(seed=100)
     obs_s = [env.reset(seed=100 + i)[0] for i, env in enumerate(scalars)]

@@ -64,14 +64,14 @@ def test_the_shipped_configs_parse_with_their_new_parts():
 def test_bad_residuals_and_encoders_are_named(policy, message):
     data = yaml.safe_load(open("configs/ppo_mixed_hands_off_preview.yaml"))
     data.pop("base")
-    data.update({"env": {"id": "AARB/Mixed-v1", "kwargs": {"driver": "hands_off", "preview_s": 1.0}},
+    data.update({"env": {"id": "AARB/Mixed-v2", "kwargs": {"driver": "hands_off", "preview_s": 1.0}},
                  "algo": {"name": "ppo"}, "policy": {**data["policy"], **policy}})
     with pytest.raises(ConfigError, match=message):
         parse(data)
 
 
 def test_a_base_or_an_encoder_that_reads_the_preview_needs_an_env_with_one():
-    plain = {"env": {"id": "AARB/Mixed-v1", "kwargs": {"driver": "hands_off"}}, "algo": {"name": "ppo"}}
+    plain = {"env": {"id": "AARB/Mixed-v2", "kwargs": {"driver": "hands_off"}}, "algo": {"name": "ppo"}}
     with pytest.raises(ConfigError, match=r"policy\.residual: 'preview_lqr' reads the road preview, and the env has "
                                           r"none \(preview_s=0\.0\).*\['lqr', 'lqi', 'hinf'\]"):
         parse({**plain, "policy": {"residual": "preview_lqr"}})

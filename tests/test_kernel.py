@@ -25,7 +25,7 @@ def _close(compiled: np.ndarray, reference: np.ndarray, what: str) -> None:
 
 
 def _scalar_episode(backend: str, steps: int, **kwargs) -> np.ndarray:
-    env = gym.make("AARB/Mixed-v1", backend=backend, **kwargs)
+    env = gym.make("AARB/Mixed-v2", backend=backend, **kwargs)
     obs, _ = env.reset(seed=7)
     rng = np.random.default_rng(3)
     rows = []
@@ -56,7 +56,7 @@ def test_scalar_episodes_equal_the_reference_with_randomised_vehicles(fidelity, 
 
 
 def _batched_run(backend: str, fidelity: str, driver: str, steps: int) -> np.ndarray:
-    envs = gym.make_vec("AARB/Bump-v1", num_envs=len(SCENARIOS), vectorization_mode="vector_entry_point",
+    envs = gym.make_vec("AARB/Bump-v2", num_envs=len(SCENARIOS), vectorization_mode="vector_entry_point",
                         backend=backend, fidelity=fidelity, driver=driver, sensor_noise=0.01)
     obs, _ = envs.reset(seed=0, options={"scenario": list(SCENARIOS)})
     rng = np.random.default_rng(5)
@@ -79,7 +79,7 @@ def test_batched_cars_on_every_scenario_equal_the_reference(fidelity, driver):
 
 
 def test_a_bad_action_raises_and_steps_nothing():
-    env = gym.make("AARB/Bump-v1")
+    env = gym.make("AARB/Bump-v2")
     env.reset(seed=0)
     with pytest.raises(ValueError, match="finite"):
         env.step(np.array([np.nan], dtype=np.float32))

@@ -11,8 +11,8 @@ from aarb_env.physics.plant import REDUCED_STATES
 
 
 @pytest.mark.parametrize("tuning", ["reward", "thesis"])
-@pytest.mark.parametrize("integral, law, env_id, driver", [(False, "lqr", "AARB/Bump-v1", "in_loop"),
-                                                         (True, "lqi", "AARB/Corner-v1", "in_loop")])
+@pytest.mark.parametrize("integral, law, env_id, driver", [(False, "lqr", "AARB/Bump-v2", "in_loop"),
+                                                         (True, "lqi", "AARB/Corner-v2", "in_loop")])
 def test_on_noise_free_full_state_envs_lqg_is_lqr_and_with_the_integral_lqi(integral, law, env_id, driver, tuning):
     """No noise, every design state observed: the estimate is the measurement, so the gain, its states and every
     action are the full-state law's (LQI in a corner, where the yaw-rate reference and its integral act), on the
@@ -35,7 +35,7 @@ def test_on_noise_free_full_state_envs_lqg_is_lqr_and_with_the_integral_lqi(inte
 def test_the_calibration_averages_each_reading_then_subtracts_it():
     """Production sensors, in the loop, on the straight before the bump: for calibration_s the LQG commands no
     torque and averages each channel's reading and the steering angle's; its offsets are those averages."""
-    env = gym.make("AARB/Bump-v1", driver="in_loop", sensors="production")
+    env = gym.make("AARB/Bump-v2", driver="in_loop", sensors="production")
     policy = baselines.make("lqg", env, calibration_s=0.3)
     assert policy.calibration_steps == 30 and policy.relative
     obs, _ = env.reset(seed=3)
@@ -57,7 +57,7 @@ def test_with_sensor_noise_on_full_state_lqg_acts_on_its_filtered_estimate():
     """Full-state observation with 1 % noise: the filter runs (no calibration, no relative states), the torque is
     -K x_hat with the yaw-rate error, and the estimate of roll and yaw rate is nearer the true signals than the
     noisy measurement is."""
-    env = gym.make("AARB/Bump-v1", driver="in_loop", sensor_noise=0.01)
+    env = gym.make("AARB/Bump-v2", driver="in_loop", sensor_noise=0.01)
     policy = baselines.make("lqg", env)
     assert policy.filter is not None and not policy.relative and policy.calibration_steps == 0
     yaw, roll = REDUCED_STATES.index("yaw_rate"), REDUCED_STATES.index("roll")

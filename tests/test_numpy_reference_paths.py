@@ -13,7 +13,7 @@ from aarb_env.physics.simulator import DIVERGENCE_BOUND, SimulationError
 
 
 def _run(backend: str, delay_s: float, steps: int = 500) -> np.ndarray:
-    envs = gym.make_vec("AARB/Bump-v1", num_envs=2, vectorization_mode="vector_entry_point", backend=backend,
+    envs = gym.make_vec("AARB/Bump-v2", num_envs=2, vectorization_mode="vector_entry_point", backend=backend,
                         driver="in_loop", driver_delay_s=delay_s, randomize={"mass_scale": [0.8, 1.2]})
     obs, _ = envs.reset(seed=3, options={"scenario": ["corner", "bump"]})
     rng = np.random.default_rng(1)
@@ -33,7 +33,7 @@ def test_two_vehicles_with_a_prompt_or_one_period_late_driver_step_as_the_kernel
 
 
 def _simulator(num_envs: int = 2):
-    envs = gym.make_vec("AARB/Bump-v1", num_envs=num_envs, vectorization_mode="vector_entry_point", backend="numpy")
+    envs = gym.make_vec("AARB/Bump-v2", num_envs=num_envs, vectorization_mode="vector_entry_point", backend="numpy")
     envs.reset(seed=0)
     return envs.unwrapped.fleet.sim
 

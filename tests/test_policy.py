@@ -10,7 +10,7 @@ import baselines
 
 
 def test_actions_saturate_at_plus_and_minus_one():
-    env = gym.make("AARB/Bump-v1")
+    env = gym.make("AARB/Bump-v2")
     policy = baselines.make("lqr", env)
     obs, _ = env.reset(seed=0)
     roll = policy.observation_names.index("roll")
@@ -23,7 +23,7 @@ def test_actions_saturate_at_plus_and_minus_one():
 
 
 def test_a_wrong_observation_size_is_named():
-    env = gym.make("AARB/Bump-v1")
+    env = gym.make("AARB/Bump-v2")
     policy = baselines.make("lqr", env)
     n = len(policy.observation_names)
     with pytest.raises(ValueError, match=rf"lqr: observation has {n + 1} entries, the env's observation_names "
@@ -34,7 +34,7 @@ def test_a_wrong_observation_size_is_named():
 def test_episode_start_restarts_a_stateful_controller_only_when_set():
     """H-infinity carries its controller's state: episode_start all False changes nothing; True at step 120 (on
     the bump) makes it act as a fresh controller would on the same observations."""
-    env = gym.make("AARB/Bump-v1")
+    env = gym.make("AARB/Bump-v2")
     flagged, plain, fresh = (baselines.make("hinf", env) for _ in range(3))
     obs, _ = env.reset(seed=0)
     for k in range(220):
@@ -48,7 +48,7 @@ def test_episode_start_restarts_a_stateful_controller_only_when_set():
 @pytest.mark.parametrize("name, kwargs", [("lqr", {}), ("lqg", {}), ("preview_lqr", {"preview_s": 0.5})])
 def test_predict_hands_back_the_state_it_is_given(name, kwargs):
     """Stable-Baselines3's predict contract: (action, state), the state as given (None for these policies)."""
-    env = gym.make("AARB/Bump-v1", **kwargs)
+    env = gym.make("AARB/Bump-v2", **kwargs)
     policy = baselines.make(name, env)
     obs, _ = env.reset(seed=0)
     marker = object()

@@ -30,7 +30,7 @@ class CountsRestarts(Policy):
 
 
 def test_predict_restarts_the_controller_exactly_when_episode_start_is_set():
-    env = gym.make("AARB/Bump-v1")
+    env = gym.make("AARB/Bump-v2")
     policy = CountsRestarts(env)
     obs, _ = env.reset(seed=0)
     for episode_start in (None, np.array([False]), None):
@@ -43,7 +43,7 @@ def test_predict_restarts_the_controller_exactly_when_episode_start_is_set():
 
 def test_an_object_that_only_carries_a_design_spec_is_accepted():
     """Policy(env) reads env.unwrapped.design_spec, and the object's own design_spec when it has no wrapper chain."""
-    env = gym.make("AARB/Bump-v1")
+    env = gym.make("AARB/Bump-v2")
     carrier = SimpleNamespace(design_spec=env.unwrapped.design_spec)
     policy = baselines.make("lqr", carrier)
     obs, _ = env.reset(seed=0)
@@ -74,7 +74,7 @@ def test_a_tuning_the_thesis_does_not_have_is_named_with_the_ones_it_has():
     ("production", "(with production sensors, use a state estimate: 'lqg' or 'lpv_lqr')"),
 ])
 def test_a_missing_observation_entry_comes_with_the_advice_for_the_env_s_sensors(sensors, advice):
-    env = gym.make("AARB/Bump-v1", sensors=sensors)
+    env = gym.make("AARB/Bump-v2", sensors=sensors)
     policy = CountsRestarts(env)
     with pytest.raises(ValueError, match="counts_restarts needs the observation entries") as error:
         policy.require(("no_such_signal",))

@@ -31,7 +31,7 @@ def _episode_reward(env, policy, seed=0):
             return total, terminated
 
 
-@pytest.mark.parametrize("env_id, tail", [("AARB/Bump-v1", 0.15), ("AARB/DoubleBump-v1", 1e-6)])
+@pytest.mark.parametrize("env_id, tail", [("AARB/Bump-v2", 0.15), ("AARB/DoubleBump-v2", 1e-6)])
 def test_preview_gains_decay_with_preview_distance(env_id, tail):
     policy = PreviewLQR(gym.make(env_id, preview_s=1.0))
     norms = np.linalg.norm(policy.preview_gains[:, 0, :], axis=1)  # |K_w,j|, j = 0..H-1
@@ -49,7 +49,7 @@ def test_preview_gains_decay_with_preview_distance(env_id, tail):
     np.testing.assert_allclose(policy.preview_gains[j], expected, rtol=1e-9, atol=1e-9 * np.abs(expected).max())
 
 
-@pytest.mark.parametrize("env_id", ["AARB/Bump-v1", "AARB/DoubleBump-v1"])
+@pytest.mark.parametrize("env_id", ["AARB/Bump-v2", "AARB/DoubleBump-v2"])
 def test_zero_road_ahead_is_lqr(env_id):
     """With no road ahead the law is its state feedback -K x, K from the DARE at the control period. That
     is the sampled-data optimum of LQR's continuous cost: at 1 kHz it is LQR's action to ~2 %; at the
@@ -79,7 +79,7 @@ def test_memory_rebuilds_the_road_under_the_wheels():
     step grid was a preview sample once, so the road under the front wheels now is exact; the rear wheels
     lie 10.75 steps behind, between samples: linear interpolation of the 1 m bump, error < h^2 max|z''| / 8
     = 9.5 mm for the 0.28 m step."""
-    env = gym.make("AARB/Bump-v1", preview_s=1.0)
+    env = gym.make("AARB/Bump-v2", preview_s=1.0)
     policy = PreviewLQR(env)
     obs, _ = env.reset(seed=0)
     policy.reset()
@@ -100,7 +100,7 @@ def test_memory_rebuilds_the_road_under_the_wheels():
     assert 1e-4 < max(rear_error) < 9.5e-3  # the bump did pass under the rear wheels
 
 
-@pytest.mark.parametrize("env_id", ["AARB/Bump-v1", "AARB/DoubleBump-v1"])
+@pytest.mark.parametrize("env_id", ["AARB/Bump-v2", "AARB/DoubleBump-v2"])
 def test_preview_beats_passive_on_bumps_and_lqr_on_one(env_id):
     """In the loop, the design model: on the bump preview LQR costs a tenth of LQR's; on the double bump both
     cost about 0.86 of the passive car's, preview within 2 % of LQR (camber to the road leaves the bar little to
@@ -111,14 +111,14 @@ def test_preview_beats_passive_on_bumps_and_lqr_on_one(env_id):
         rewards[policy.name], terminated = _episode_reward(env, policy)
         assert not terminated
     assert rewards["preview_lqr"] > rewards["passive"] and rewards["lqr"] > rewards["passive"], rewards
-    if env_id == "AARB/Bump-v1":
+    if env_id == "AARB/Bump-v2":
         assert rewards["preview_lqr"] > 0.5 * rewards["lqr"], rewards  # rewards are negative costs
     else:
         assert rewards["preview_lqr"] > 1.02 * rewards["lqr"], rewards
 
 
 def test_a_fleet_gives_each_car_its_scalar_actions_and_resets_cars_one_by_one():
-    venv = gym.make_vec("AARB/RoughRoad-v1", num_envs=2, vectorization_mode="vector_entry_point", preview_s=0.5)
+    venv = gym.make_vec("AARB/RoughRoad-v2", num_envs=2, vectorization_mode="vector_entry_point", preview_s=0.5)
     fleet_policy = PreviewLQR(venv)
     obs, _ = venv.reset(seed=3)
     fleet_policy.reset()
@@ -128,7 +128,7 @@ def test_a_fleet_gives_each_car_its_scalar_actions_and_resets_cars_one_by_one():
         actions.append(action[:, 0])
         obs, *_ = venv.step(action)
     for car in range(2):
-        env = gym.make("AARB/RoughRoad-v1", preview_s=0.5)
+        env = gym.make("AARB/RoughRoad-v2", preview_s=0.5)
         policy = PreviewLQR(env)
         o, _ = env.reset(seed=3 + car)
         policy.reset()
@@ -138,7 +138,7 @@ def test_a_fleet_gives_each_car_its_scalar_actions_and_resets_cars_one_by_one():
             o, *_ = env.step(a)
     # an episode start forgets car 1's road memory only: its action is a fresh policy's, car 0's is not
     restarted, _ = fleet_policy.predict(obs, episode_start=np.array([False, True]))
-    fresh = PreviewLQR(gym.make("AARB/RoughRoad-v1", preview_s=0.5))
+    fresh = PreviewLQR(gym.make("AARB/RoughRoad-v2", preview_s=0.5))
     fresh.reset()
     assert restarted[1, 0] == fresh.predict(obs[1])[0][0]
     assert restarted[0, 0] != fresh.predict(obs[0])[0][0]
@@ -146,8 +146,8 @@ def test_a_fleet_gives_each_car_its_scalar_actions_and_resets_cars_one_by_one():
 
 def test_needs_the_preview():
     with pytest.raises(ValueError, match="preview_s > 0"):
-        PreviewLQR(gym.make("AARB/Bump-v1"))
-    env = gym.make("AARB/Bump-v1", preview_s=1.0).unwrapped
+        PreviewLQR(gym.make("AARB/Bump-v2"))
+    env = gym.make("AARB/Bump-v2", preview_s=1.0).unwrapped
     spec = env.design_spec
     names = tuple(n for n in spec.observation_names if n != "preview_right_9")
     without_one = replace(spec, observation_names=names, observation_scales=spec.observation_scales[:len(names)])
@@ -174,7 +174,7 @@ def test_from_the_first_preview_the_road_ahead_is_exact_between_its_samples():
     """A grade from before the start: with one preview stored (and then a few), the front wheels' road between the
     nearest and the farthest sample is the samples' linear interpolation, exact on a linear road; beyond the
     farthest it is held at its height."""
-    env = gym.make("AARB/Bump-v1", preview_s=1.0, driver="in_loop")
+    env = gym.make("AARB/Bump-v2", preview_s=1.0, driver="in_loop")
     policy = PreviewLQR(env)
     road = _Ramps()
     road.x0_m = -100.0  # on the grade already
@@ -201,7 +201,7 @@ def test_the_road_ahead_is_exact_on_a_piecewise_linear_road():
     (the rear wheels 10.75 steps behind the front, between samples), except within one step of the kink, and
     the front wheels' road at every step up to the farthest preview sample, except near the kink, and held at
     that sample's height beyond it."""
-    env = gym.make("AARB/Bump-v1", preview_s=1.0, driver="in_loop")
+    env = gym.make("AARB/Bump-v2", preview_s=1.0, driver="in_loop")
     policy = PreviewLQR(env)
     road = _Ramps()
     obs, _ = env.reset(seed=0, options={"scenario": Scenario("ramps", road=road, duration_s=4.0)})
@@ -242,7 +242,7 @@ def test_the_discrete_road_inputs_are_the_integrals_of_the_reduced_models(road_h
     """E against quadrature: over a period, x[k+1] - A_d x[k] - B_d u[k] = int_0^dt e^{A(dt-s)} (B_h z(s) +
     B_r r) ds with z(s) = z_k + s r_k (ramp) or z_k (zoh). B_h: the reduced model's road-height inputs plus its
     lateral gravity times the Jacobian of roads.lateral_gravity (central differences), B_r its rate inputs."""
-    env = gym.make("AARB/Bank-v1", preview_s=1.0, driver="hands_off")
+    env = gym.make("AARB/Bank-v2", preview_s=1.0, driver="hands_off")
     policy = PreviewLQR(env, road_hold=road_hold)
     p, dt, n = policy.params, policy.dt, policy.A.shape[0]
     model = reduced_model(p, p.speed_mps)

@@ -10,7 +10,7 @@ from baselines.lqr import LQR
 from baselines.preview_lqr import PreviewLQR, discretise
 
 
-@pytest.mark.parametrize("env_id", ["AARB/Bump-v1", "AARB/DoubleBump-v1"])
+@pytest.mark.parametrize("env_id", ["AARB/Bump-v2", "AARB/DoubleBump-v2"])
 def test_a_road_held_level_for_ever_gets_the_infinite_horizon_feedforward(env_id):
     """Summed over the horizon and its held tail, the road coefficients price a road height kept for ever:
     (R + B'PB)^-1 B' (I - A_c')^-1 P E_heights, the sum of the geometric series of the preview gains (the chord
@@ -24,7 +24,7 @@ def test_a_road_held_level_for_ever_gets_the_infinite_horizon_feedforward(env_id
     np.testing.assert_allclose(coefficients.sum(axis=1), series[0], rtol=1e-9, atol=1e-12 * np.abs(series).max())
 
 
-@pytest.mark.parametrize("env_id", ["AARB/Bump-v1", "AARB/Bank-v1"])
+@pytest.mark.parametrize("env_id", ["AARB/Bump-v2", "AARB/Bank-v2"])
 def test_the_torque_is_the_feedback_plus_the_road_coefficients_on_the_road_ahead(env_id):
     """The compiled filter over the stored previews is the road coefficients applied to the interpolated road
     under each wheel: torque = -K x - sum_wheel,m c[wheel, m] z_wheel[m], at every step of the transient and
@@ -48,7 +48,7 @@ def test_the_torque_is_the_feedback_plus_the_road_coefficients_on_the_road_ahead
 def test_its_weights_are_lqrs_on_the_reward_and_on_the_thesiss_tables():
     """Q and R are the full-state LQR's (the same tuning, weighting and torque scale); the road hold of the
     discretisation is named when it is not one of the two."""
-    env = gym.make("AARB/Bump-v1", preview_s=1.0, driver="in_loop")
+    env = gym.make("AARB/Bump-v2", preview_s=1.0, driver="in_loop")
     for kwargs in ({}, {"tuning": "thesis"}, {"tuning": "thesis", "weighting": "yaw_rate"},
                    {"torque_weight_scale": 3.0}):
         policy, lqr = PreviewLQR(env, **kwargs), LQR(env, **kwargs)
@@ -60,7 +60,7 @@ def test_its_weights_are_lqrs_on_the_reward_and_on_the_thesiss_tables():
 
 
 def test_the_road_ahead_is_car_0s_by_default():
-    env = gym.make("AARB/Bump-v1", preview_s=1.0)
+    env = gym.make("AARB/Bump-v2", preview_s=1.0)
     policy = PreviewLQR(env)
     obs, _ = env.reset(seed=0)
     for _ in range(100):  # the bump 2 m ahead

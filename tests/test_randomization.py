@@ -129,7 +129,7 @@ def test_distributions_draw_within_their_support():
 ])
 def test_bad_randomisation_is_refused_before_any_episode(randomize, message):
     with pytest.raises(ValueError, match=message):
-        gym.make_vec("AARB/Bump-v1", num_envs=2, vectorization_mode="vector_entry_point", randomize=randomize)
+        gym.make_vec("AARB/Bump-v2", num_envs=2, vectorization_mode="vector_entry_point", randomize=randomize)
 
 
 def test_production_wheel_speeds_read_each_randomised_car_s_own_speed():

@@ -203,7 +203,7 @@ def test_report_rows_are_computed_not_copied(run):
 
     cell = rows["about 0.4 N m reduction of the steady steering-wheel torque with setup 1"][5]
     steady = {}
-    env = gym.make("AARB/Bank-v1", driver="in_loop", setup="setup1", fidelity="full", sensor_noise=0.0)
+    env = gym.make("AARB/Bank-v2", driver="in_loop", setup="setup1", fidelity="full", sensor_noise=0.0)
     for name in ("passive", "lqr", "hinf"):
         policy = baselines.make(name, env) if name == "passive" else baselines.make(name, env, tuning="thesis",
                                                                                    weighting="roll")

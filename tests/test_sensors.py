@@ -9,7 +9,15 @@ from gymnasium.utils.env_checker import check_env
 
 import aarb_env  # noqa: F401  (registers the env IDs)
 from aarb_env.episode.config import DEFAULT_OBSERVATION, OBSERVATION_SCALES, make_config
-from aarb_env.episode.sensors import PRODUCTION, SIGNALS, Sensor, SensorLayer, latency_steps, lateral_positions
+from aarb_env.episode.sensors import (
+    PRODUCTION,
+    SIGNALS,
+    Sensor,
+    SensorLayer,
+    latency_steps,
+    lateral_positions,
+    sample_steps,
+)
 
 NAMES = tuple(s.name for s in PRODUCTION)
 SCALES = np.array([s.scale for s in PRODUCTION])
@@ -42,9 +50,10 @@ def _drive(env, seed: int, steps: int, action_seed: int = 1):
 
 
 def test_the_measurements_follow_their_formula():
-    """m[k] = q round((s[k] + b + n[k]) / q), observed L periods late; b then n drawn from the car's generator
-    (the reset's first measurement draws the biases)."""
-    env = gym.make("AARB/Bump-v1", sensors="production", backend="numpy")
+    """m[k] = q round((s[k_s] + b + n[k_s]) / q), k_s = H floor(k / H) the sensor's last sample (H its sample
+    period), observed L periods late; b then n drawn from the car's generator (the reset's first measurement
+    draws the biases)."""
+    env = gym.make("AARB/Bump-v2", sensors="production", backend="numpy")
     seed = 11
     observed, truth = _drive(env, seed, 150)
     rng = seeding.np_random(seed)[0]
@@ -54,9 +63,10 @@ def test_the_measurements_follow_their_formula():
     draws = [noise * rng.standard_normal(len(PRODUCTION)) for _ in truth]
     measured = np.array([lsb * np.round((t + bias + n) / lsb) for t, n in zip(truth, draws)])
     latency = np.array([latency_steps(s, env.unwrapped.dt) for s in PRODUCTION])
-    assert sorted(set(latency)) == [1, 2, 10]
-    k = np.arange(len(truth))[:, None]
-    expected = measured[np.maximum(k - latency, 0), np.arange(len(PRODUCTION))]
+    hold = np.array([sample_steps(s, env.unwrapped.dt) for s in PRODUCTION])
+    assert sorted(set(latency)) == [1, 2, 10] and sorted(set(hold)) == [1, 7]  # the camera's 15 frames/s
+    k = np.maximum(np.arange(len(truth))[:, None] - latency, 0)
+    expected = measured[hold * (k // hold), np.arange(len(PRODUCTION))]
     np.testing.assert_allclose(observed, (expected / SCALES).astype(np.float32) * SCALES, rtol=1e-6, atol=1e-12)
 
 
@@ -64,7 +74,7 @@ def test_noise_bias_quantisation_and_latency_statistics():
     """Over 40 episodes: each sensor's error at its latency has the datasheet noise (with the quantisation's
     lsb^2/12) within 15 %, its per-episode mean spreads like the bias within 35 %, every reading is a
     multiple of its step, and the latency is the lag that fits best."""
-    env = gym.make("AARB/Bump-v1", sensors="production")
+    env = gym.make("AARB/Bump-v2", sensors="production")
     latency = np.array([latency_steps(s, env.unwrapped.dt) for s in PRODUCTION])
     lag_errors, means, stds = [], [], []
     for seed in range(40):
@@ -97,7 +107,7 @@ def test_the_full_state_observation_is_unchanged():
     assert config.sensors == "full_state" and config.observation == DEFAULT_OBSERVATION
     scales = np.array([OBSERVATION_SCALES[n] for n in DEFAULT_OBSERVATION])
     for noise in (0.0, 0.05):
-        env = gym.make("AARB/Bank-v1", sensor_noise=noise, backend="numpy")
+        env = gym.make("AARB/Bank-v2", sensor_noise=noise, backend="numpy")
         assert env.unwrapped.observation_names == DEFAULT_OBSERVATION
         obs, _ = env.reset(seed=4)
         rng = seeding.np_random(4)[0]
@@ -113,17 +123,17 @@ def test_the_full_state_observation_is_unchanged():
 
 
 def test_production_names_preview_and_env_checker():
-    env = gym.make("AARB/Bump-v1", sensors="production", preview_s=0.5)
+    env = gym.make("AARB/Bump-v2", sensors="production", preview_s=0.5)
     names = env.unwrapped.observation_names
     assert names[:len(NAMES)] == NAMES and all(n.startswith("preview_") for n in names[len(NAMES):])
     assert env.unwrapped.config.observation == SIGNALS
     np.testing.assert_array_equal(env.unwrapped.observation_scales[:len(NAMES)], SCALES)
-    check_env(gym.make("AARB/Bump-v1", sensors="production").unwrapped)
+    check_env(gym.make("AARB/Bump-v2", sensors="production").unwrapped)
 
 
 def test_ideal_sensors_read_the_signals_and_wheel_speeds_follow_the_yaw_rate():
     """production_ideal: every reading is its signal; v_i = V - yaw_rate * y_i (y = +w/2 left, ISO 8855)."""
-    env = gym.make("AARB/Corner-v1", sensors="production_ideal", backend="numpy")
+    env = gym.make("AARB/Corner-v2", sensors="production_ideal", backend="numpy")
     observed, truth = _drive(env, 0, 300)
     np.testing.assert_allclose(observed, truth, rtol=1e-6, atol=1e-9)
     names = env.unwrapped.observation_names
@@ -149,9 +159,9 @@ def test_per_car_speeds_and_tracks():
 
 
 def test_same_seed_same_observations_and_the_vector_env_matches_the_scalar_one():
-    a = gym.make("AARB/Mixed-v1", sensors="production")
-    b = gym.make("AARB/Mixed-v1", sensors="production")
-    venv = gym.make_vec("AARB/Mixed-v1", num_envs=2, vectorization_mode="vector_entry_point", sensors="production")
+    a = gym.make("AARB/Mixed-v2", sensors="production")
+    b = gym.make("AARB/Mixed-v2", sensors="production")
+    venv = gym.make_vec("AARB/Mixed-v2", num_envs=2, vectorization_mode="vector_entry_point", sensors="production")
     obs_v, _ = venv.reset(seed=[5, 9])
     for env, car in ((a, 0), (b, 0)):
         obs, _ = env.reset(seed=5)
@@ -170,7 +180,7 @@ def test_sensors_do_not_shift_the_episodes_drawn():
     same seed drives the same scenarios with full-state and with production sensors."""
     sequences = []
     for sensors in ("full_state", "production"):
-        env = gym.make("AARB/Mixed-v1", sensors=sensors)
+        env = gym.make("AARB/Mixed-v2", sensors=sensors)
         env.reset(seed=3)
         drawn = []
         for _ in range(6):
@@ -187,7 +197,7 @@ def test_compiled_and_numpy_steps_give_the_same_sensor_readings():
     """Three production cars on mixed episodes, past their ends (autoresets), both backends."""
     runs = []
     for backend in ("numba", "numpy"):
-        venv = gym.make_vec("AARB/Mixed-v1", num_envs=3, vectorization_mode="vector_entry_point", backend=backend,
+        venv = gym.make_vec("AARB/Mixed-v2", num_envs=3, vectorization_mode="vector_entry_point", backend=backend,
                             sensors="production", preview_s=0.5)
         obs, _ = venv.reset(seed=0)
         rng = np.random.default_rng(5)
@@ -212,7 +222,7 @@ def test_bad_sensor_options_raise_naming_them():
         Sensor("x", "roll", "rad", 1.0, -1.0, 0.0, 0.0, 0.0, "test")
     with pytest.raises(ValueError, match="wheel='front'"):
         Sensor("x", "yaw_rate", "m/s", 1.0, 0.0, 0.0, 0.0, 0.0, "test", wheel="front")
-    env = gym.make_vec("AARB/Bump-v1", num_envs=2, vectorization_mode="vector_entry_point", sensors="production")
+    env = gym.make_vec("AARB/Bump-v2", num_envs=2, vectorization_mode="vector_entry_point", sensors="production")
     env.reset(seed=0)
     fleet = env.unwrapped.fleet if hasattr(env, "unwrapped") else env.fleet
     with pytest.raises(ValueError, match="name the cars"):

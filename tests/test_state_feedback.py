@@ -15,7 +15,7 @@ def test_the_torque_is_minus_the_gain_times_the_yaw_rate_error_state(name):
     """In a corner (a yaw-rate reference to follow), on a reward that prices the yaw-rate error (the default one
     does not, and LQR's yaw-rate gain is then ~1e-16)."""
     reward = {"roll_torque": 1.0, "roll": 1.0, "yaw_rate_error": 1.0, "steering_wheel_torque": 1.0}
-    env = gym.make("AARB/Corner-v1", driver="in_loop", reward=reward)
+    env = gym.make("AARB/Corner-v2", driver="in_loop", reward=reward)
     policy = baselines.make(name, env)
     assert abs(policy.gain[0, policy.state_names.index("yaw_rate")]) > 1.0  # N m per rad/s
     obs, _ = env.reset(seed=0)
@@ -40,7 +40,7 @@ def test_the_torque_is_minus_the_gain_times_the_yaw_rate_error_state(name):
 def test_lqr_prices_only_what_the_reward_prices(reward, Q_diagonal):
     """Q's diagonal is the reward's weights per squared SI signal (w / n^2), zero for the states it leaves out;
     the lane states join only where the reward prices one of them."""
-    env = gym.make("AARB/Bump-v1", driver="in_loop", reward=reward,
+    env = gym.make("AARB/Bump-v2", driver="in_loop", reward=reward,
                    observation=("z", "z_dot", "pitch", "pitch_rate", "roll", "roll_rate", "v_y", "yaw_rate",
                                 "yaw_rate_ref", "lateral_deviation", "heading"))
     policy = baselines.make("lqr", env)
@@ -55,7 +55,7 @@ def test_lqr_prices_only_what_the_reward_prices(reward, Q_diagonal):
 
 @pytest.mark.parametrize("reward", [{"roll": 1.0}, {"roll": 1.0, "roll_torque": 0.0}])
 def test_a_reward_without_a_torque_price_cannot_tune_lqr(reward):
-    env = gym.make("AARB/Bump-v1", reward=reward)
+    env = gym.make("AARB/Bump-v2", reward=reward)
     with pytest.raises(ValueError, match="lqr: the reward has no roll_torque weight, so R = 0"):
         baselines.make("lqr", env)
 
@@ -63,7 +63,7 @@ def test_a_reward_without_a_torque_price_cannot_tune_lqr(reward):
 def test_lqr_on_the_thesiss_table_takes_its_q_and_r():
     """Thesis 3.3.1 (driver in the loop, roll weighting, kinematic setup 1): Q = diag(1, 1, 1, 1, 5e7, 1, 1, 1),
     R = 0.001, typed in from the thesis."""
-    env = gym.make("AARB/Bump-v1", driver="in_loop", setup="setup1")
+    env = gym.make("AARB/Bump-v2", driver="in_loop", setup="setup1")
     policy = baselines.make("lqr", env, tuning="thesis", weighting="roll")
     np.testing.assert_array_equal(np.diag(policy.Q), [1, 1, 1, 1, 5e7, 1, 1, 1])
     assert policy.R[0, 0] == pytest.approx(0.001)

@@ -94,7 +94,7 @@ def test_lqi_holds_the_hands_off_car_on_the_bank_with_setup1_and_not_with_setup2
     5.3 s. Setup 2 leaves the lane, about when the passive car does (5.1-5.9 s), rolled five times as far."""
     results, passive_steps = {}, {}
     for setup in ("setup1", "setup2"):
-        env = gym.make("AARB/Bank-v1", driver="hands_off", setup=setup, fidelity=fidelity)
+        env = gym.make("AARB/Bank-v2", driver="hands_off", setup=setup, fidelity=fidelity)
         results[setup] = _episode(env, baselines.make("lqi", env))
         passive_log, passive_ended = _episode(env, baselines.make("passive", env))
         assert passive_ended  # without the bar the car leaves its lane in either setup
@@ -122,7 +122,7 @@ def test_one_newton_metre_of_hand_torque_still_steers_the_car_hands_off(fidelity
     passive = _final(Simulator(preset(), fidelity=fidelity, driver="hands_off"), corner, 0.0,
                      names=("yaw_rate", "steering_wheel_angle"))
     assert passive[0] > turning and passive[1] > 0.0  # rad/s and rad: steered and turning left
-    env = gym.make("AARB/Corner-v1", driver="hands_off", fidelity=fidelity)
+    env = gym.make("AARB/Corner-v2", driver="hands_off", fidelity=fidelity)
     log, ended = _episode(env, baselines.make("lqi", env))
     assert not ended
     assert abs(log[-1, 0]) < 0.02 * passive[0]  # the scaled reference is tracked

@@ -179,7 +179,7 @@ def test_overrides_parse_numbers_the_way_users_type_them():
 @pytest.mark.slow
 def test_cli_reports_bad_configs_without_a_traceback(tmp_path):
     bad = tmp_path / "bad.yaml"
-    bad.write_text("env: {id: AARB/Bump-v1}\nalgo: {name: ppo, n_stepz: 4}\n")
+    bad.write_text("env: {id: AARB/Bump-v2}\nalgo: {name: ppo, n_stepz: 4}\n")
     for args in ([str(bad)], ["does/not/exist.yaml"]):
         out = subprocess.run([sys.executable, "-m", "agents.cli", "train", *args], capture_output=True, text=True)
         assert out.returncode == 2

@@ -8,7 +8,7 @@ from aarb_env.envs.vector import AARBVectorEnv
 
 
 def test_make_vec_returns_the_native_vector_env():
-    envs = gym.make_vec("AARB/Bump-v1", num_envs=4, vectorization_mode="vector_entry_point")
+    envs = gym.make_vec("AARB/Bump-v2", num_envs=4, vectorization_mode="vector_entry_point")
     assert isinstance(envs.unwrapped, AARBVectorEnv)
     obs, _ = envs.reset(seed=0)
     assert obs.shape == (4, 15) and obs.dtype == np.float32
@@ -18,9 +18,9 @@ def test_make_vec_returns_the_native_vector_env():
 
 
 @pytest.mark.parametrize("env_id, kwargs", [
-    ("AARB/Mixed-v1", {}),
-    ("AARB/DoubleBump-v1", {"fidelity": "nonlinear", "sensor_noise": 0.02}),
-    ("AARB/Bank-v1", {"driver": "hands_off", "preview_s": 0.5}),  # terminations mid-run
+    ("AARB/Mixed-v2", {}),
+    ("AARB/DoubleBump-v2", {"fidelity": "nonlinear", "sensor_noise": 0.02}),
+    ("AARB/Bank-v2", {"driver": "hands_off", "preview_s": 0.5}),  # terminations mid-run
 ])
 @pytest.mark.slow
 def test_vector_env_matches_scalar_envs_across_autoresets(env_id, kwargs):
@@ -59,10 +59,10 @@ def test_vector_env_rejects_what_it_cannot_do():
 
 
 def test_reset_options_choose_a_scenario_per_car():
-    envs = gym.make_vec("AARB/Bump-v1", num_envs=2, vectorization_mode="vector_entry_point")
+    envs = gym.make_vec("AARB/Bump-v2", num_envs=2, vectorization_mode="vector_entry_point")
     obs, _ = envs.reset(seed=0, options={"scenario": ["bank", "crown"]})
     for car, name in enumerate(("bank", "crown")):
-        own, _ = gym.make("AARB/Bump-v1").reset(seed=car, options={"scenario": name})
+        own, _ = gym.make("AARB/Bump-v2").reset(seed=car, options={"scenario": name})
         assert np.array_equal(obs[car], own)
     with pytest.raises(ValueError, match="got 1 scenarios for 2 cars"):
         envs.reset(options={"scenario": ["bank"]})

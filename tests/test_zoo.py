@@ -28,11 +28,11 @@ ZOO_KEYS = {"n_envs", "n_timesteps", "normalize", "env_kwargs", "env_wrapper", "
             "callback", "monitor_kwargs", "noise_type", "noise_std"}
 """Keys rl-zoo3 takes out of an entry before the rest goes to the algorithm's constructor (exp_manager.py)."""
 SOURCES = {
-    "ppo": {"AARB/Bump-v1": "ppo_bump.yaml", "AARB/DoubleBump-v1": "ppo_double_bump.yaml",
-            "AARB/Bank-v1": "ppo_bank.yaml", "AARB/Crown-v1": "ppo_crown.yaml", "AARB/Corner-v1": "ppo_corner.yaml",
-            "AARB/RoughRoad-v1": "ppo_rough_road.yaml", "AARB/Gust-v1": "ppo_gust.yaml",
-            "AARB/Mixed-v1": "ppo_mixed_in_loop.yaml"},
-    "sac": {"AARB/Mixed-v1": "sac_mixed_in_loop.yaml"},
+    "ppo": {"AARB/Bump-v2": "ppo_bump.yaml", "AARB/DoubleBump-v2": "ppo_double_bump.yaml",
+            "AARB/Bank-v2": "ppo_bank.yaml", "AARB/Crown-v2": "ppo_crown.yaml", "AARB/Corner-v2": "ppo_corner.yaml",
+            "AARB/RoughRoad-v2": "ppo_rough_road.yaml", "AARB/Gust-v2": "ppo_gust.yaml",
+            "AARB/Mixed-v2": "ppo_mixed_in_loop.yaml"},
+    "sac": {"AARB/Mixed-v2": "sac_mixed_in_loop.yaml"},
 }
 """The config each entry is translated from (env, algorithm and policy alike)."""
 SAC_SETTINGS = "sac_mixed_in_loop.yaml"
@@ -138,7 +138,7 @@ def _run(args: list[str], cwd: Path) -> subprocess.CompletedProcess:
 @pytest.mark.parametrize("algo, budget", [("ppo", 2048), ("sac", 500)])
 def test_rl_zoo3_trains_and_replays(algo, budget, tmp_path):
     pytest.importorskip("rl_zoo3", reason="rl-zoo3 is not installed (the optional extra: pip install -e '.[zoo]')")
-    env_id, logs = "AARB/Bump-v1", tmp_path / "logs"
+    env_id, logs = "AARB/Bump-v2", tmp_path / "logs"
     # --num-threads 1: torch's default thread pool makes SAC's small updates several times slower on 2 busy cores
     _run(["rl_zoo3.train", "--algo", algo, "--env", env_id, "--gym-packages", "aarb_env",
           "--conf-file", f"hyperparams/{algo}.yml", "-n", str(budget), "-f", str(logs), "--seed", "0",

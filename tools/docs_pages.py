@@ -30,7 +30,7 @@ EXTRA_UNITS = {"steering_wheel_angle": "rad", "steering_wheel_rate": "rad/s", "s
 
 
 def page_name(env_id: str) -> str:
-    """``AARB/Bump-v1`` -> ``Bump-v1`` (the page's file stem)."""
+    """``AARB/Bump-v2`` -> ``Bump-v2`` (the page's file stem)."""
     return env_id.split("/", 1)[1]
 
 

@@ -40,6 +40,9 @@ Versions (``aarb_env.registration.VERSION_HISTORY``; a former version's ID raise
         its pneumatic trail and the tyres' aligning moments, the rack friction's describing function hands off on
         the linear fidelities, a body-fixed accelerometer for the production IMU, the preset named large_suv
         (formerly sedan) with its CoG at 0.67 m; ``vehicle=`` takes presets, files and mappings. Moves every score.
+    v2  aarb-gym 0.3: the production sensors gain the front lane camera (lateral offset and heading to the lane,
+        15 frames/s, 100 ms late): ``sensors="production"`` observes 17 entries (v1: 15) and LQG keeps the lane
+        hands off. Full-state envs are unchanged (their numbers are v1's); runs of v1 load and drive v2.
 """
 
 from __future__ import annotations

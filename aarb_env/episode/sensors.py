@@ -5,12 +5,15 @@
 rate, roll rate, lateral acceleration), the steering-angle and steering-torque sensors, four ride-height
 sensors, four wheel speeds, the bar's own torque and the lane-keeping system's yaw-rate request. Each sensor
 i measures its true value s_i with a bias b_i (drawn per episode from the car's generator), white noise n_i,
-a quantisation step q_i and a latency of L_i whole control periods:
+a quantisation step q_i, a sample period of H_i whole control periods (a camera's frame rate) and a latency of
+L_i whole control periods:
 
-    m_i[k] = q_i * round((s_i[k] + b_i + n_i[k]) / q_i),    observed_i[k] = m_i[k - L_i]
+    m_i[k] = q_i * round((s_i[k_i] + b_i + n_i[k_i]) / q_i),  k_i = H_i floor(k / H_i),    observed_i[k] = m_i[k - L_i]
 
-(before the episode's first sample the sensor holds it). ``production_ideal`` is the same sensor set
-measured perfectly (no bias, noise, quantisation or latency): what the sensor set alone costs a controller.
+(k counts the episode's periods; before the episode's first sample the sensor holds it). The front camera
+measures the lane: the car's lateral offset from the lane centre and its heading to the lane, so that a
+controller can keep the lane hands off. ``production_ideal`` is the same sensor set measured perfectly (no bias,
+noise, quantisation, sample period or latency): what the sensor set alone costs a controller.
 
 The values are those of typical automotive parts (each ``Sensor.source`` says where a value comes from; an
 assumption is labelled as one). Bosch states a datasheet's typical value as one standard deviation, so a
@@ -52,9 +55,12 @@ class Sensor:
     wheel: str | None = None
     """For a wheel speed: the wheel. v_i = V - yaw_rate * y_i with y_i = +track/2 (left), -track/2 (right)
     (ISO 8855: a body point at lateral position y moves forward at V - r y), V the car's forward speed."""
+    sample_period_s: float = 0.0
+    """Time between two samples [s] (a camera's frame period), rounded to whole control periods; the value
+    is held in between; 0: a sample every control period."""
 
     def __post_init__(self) -> None:
-        for key in ("scale", "noise_std", "bias_std", "lsb", "latency_s"):
+        for key in ("scale", "noise_std", "bias_std", "lsb", "latency_s", "sample_period_s"):
             value = getattr(self, key)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
                 raise ValueError(f"Sensor {self.name!r}: {key}={value!r}; allowed: a finite number >= 0")
@@ -84,6 +90,11 @@ _WHEEL_SPEED_SOURCE = ("active (Hall) wheel-speed sensor on a 48-tooth tone whee
                        "tyre-tolerance learning 0.002 m/s (assumption); latency two periods (ABS ECU cycle plus "
                        "CAN, assumption)")
 
+_CAMERA_SOURCE = ("front lane camera of the Mobileye EyeQ class, its lane output on CAN (the lane messages "
+                  "0x766-0x769 as decoded by OpenICV, github.com/Tsinghua-OpenICV/OpenICV, Sensors/Mobileye): one "
+                  "sample per video frame at 15 frames per second, latency 100 ms of exposure, image processing "
+                  "and CAN (assumptions)")
+
 PRODUCTION: tuple[Sensor, ...] = (
     Sensor("imu_yaw_rate", "yaw_rate", "rad/s", 1.0 * DEG, 0.08 * DEG, 0.1 * DEG, DEG / 262.144, 0.01,
            _GYRO_SOURCE),
@@ -108,12 +119,19 @@ PRODUCTION: tuple[Sensor, ...] = (
            "the lane-keeping system's yaw-rate request, computed from the camera's lane curvature (here: "
            "speed times the lane's curvature): noise 0.01 deg/s, about 6e-6 1/m of curvature at 100 km/h, "
            "0.001 deg/s steps, latency 100 ms of camera frames and image processing (assumptions)"),
+    Sensor("camera_lateral_offset", "lateral_deviation", "m", 0.5, 0.02, 0.02, 1.0 / 256.0, 0.1,
+           _CAMERA_SOURCE + "; the lateral offset: 1/256 m steps (the lane message's position C0), noise 0.02 m "
+           "and an offset of 0.02 m from the camera's lateral mounting (assumptions)", sample_period_s=1.0 / 15.0),
+    Sensor("camera_heading", "heading", "rad", 1.0 * DEG, 0.1 * DEG, 0.1 * DEG, 1.0 / 1024.0, 0.1,
+           _CAMERA_SOURCE + "; the heading to the lane: 1/1024 rad steps (the lane message's heading C1), noise "
+           "0.1 deg and a yaw misalignment of 0.1 deg after the camera's online aiming (assumptions)",
+           sample_period_s=1.0 / 15.0),
 )
 """The production sensor set (values and their sources in each ``source``)."""
 
 
 def _ideal(sensors: tuple[Sensor, ...]) -> tuple[Sensor, ...]:
-    return tuple(replace(s, noise_std=0.0, bias_std=0.0, lsb=0.0, latency_s=0.0,
+    return tuple(replace(s, noise_std=0.0, bias_std=0.0, lsb=0.0, latency_s=0.0, sample_period_s=0.0,
                          source="ideal: the production sensor measured perfectly") for s in sensors)
 
 
@@ -135,6 +153,11 @@ def sensor_set(preset: str) -> tuple[Sensor, ...] | None:
 def latency_steps(sensor: Sensor, dt: float) -> int:
     """The sensor's latency in whole control periods of ``dt`` [s] (nearest)."""
     return int(round(sensor.latency_s / dt))
+
+
+def sample_steps(sensor: Sensor, dt: float) -> int:
+    """The sensor's sample period in whole control periods of ``dt`` [s] (nearest, at least 1)."""
+    return max(1, int(round(sensor.sample_period_s / dt)))
 
 
 def lateral_positions(sensors: tuple[Sensor, ...]) -> np.ndarray:
@@ -159,6 +182,10 @@ class SensorLayer:
         self._n_raw = len(raw_names)
         self.latency = np.array([latency_steps(s, dt) for s in sensors])
         """Latency of each sensor [control periods]."""
+        self.hold = np.array([sample_steps(s, dt) for s in sensors])
+        """Sample period of each sensor [control periods]."""
+        self._held = np.zeros((self.num_cars, len(sensors)))
+        self._periods = np.zeros(self.num_cars, dtype=np.int64)
         self._noise = np.array([s.noise_std for s in sensors])
         self._bias_std = np.array([s.bias_std for s in sensors])
         self._lsb = np.array([s.lsb for s in sensors])
@@ -203,8 +230,13 @@ class SensorLayer:
                 measured[row] += self.bias[car] + self._noise * rng.standard_normal(len(self.sensors))
         q = self._quantised
         measured[:, q] = self._lsb[q] * np.round(measured[:, q] / self._lsb[q])
-        history = self._history[cars]
         fresh = self._fresh[cars]
+        self._periods[cars[fresh]] = 0
+        sampled = fresh[:, None] | (self._periods[cars, None] % self.hold == 0)
+        measured = np.where(sampled, measured, self._held[cars])
+        self._held[cars] = measured
+        self._periods[cars] += 1
+        history = self._history[cars]
         history[fresh] = measured[fresh, None, :]
         history[~fresh] = np.concatenate([measured[~fresh, None, :], history[~fresh, :-1]], axis=1)
         self._history[cars] = history

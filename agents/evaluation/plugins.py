@@ -149,7 +149,7 @@ def build(target: str, env, options: dict, label: str) -> CheckedPolicy:
 
 
 def check(target: str, label: str, options: dict) -> None:
-    """Build the plug-in for the default env (``AARB/Bump-v1`` hands off) and drive one step of two cars: a
+    """Build the plug-in for the default env (``AARB/Bump-v2`` hands off) and drive one step of two cars: a
     plug-in that does not import, lacks ``predict`` or ``reset``, or returns a bad action fails now, naming it."""
     from aarb_env.envs.vector import AARBVectorEnv
 

@@ -104,12 +104,12 @@ class Case:
 
 
 CASES = (
-    Case("5.1.1", "double_bump", "in_loop", "roll", "AARB/DoubleBump-v1", "double bump, driver in the loop"),
-    Case("5.1.2", "bump", "hands_off", "yaw_rate", "AARB/Bump-v1", "single bump, hands off"),
-    Case("5.2.1", "bank", "in_loop", "roll", "AARB/Bank-v1", "4 % bank, driver in the loop"),
-    Case("5.2.2", "bank", "hands_off", "yaw_rate", "AARB/Bank-v1", "4 % bank, hands off"),
-    Case("5.3.1", "corner", "in_loop", "yaw_rate", "AARB/Corner-v1", "corner, driver in the loop"),
-    Case("5.3.2", "corner", "hands_off", "yaw_rate", "AARB/Corner-v1", "corner with 1 N m hand torque, hands off"),
+    Case("5.1.1", "double_bump", "in_loop", "roll", "AARB/DoubleBump-v2", "double bump, driver in the loop"),
+    Case("5.1.2", "bump", "hands_off", "yaw_rate", "AARB/Bump-v2", "single bump, hands off"),
+    Case("5.2.1", "bank", "in_loop", "roll", "AARB/Bank-v2", "4 % bank, driver in the loop"),
+    Case("5.2.2", "bank", "hands_off", "yaw_rate", "AARB/Bank-v2", "4 % bank, hands off"),
+    Case("5.3.1", "corner", "in_loop", "yaw_rate", "AARB/Corner-v2", "corner, driver in the loop"),
+    Case("5.3.2", "corner", "hands_off", "yaw_rate", "AARB/Corner-v2", "corner with 1 N m hand torque, hands off"),
 )
 """Weightings: roll in the loop on bumps and the bank (5.1.1, 5.2.1: "weighting body roll angle produces
 better performance"), yaw rate in the loop in the corner (l. 1530: "yaw rate needs to be set as the
