@@ -73,10 +73,16 @@ class AlgoConfig:
     def model_params(self) -> dict:
         """The keyword arguments of the stable-baselines3 model: the config's hyperparameters, or for an imitation
         its fine-tuning's (with the one gamma): the imitation's own settings are not the model's."""
-        if not ALGORITHMS[self.name].imitation:
-            return self.params
+        spec = ALGORITHMS[self.name]
+        if not spec.imitation:
+            return {k: v for k, v in self.params.items() if k not in spec.policy_params}
         params = {k: v for k, v in (self.finetune or {}).items() if k != "total_timesteps"}
         return {**params, "gamma": self.params["gamma"]}
+
+    @property
+    def policy_params(self) -> dict:
+        """The hyperparameters that configure the policy network (``Algorithm.policy_params``)."""
+        return {k: v for k, v in self.params.items() if k in ALGORITHMS[self.name].policy_params}
 
     @property
     def finetune_steps(self) -> int:
@@ -86,6 +92,9 @@ class AlgoConfig:
 @dataclass
 class PolicyConfig:
     net_arch: list = field(default_factory=lambda: [64, 64])
+    actor_net_arch: list | None = None
+    """The actor's hidden layers when they differ from the critic's ``net_arch`` (``[]``: a linear actor, a gain
+    on the observation); None: ``net_arch`` for both."""
     activation: str = "tanh"
     log_std_init: float = -1.0
     observation: list | None = None
@@ -133,6 +142,10 @@ class ExperimentConfig:
     critic_warmup_steps: int = 0
     """PPO/SAC: env steps at the start of training with the actor frozen, while the critic learns the values of the
     policy it starts from (``agents.training.callbacks.CriticWarmup``; a residual's base, DAgger's imitation)."""
+    termination_cap: float | None = None
+    """Training only, on normalised rewards: an early termination costs at most this many of its episode's
+    normalisers (``agents.training.vec_env.FleetVecEnv``); None: the env's price r_min / (1 - gamma) over the
+    normaliser, up to 10^5 of them on a small bump. Evaluation always prices the env's way."""
     eval: EvalConfig = field(default_factory=EvalConfig)
     source: str = "<dict>"
     fidelity_mix: dict | None = None
@@ -145,7 +158,10 @@ class ExperimentConfig:
                                        **({"fidelity_mix": dict(self.fidelity_mix)} if self.fidelity_mix else {})},
             "algo": {"name": self.algo.name, **copy.deepcopy(self.algo.params),
                      **({} if self.algo.finetune is None else {FINETUNE_KEY: copy.deepcopy(self.algo.finetune)})},
-            "policy": {"net_arch": list(self.policy.net_arch), "activation": self.policy.activation,
+            "policy": {"net_arch": list(self.policy.net_arch),
+                       **({} if self.policy.actor_net_arch is None
+                          else {"actor_net_arch": list(self.policy.actor_net_arch)}),
+                       "activation": self.policy.activation,
                        "log_std_init": self.policy.log_std_init, "actor_bias": self.policy.actor_bias,
                        **({} if self.policy.observation is None else {"observation": list(self.policy.observation)}),
                        **({} if self.policy.residual is None else {"residual": self.policy.residual}),
@@ -155,6 +171,7 @@ class ExperimentConfig:
             "vec_normalize": {"observation": self.vec_normalize_observation, "reward": self.vec_normalize_reward},
             "total_timesteps": self.total_timesteps, "seed": self.seed, "output_dir": self.output_dir,
             "checkpoint_every_steps": self.checkpoint_every_steps, "critic_warmup_steps": self.critic_warmup_steps,
+            **({} if self.termination_cap is None else {"termination_cap": self.termination_cap}),
             "eval": {"every_steps": self.eval.every_steps, "episodes": self.eval.episodes,
                      "scenarios": list(self.eval.scenarios), "baselines": list(self.eval.baselines),
                      "figure_scenario": self.eval.figure_scenario,
@@ -164,7 +181,7 @@ class ExperimentConfig:
 
 
 TOP_KEYS = ("name", "env", "algo", "policy", "num_envs", "vec_normalize", "total_timesteps", "seed", "output_dir",
-            "checkpoint_every_steps", "critic_warmup_steps", "eval")
+            "checkpoint_every_steps", "critic_warmup_steps", "termination_cap", "eval")
 
 
 def _resolve_env(top: Reader, env_id: str, env_kwargs: dict, params: dict) -> EnvConfig:
@@ -261,6 +278,15 @@ def _default(config_class, name: str):
     return f.default_factory() if f.default is dataclasses.MISSING else f.default
 
 
+def _termination_cap(top, env: EnvConfig) -> float | None:
+    cap = top.get("termination_cap", (int, float, type(None)), default=None, low=0.0, high=1e12)
+    if cap is not None and not env.normalized:
+        top.fail(top.key("termination_cap"), f"{cap!r} with rewards that are not normalised (scenario "
+                                             f"{env.scenario!r}, normalize={env.normalize!r}): it caps a multiple of "
+                                             "the episode's normaliser; allowed: leave it out, or normalised rewards")
+    return None if cap is None else float(cap)
+
+
 def parse(data: dict, source: str = "<dict>", default_name: str = "experiment",
           saved_run: bool = False) -> ExperimentConfig:
     """Validate a config mapping (already loaded from YAML). ``saved_run``: the config of a run trained before,
@@ -295,10 +321,14 @@ def parse(data: dict, source: str = "<dict>", default_name: str = "experiment",
     env_config = _resolve_env(top, env_id, env_kwargs, params)
     fidelity_mix = _fidelity_mix(env, top.get("num_envs", int, _default(ExperimentConfig, "num_envs"), 1, 4096))
     policy = top.sub("policy")
-    policy.known(("net_arch", "activation", "log_std_init", "observation", "actor_bias", "residual", "preview_encoder"))
+    policy.known(("net_arch", "actor_net_arch", "activation", "log_std_init", "observation", "actor_bias", "residual",
+                  "preview_encoder"))
     net_arch = policy.get("net_arch", list, default=_default(PolicyConfig, "net_arch"))
     for i, width in enumerate(net_arch):
         policy.check(f"policy.net_arch[{i}]", width, int, 1, 4096)
+    actor_net_arch = policy.get("actor_net_arch", (list, type(None)), default=None)
+    for i, width in enumerate(actor_net_arch or []):
+        policy.check(f"policy.actor_net_arch[{i}]", width, int, 1, 4096)
     policy_observation = policy.get("observation", (list, type(None)), default=None)
     if policy_observation is not None:
         env_names = observation_names(env_config)
@@ -336,6 +366,13 @@ def parse(data: dict, source: str = "<dict>", default_name: str = "experiment",
                                             f"{' or '.join(n for n, a in ALGORITHMS.items() if not a.imitation)}")
     activation = policy.get("activation", str, _default(PolicyConfig, "activation"), choices=ACTIVATIONS)
     actor_bias = policy.get("actor_bias", bool, _default(PolicyConfig, "actor_bias"))
+    if not actor_bias and spec.recurrent:
+        policy.fail(policy.key("actor_bias"), f"false with algo {algo_name}: there is no bias-free recurrent policy "
+                                              "(its LSTM has biases); allowed: true")
+    if residual is not None and spec.recurrent:
+        memoryless = [n for n, a in ALGORITHMS.items() if not (a.imitation or a.recurrent)]
+        policy.fail(policy.key("residual"), f"{residual!r} with algo {algo_name}: a residual needs a memoryless "
+                                            f"agent; allowed with {' or '.join(memoryless)}")
     if not actor_bias and activation not in ODD_ACTIVATIONS:
         policy.fail(policy.key("actor_bias"), f"false needs an odd activation {list(ODD_ACTIVATIONS)} (the bias-free "
                                               f"actor is odd only then), got activation {activation!r}")
@@ -344,6 +381,7 @@ def parse(data: dict, source: str = "<dict>", default_name: str = "experiment",
         env_id=env_id, env=env_config, fidelity_mix=fidelity_mix,
         algo=AlgoConfig(algo_name, params, finetune),
         policy=PolicyConfig(net_arch=list(net_arch),
+                            actor_net_arch=None if actor_net_arch is None else list(actor_net_arch),
                             activation=activation,
                             log_std_init=policy.get("log_std_init", float, _default(PolicyConfig, "log_std_init"),
                                                     -10.0, 5.0),
@@ -361,6 +399,7 @@ def parse(data: dict, source: str = "<dict>", default_name: str = "experiment",
                                        _default(ExperimentConfig, "checkpoint_every_steps"), 1, 10**10),
         critic_warmup_steps=top.get("critic_warmup_steps", int, _default(ExperimentConfig, "critic_warmup_steps"),
                                     0, 10**10),
+        termination_cap=_termination_cap(top, env_config),
         eval=EvalConfig(every_steps=evaluation.get("every_steps", int, _default(EvalConfig, "every_steps"), 1, 10**10),
                         episodes=evaluation.get("episodes", int, _default(EvalConfig, "episodes"), 1, 1000),
                         scenarios=list(scenarios), baselines=list(names),

@@ -217,3 +217,28 @@ def learning_curves(histories: dict, reps: int = 1000, seed: int = 0) -> dict:
         out[label] = {"steps": np.array(common, dtype=int), "iqm": np.array(iqm, dtype=float),
                       "low": np.array(low, dtype=float), "high": np.array(high, dtype=float)}
     return out
+
+
+STABILITY_DROP = 0.1
+"""How far a seed's validation IQM may fall below its best for the rest of its training and still count as
+stable (issue target: at most 0.1)."""
+
+
+def training_stability(histories: dict, drop: float = STABILITY_DROP) -> dict:
+    """{label: {"seeds": [{"best", "best_step", "final", "fall"}, ...], "stable": int, "seeds_count": int}} from
+    {label: [history per training seed]}: per seed its best validation IQM and where it was, its last, and the
+    largest fall below the best after it (max over later evaluations of best - IQM); stable: seeds whose fall is
+    at most ``drop``. Non-finite IQMs count as a fall to -inf."""
+    out = {}
+    for label, seeds in histories.items():
+        rows = []
+        for history in seeds:
+            iqm = np.array([e["iqm"] if e["iqm"] is not None else -math.inf for e in history], dtype=float)
+            iqm = np.where(np.isfinite(iqm), iqm, -math.inf)
+            if not len(iqm):
+                continue
+            best = int(np.argmax(iqm))
+            rows.append({"best": float(iqm[best]), "best_step": int(history[best]["step"]), "final": float(iqm[-1]),
+                         "fall": float(iqm[best] - iqm[best:].min())})
+        out[label] = {"seeds": rows, "stable": sum(r["fall"] <= drop for r in rows), "seeds_count": len(rows)}
+    return out

@@ -52,7 +52,8 @@ ACTIVATION = {"tanh": torch.nn.Tanh, "relu": torch.nn.ReLU, "elu": torch.nn.ELU}
 def make_env(config: ExperimentConfig):
     """The training VecEnv: the config's env on ``num_envs`` cars, monitored, normalised if asked (with the
     experiment's one gamma)."""
-    venv = FleetVecEnv(config.env, config.num_envs, seed=config.seed, fidelity_mix=config.fidelity_mix)
+    venv = FleetVecEnv(config.env, config.num_envs, seed=config.seed, fidelity_mix=config.fidelity_mix,
+                       termination_cap=config.termination_cap)
     if config.policy.residual is not None:
         venv = ResidualVecEnv(venv, config.policy.residual)
     venv = VecMonitor(venv)
@@ -63,13 +64,17 @@ def make_env(config: ExperimentConfig):
 
 
 def make_model(config: ExperimentConfig, venv):
-    policy_kwargs = {"net_arch": list(config.policy.net_arch), "activation_fn": ACTIVATION[config.policy.activation],
-                     "log_std_init": config.policy.log_std_init}
+    spec = ALGORITHMS[config.algo.name]
+    net_arch = list(config.policy.net_arch)
+    if config.policy.actor_net_arch is not None:  # SB3's separate actor and critic layers (SAC's critic: "qf")
+        net_arch = {"pi": list(config.policy.actor_net_arch), "qf" if config.algo.name == "sac" else "vf": net_arch}
+    policy_kwargs = {"net_arch": net_arch, "activation_fn": ACTIVATION[config.policy.activation],
+                     "log_std_init": config.policy.log_std_init, **config.algo.policy_params}
     extractor = features_extractor(config.env, config.policy.observation, config.policy.preview_encoder)
     if extractor is not None:
         policy_kwargs.update(features_extractor_class=extractor[0], features_extractor_kwargs=extractor[1])
-    cls = ALGORITHMS[config.algo.name].model_class()
-    policy = "MlpPolicy" if config.policy.actor_bias else odd_policy(cls)
+    cls = spec.model_class()
+    policy = ("MlpLstmPolicy" if spec.recurrent else "MlpPolicy") if config.policy.actor_bias else odd_policy(cls)
     model = cls(policy, venv, seed=config.seed, device="cpu", verbose=0, policy_kwargs=policy_kwargs,
                 **config.algo.model_params)
     if config.policy.residual is not None:

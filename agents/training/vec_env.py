@@ -31,9 +31,15 @@ def fidelity_cars(num_envs: int, fidelity_mix: dict | None, fidelity: str) -> li
 class FleetVecEnv(VecEnv):
     """``num_envs`` cars of the env ``env`` (its info off: SB3 reads none of it); car i is seeded with seed + i
     (with ``randomize``, each car draws its own vehicle per episode). ``fidelity_mix`` ({fidelity: share})
-    drives the cars in a fleet per fidelity, side by side: a training distribution over plants."""
+    drives the cars in a fleet per fidelity, side by side: a training distribution over plants.
 
-    def __init__(self, env: EnvConfig, num_envs: int, seed: int = 0, fidelity_mix: dict | None = None):
+    ``termination_cap`` (normalised rewards only): an early termination's reward is at least -cap (in units of
+    the episode's normaliser) instead of the env's r_min / (1 - gamma) / normaliser, which on an episode whose
+    passive cost is small reaches -10^5: one such ending then dominates the value targets and, through the
+    advantage normalisation, every other car's gradient."""
+
+    def __init__(self, env: EnvConfig, num_envs: int, seed: int = 0, fidelity_mix: dict | None = None,
+                 termination_cap: float | None = None):
         if not isinstance(env, EnvConfig):
             raise TypeError(f"env={env!r}; allowed: an aarb_env.episode.config.EnvConfig (agents.envspec.resolve_env)")
         config = dataclasses.replace(env, info_signals=False)
@@ -55,6 +61,7 @@ class FleetVecEnv(VecEnv):
         self._base_seed = int(seed)
         self._rngs = [seeding.np_random(self._base_seed + i)[0] for i in range(num_envs)]
         self._actions = np.zeros((num_envs, 1))
+        self.termination_cap = termination_cap
 
     def seed(self, seed: int | None = None):
         if seed is not None:
@@ -82,6 +89,9 @@ class FleetVecEnv(VecEnv):
     def _step_fleet(self, fleet: Fleet, cars: slice):
         rngs = self._rngs[cars]
         obs, reward, terminated, truncated, _ = fleet.step(self._actions[cars], info=False)
+        if self.termination_cap is not None and terminated.any():
+            price = fleet.termination_penalty / fleet.reference_cost  # <= 0, the env's normalised price
+            reward = np.where(terminated, reward - price + np.maximum(price, -self.termination_cap), reward)
         obs = fleet.add_noise(obs, rngs)
         done = terminated | truncated
         infos = [{} for _ in range(fleet.num_cars)]
