@@ -92,6 +92,42 @@ def learning_figure(curves: dict) -> bytes:
     return png_bytes(figure)
 
 
+def seed_curves_figure(histories: dict) -> bytes:
+    """PNG: per panel, every training seed's validation IQM against env steps (one thin line per seed, one colour
+    per label; symlog: linear on [-1, 1]), so that a seed that falls after its best is seen, not averaged away."""
+    titles = list(histories)
+    cols = max(1, min(3, len(titles)))
+    rows = max(1, math.ceil(len(titles) / cols))
+    figure = new_figure(5.5 * cols, 4.2 * rows + 0.4)
+    axes = figure.subplots(rows, cols, squeeze=False)
+    for ax in axes.ravel():
+        ax.set_visible(False)
+    labels = list(dict.fromkeys(label for title in titles for label in histories[title]))
+    colors = {label: f"C{i % 10}" for i, label in enumerate(labels)}
+    for n, title in enumerate(titles):
+        ax = axes[n // cols, n % cols]
+        ax.set_visible(True)
+        for label, seeds in histories[title].items():
+            for k, history in enumerate(seeds):
+                steps = [e["step"] for e in history]
+                iqm = [math.nan if e["iqm"] is None else e["iqm"] for e in history]
+                ax.plot(steps, iqm, color=colors[label], linewidth=0.9, alpha=0.8, label=label if k == 0 else None)
+        ax.set_title(str(title), fontsize=10)
+        ax.set_yscale("symlog", linthresh=1.0)
+        ax.axhline(1.0, color="k", linestyle=":", linewidth=1.0)
+        ax.axhline(0.0, color="0.45", linestyle="--", linewidth=1.0)
+        ax.set_xlabel("env steps")
+        ax.set_ylabel("validation IQM per seed (symlog)")
+        ax.grid(alpha=0.3)
+        if histories[title]:
+            ax.legend(fontsize=8, frameon=False)
+    if not titles:
+        axes[0, 0].set_visible(True)
+        axes[0, 0].text(0.5, 0.5, "no curve", ha="center", va="center", transform=axes[0, 0].transAxes)
+    figure.tight_layout()
+    return png_bytes(figure)
+
+
 # ---------------------------------------------------------------------------------------------------- cells
 
 

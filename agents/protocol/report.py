@@ -26,10 +26,18 @@ from scipy import stats
 from aarb_env.physics.vehicle_spec import DEFAULT_VEHICLE
 from agents.io import write_atomic_bytes
 from agents.protocol.aggregates import MIN_GAP_RATIO
-from agents.protocol.figures import cell_figure, learning_figure, profile_figure
+from agents.protocol.figures import cell_figure, learning_figure, profile_figure, seed_curves_figure
 from agents.protocol.results import jsonable
 from agents.protocol.scores import row_vehicle, score_rows, vehicles
-from agents.protocol.statistics import improvement, learning_curves, profiles, sensitivity, summary
+from agents.protocol.statistics import (
+    STABILITY_DROP,
+    improvement,
+    learning_curves,
+    profiles,
+    sensitivity,
+    summary,
+    training_stability,
+)
 from agents.protocol.tables import (
     aggregates_markdown,
     flagged_markdown,
@@ -37,6 +45,7 @@ from agents.protocol.tables import (
     improvement_markdown,
     markdown_table,
     sensitivity_markdown,
+    stability_markdown,
 )
 
 COLUMNS = (("peak_roll_deg", "peak roll [deg]", ".3f"),
@@ -261,10 +270,13 @@ def write_report(out_dir: str | Path, rows: list[dict], series: dict, suite, tit
     write_atomic_bytes(out_dir / "figures" / "performance_profiles.png", profile_figure(performance))
     write_atomic_bytes(out_dir / "figures" / "performance_profiles_log.png",
                        profile_figure(log_performance, "log-gap score τ (0 passive, 1 clairvoyant)"))
+    stability = {panel: training_stability(by_label) for panel, by_label in (histories or {}).items()}
     if curves:
         write_atomic_bytes(out_dir / "figures" / "learning_curves.png", learning_figure(curves))
+        write_atomic_bytes(out_dir / "figures" / "learning_curves_seeds.png", seed_curves_figure(histories))
     write_atomic_bytes(out_dir / "protocol.json", json.dumps(jsonable(
-        {"summary": headline, "log_summary": log_headline, "improvement": gains, "learning_curves": curves}),
+        {"summary": headline, "log_summary": log_headline, "improvement": gains, "learning_curves": curves,
+         "training_stability": stability}),
         indent=1).encode())
     suite = suite.to_dict()
     lines = [f"# {title}", "", preamble, "",
@@ -315,7 +327,12 @@ def write_report(out_dir: str | Path, rows: list[dict], series: dict, suite, tit
     if curves:
         lines += ["## Sample efficiency", "",
                   "Validation IQM (the frozen validation split, never the test) against environment steps, over all "
-                  "training seeds, with 95 % intervals.", "", "![learning curves](figures/learning_curves.png)", ""]
+                  "training seeds, with 95 % intervals.", "", "![learning curves](figures/learning_curves.png)", "",
+                  "Every seed's curve:", "", "![learning curves per seed](figures/learning_curves_seeds.png)", "",
+                  "### Training stability", "",
+                  "Per training seed: its best validation IQM, its last, and how far it fell below its best for the "
+                  f"rest of its training (a seed is stable if it falls at most {STABILITY_DROP:g}).", "",
+                  stability_markdown(stability, STABILITY_DROP), ""]
     lines += ["## Tasks left out", "", flagged_markdown(headline["flagged"]), "",
               "## Cost ratios", "",
               "Geometric mean over the cells of each group of the episode's penalised cost as a ratio to the "

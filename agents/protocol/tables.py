@@ -116,3 +116,20 @@ def flagged_markdown(flagged: list) -> str:
     rows = [[task_label(task), "reference missing" if not math.isfinite(ratio) else f"{ratio:.3g}"]
             for task, ratio in flagged]
     return "\n".join(markdown_table(["task", "median passive / floor"], rows))
+
+
+def stability_markdown(stability: dict, drop: float) -> str:
+    """One row per panel and label: each seed's best validation IQM (its step), its last, its largest fall below
+    the best after it, and how many seeds stay within ``drop`` of their best."""
+    rows = []
+    for panel, by_label in stability.items():
+        for label, entry in by_label.items():
+            seeds = entry["seeds"]
+            rows.append([panel, label,
+                         ", ".join(f"{r['best']:.3g} ({r['best_step'] / 1e6:.2g} M)" for r in seeds),
+                         ", ".join(f"{r['final']:.3g}" for r in seeds),
+                         ", ".join(f"{r['fall']:.3g}" for r in seeds),
+                         f"{entry['stable']} of {entry['seeds_count']}"])
+    header = ["panel", "agent", "best IQM per seed (step)", "last IQM", "largest fall after the best",
+              f"seeds within {drop:g} of their best"]
+    return "\n".join(markdown_table(header, rows))
