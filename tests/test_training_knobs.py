@@ -17,7 +17,7 @@ TINY = ["total_timesteps=256", "num_envs=4", "algo.n_steps=64", "algo.batch_size
 
 def _ending_rewards(cap):
     """(reward, the env's normalised termination price) of every car that ends early under full torque."""
-    config = load("configs/ppo_mixed_hands_off.yaml", ["num_envs=32"] + ([] if cap is None else [f"termination_cap={cap}"]))
+    config = load("configs/ppo_mixed_hands_off.yaml", [] if cap is None else [f"termination_cap={cap}"])
     venv = FleetVecEnv(config.env, 32, seed=3, termination_cap=config.termination_cap)
     venv.reset()
     out = []
@@ -77,3 +77,14 @@ def test_training_stability_counts_the_seeds_that_keep_their_best():
     assert [round(r["fall"], 6) for r in entry["seeds"]] == [0.0, 0.05, 5.6, float("inf")]
     assert entry["stable"] == 2 and entry["seeds_count"] == 4
     assert entry["seeds"][1] == {"best": 0.8, "best_step": 1, "final": 0.79, "fall": pytest.approx(0.05)}
+
+
+def test_a_linearly_decaying_learning_rate_the_rl_zoo3_way():
+    config = load("configs/ppo_mixed_hands_off.yaml", TINY + ["algo.learning_rate=lin_1e-3"])
+    assert config.algo.params["learning_rate"] == "lin_1e-3"  # kept as written in the run's config.yaml
+    model = make_model(config, FleetVecEnv(config.env, 4))
+    assert model.lr_schedule(1.0) == pytest.approx(1e-3) and model.lr_schedule(0.5) == pytest.approx(5e-4)
+    assert model.lr_schedule(0.0) == 0.0
+    for bad in ("lin_fast", "lin_2", "exp_1e-3"):
+        with pytest.raises(ConfigError, match=r"algo\.learning_rate: '.*'; allowed: a number in \[1e-07, 1\] or 'lin_"):
+            load("configs/ppo_mixed_hands_off.yaml", [f"algo.learning_rate={bad}"])

@@ -75,8 +75,8 @@ class AlgoConfig:
         its fine-tuning's (with the one gamma): the imitation's own settings are not the model's."""
         spec = ALGORITHMS[self.name]
         if not spec.imitation:
-            return {k: v for k, v in self.params.items() if k not in spec.policy_params}
-        params = {k: v for k, v in (self.finetune or {}).items() if k != "total_timesteps"}
+            return {k: schedule(v) for k, v in self.params.items() if k not in spec.policy_params}
+        params = {k: schedule(v) for k, v in (self.finetune or {}).items() if k != "total_timesteps"}
         return {**params, "gamma": self.params["gamma"]}
 
     @property
@@ -228,6 +228,27 @@ def _fidelity_mix(env: Reader, num_envs: int) -> dict | None:
     return {name: float(share) for name, share in mix.items()}
 
 
+LINEAR = "lin_"
+"""rl-zoo3's prefix of a linearly decaying hyperparameter: ``lin_<initial>`` falls to 0 at the training's end."""
+
+
+def linear_start(value: str) -> float:
+    """The initial value of ``lin_<initial>``; ValueError for anything else."""
+    if not value.startswith(LINEAR):
+        raise ValueError(value)
+    return float(value[len(LINEAR):])
+
+
+def schedule(value):
+    """A hyperparameter as SB3 takes it: a number, or for ``lin_<initial>`` SB3's ``LinearSchedule`` from the
+    initial value to 0 over the training (progress 1 -> 0)."""
+    if not isinstance(value, str):
+        return value
+    from stable_baselines3.common.utils import LinearSchedule
+
+    return LinearSchedule(linear_start(value), 0.0, 1.0)
+
+
 def _algo_params(algo: Reader, name: str) -> dict:
     """The hyperparameters of algorithm ``name`` set in ``algo`` (each checked against its ``params``)."""
     params = {}
@@ -238,6 +259,15 @@ def _algo_params(algo: Reader, name: str) -> dict:
                 if not (value == "auto" or value.startswith("auto_")):
                     algo.fail(algo.key(key), f"{value!r}; allowed: a number or 'auto' / 'auto_<init>'")
                 params[key] = value
+            elif isinstance(value, str) and key == "learning_rate" and not ALGORITHMS[name].imitation:
+                params[key] = value
+                try:
+                    initial = linear_start(value)
+                except ValueError:
+                    initial = None
+                if initial is None or not low <= initial <= high:
+                    algo.fail(algo.key(key), f"{value!r}; allowed: a number in [{low:g}, {high:g}] or "
+                                             f"'lin_<initial>' (rl-zoo3's linear decay to 0 over the training)")
             else:
                 params[key] = algo.check(algo.key(key), value, kind if kind != NUMBER else (int, float), low, high)
     return params
