@@ -85,6 +85,8 @@ def test_a_linearly_decaying_learning_rate_the_rl_zoo3_way():
     model = make_model(config, FleetVecEnv(config.env, 4))
     assert model.lr_schedule(1.0) == pytest.approx(1e-3) and model.lr_schedule(0.5) == pytest.approx(5e-4)
     assert model.lr_schedule(0.0) == 0.0
-    for bad in ("lin_fast", "lin_2", "exp_1e-3"):
+    for bad in ("lin_fast", "lin_2"):
         with pytest.raises(ConfigError, match=r"algo\.learning_rate: '.*'; allowed: a number in \[1e-07, 1\] or 'lin_"):
             load("configs/ppo_mixed_hands_off.yaml", [f"algo.learning_rate={bad}"])
+    with pytest.raises(ConfigError, match=r"algo\.learning_rate: must be int or float, got str 'exp_1e-3'"):
+        load("configs/ppo_mixed_hands_off.yaml", ["algo.learning_rate=exp_1e-3"])

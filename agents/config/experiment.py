@@ -259,7 +259,8 @@ def _algo_params(algo: Reader, name: str) -> dict:
                 if not (value == "auto" or value.startswith("auto_")):
                     algo.fail(algo.key(key), f"{value!r}; allowed: a number or 'auto' / 'auto_<init>'")
                 params[key] = value
-            elif isinstance(value, str) and key == "learning_rate" and not ALGORITHMS[name].imitation:
+            elif isinstance(value, str) and value.startswith(LINEAR) and key == "learning_rate" \
+                    and not ALGORITHMS[name].imitation:
                 params[key] = value
                 try:
                     initial = linear_start(value)
