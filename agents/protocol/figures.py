@@ -47,20 +47,49 @@ def profile_figure(profiles: dict, score_label: str = "normalised score τ (0 pa
     return png_bytes(figure)
 
 
+def _grid(titles: list, width: float, height: float, rows_per_title: int = 1):
+    """(figure, axes, cols): up to three panels a row, each ``rows_per_title`` axes high, every axis hidden until
+    drawn on."""
+    cols = max(1, min(3, len(titles)))
+    rows = max(1, math.ceil(len(titles) / cols))
+    figure = new_figure(width * cols, height * rows + 0.6)
+    axes = figure.subplots(rows_per_title * rows, cols, squeeze=False)
+    for ax in axes.ravel():
+        ax.set_visible(False)
+    return figure, axes, cols
+
+
+def _label_colours(panels: dict) -> dict:
+    """One colour per label in every panel."""
+    labels = list(dict.fromkeys(label for title in panels for label in panels[title]))
+    return {label: f"C{i % 10}" for i, label in enumerate(labels)}
+
+
+def _iqm_axis(ax, title, ylabel: str) -> None:
+    """A validation-IQM axis: symlog (linear on [-1, 1]), the floor at 1 and the passive car at 0."""
+    ax.set_title(str(title), fontsize=10)
+    ax.set_yscale("symlog", linthresh=1.0)
+    ax.axhline(1.0, color="k", linestyle=":", linewidth=1.0)
+    ax.axhline(0.0, color="0.45", linestyle="--", linewidth=1.0)
+    ax.set_ylabel(ylabel)
+
+
+def _finish(figure, axes, titles) -> bytes:
+    if not titles:
+        axes[0, 0].set_visible(True)
+        axes[0, 0].text(0.5, 0.5, "no curve", ha="center", va="center", transform=axes[0, 0].transAxes)
+    figure.tight_layout()
+    return png_bytes(figure)
+
+
 def learning_figure(curves: dict) -> bytes:
     """PNG: per panel title, the validation IQM vs env steps of each label with its interval band (top: linear on
     [-1, 1], passive to floor, and logarithmic beyond, a policy far worse than the passive car), and below it the
     gap to the floor that is left, 1 - IQM = (J - J_floor) / (J_passive - J_floor) on a log axis: where the
     policies are all near the floor (IQM 0.99 and up) the top panel cannot tell them apart, this one can."""
     titles = list(curves)
-    cols = max(1, min(3, len(titles)))
-    rows = max(1, math.ceil(len(titles) / cols))
-    figure = new_figure(5.5 * cols, 8.0 * rows + 0.6)
-    panels = figure.subplots(2 * rows, cols, squeeze=False)
-    for ax in panels.ravel():
-        ax.set_visible(False)
-    labels = list(dict.fromkeys(label for title in titles for label in curves[title]))
-    colors = {label: f"C{i % 10}" for i, label in enumerate(labels)}  # one colour per label in every panel
+    figure, panels, cols = _grid(titles, 5.5, 8.0, rows_per_title=2)
+    colors = _label_colours(curves)
     for n, title in enumerate(titles):
         ax, gap = panels[2 * (n // cols), n % cols], panels[2 * (n // cols) + 1, n % cols]
         ax.set_visible(True)
@@ -72,11 +101,7 @@ def learning_figure(curves: dict) -> bytes:
             left = lambda v: np.clip(1.0 - np.asarray(v, dtype=float), 1e-5, None)
             gap.plot(steps, left(c["iqm"]), label=label, color=color, linewidth=1.4)
             gap.fill_between(steps, left(c["high"]), left(c["low"]), color=color, alpha=0.2, linewidth=0)
-        ax.set_title(str(title), fontsize=10)
-        ax.set_yscale("symlog", linthresh=1.0)
-        ax.axhline(1.0, color="k", linestyle=":", linewidth=1.0)
-        ax.axhline(0.0, color="0.45", linestyle="--", linewidth=1.0)
-        ax.set_ylabel("validation IQM (0 passive, 1 clairvoyant; symlog)")
+        _iqm_axis(ax, title, "validation IQM (0 passive, 1 clairvoyant; symlog)")
         gap.set_yscale("log")
         gap.axhline(1.0, color="0.45", linestyle="--", linewidth=1.0)
         gap.set_ylabel("gap to the floor left: 1 - IQM (log)")
@@ -85,25 +110,15 @@ def learning_figure(curves: dict) -> bytes:
             a.grid(alpha=0.3)
         if curves[title]:
             ax.legend(fontsize=8, frameon=False)
-    if not titles:
-        panels[0, 0].set_visible(True)
-        panels[0, 0].text(0.5, 0.5, "no curve", ha="center", va="center", transform=panels[0, 0].transAxes)
-    figure.tight_layout()
-    return png_bytes(figure)
+    return _finish(figure, panels, titles)
 
 
 def seed_curves_figure(histories: dict) -> bytes:
     """PNG: per panel, every training seed's validation IQM against env steps (one thin line per seed, one colour
     per label; symlog: linear on [-1, 1]), so that a seed that falls after its best is seen, not averaged away."""
     titles = list(histories)
-    cols = max(1, min(3, len(titles)))
-    rows = max(1, math.ceil(len(titles) / cols))
-    figure = new_figure(5.5 * cols, 4.2 * rows + 0.4)
-    axes = figure.subplots(rows, cols, squeeze=False)
-    for ax in axes.ravel():
-        ax.set_visible(False)
-    labels = list(dict.fromkeys(label for title in titles for label in histories[title]))
-    colors = {label: f"C{i % 10}" for i, label in enumerate(labels)}
+    figure, axes, cols = _grid(titles, 5.5, 4.2)
+    colors = _label_colours(histories)
     for n, title in enumerate(titles):
         ax = axes[n // cols, n % cols]
         ax.set_visible(True)
@@ -112,20 +127,12 @@ def seed_curves_figure(histories: dict) -> bytes:
                 steps = [e["step"] for e in history]
                 iqm = [math.nan if e["iqm"] is None else e["iqm"] for e in history]
                 ax.plot(steps, iqm, color=colors[label], linewidth=0.9, alpha=0.8, label=label if k == 0 else None)
-        ax.set_title(str(title), fontsize=10)
-        ax.set_yscale("symlog", linthresh=1.0)
-        ax.axhline(1.0, color="k", linestyle=":", linewidth=1.0)
-        ax.axhline(0.0, color="0.45", linestyle="--", linewidth=1.0)
+        _iqm_axis(ax, title, "validation IQM per seed (symlog)")
         ax.set_xlabel("env steps")
-        ax.set_ylabel("validation IQM per seed (symlog)")
         ax.grid(alpha=0.3)
         if histories[title]:
             ax.legend(fontsize=8, frameon=False)
-    if not titles:
-        axes[0, 0].set_visible(True)
-        axes[0, 0].text(0.5, 0.5, "no curve", ha="center", va="center", transform=axes[0, 0].transAxes)
-    figure.tight_layout()
-    return png_bytes(figure)
+    return _finish(figure, axes, titles)
 
 
 # ---------------------------------------------------------------------------------------------------- cells
