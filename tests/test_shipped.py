@@ -26,7 +26,8 @@ def test_a_name_resolves_to_the_shipped_file_and_an_existing_path_wins(tmp_path,
     (tmp_path / "ppo_bump.yaml").write_text("mine: true\n")
     assert shipped.resolve("ppo_bump.yaml") == Path("ppo_bump.yaml")  # a file here wins over the shipped one
     with pytest.raises(ConfigError, match=r"nosuch: no such config file, and no shipped config of that name; "
-                                          r"shipped: \['base_ppo', 'benchmark', 'benchmark_learned', "
+                                          r"shipped: \['base_ppo', 'benchmark', 'benchmark_ablation', "
+                                          r"'benchmark_learned', "
                                           r"'benchmark_robust', 'benchmark_seeds10', 'dagger_preview_hands_off'"):
         shipped.resolve("nosuch")
     with pytest.raises(ConfigError, match="no such benchmark file"):
