@@ -3,7 +3,9 @@
 # The PPO settings are ppo_mixed_hands_off_preview.yaml's; aarb bench trains it on `full`.
 base: ppo_mixed_hands_off_preview.yaml
 algo:
-  learning_rate: 3.0e-4   # a residual is a correction: small steps keep the base's score while it learns
+  # a residual is a correction: small steps, falling to 0, keep the base's score while it learns (with the parent's
+  # exploration std 0.030 and KL stop; 0.2's std 0.135 and constant 3e-4 drifted below the base in every seed)
+  learning_rate: lin_3e-4
 policy:
   residual: preview_lqr
   preview_encoder: {kind: basis, size: 4}
@@ -11,4 +13,4 @@ policy:
                 steering_wheel_angle, steering_wheel_torque, previous_action, preview]
 total_timesteps: 1000000
 eval:
-  every_steps: 100000
+  every_steps: 250000

@@ -243,8 +243,10 @@ def test_a_dagger_run_validates_each_iteration_resumes_and_fine_tunes(tmp_path):
 
 
 def test_the_critic_warmup_freezes_the_actor_and_then_lets_it_learn():
+    # a constant learning rate: learn(128) is a whole training to SB3, whose linear schedule is 0 at its end
     config = load("configs/residual_ppo_hands_off.yaml", ["num_envs=4", "algo.n_steps=32", "algo.batch_size=64",
-                                                           "algo.n_epochs=2", "critic_warmup_steps=200"])
+                                                           "algo.n_epochs=2", "critic_warmup_steps=200",
+                                                           "algo.learning_rate=3e-4"])
     model = make_model(config, make_env(config))
     actor = [p.detach().clone() for p in actor_parameters(model)]
     critic = model.policy.value_net.weight.detach().clone()
