@@ -1,4 +1,4 @@
-# The hands-off ablation of the learners: `aarb bench benchmark_ablation` (about 50 minutes on 2 CPU cores).
+# The hands-off ablation of the learners: `aarb bench benchmark_ablation` (27 minutes on 2 CPU cores: the published run, 1631 s).
 #
 # Each PPO agent below is the shipped hands-off PPO (ppo_mixed_hands_off.yaml, trained on `full`) with one change
 # more than the row before it, and the residual PPO on preview LQR as shipped in 0.2 and with the same changes; five
