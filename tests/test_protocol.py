@@ -319,3 +319,18 @@ def test_learning_curves_keep_common_steps():
     np.testing.assert_array_equal(again["ppo"]["low"], ppo["low"])
     png = learning_figure({"hands_off/design": curves, "in_loop/design": {"ppo": ppo}})
     assert png.startswith(PNG)
+
+
+def test_improvement_per_driver_and_fidelity_where_a_driver_has_two():
+    # the hands-off rows of _improvement_rows again on `full`, where ppo's second seed matches lqr: P = 4.5/6 there
+    rows = _improvement_rows()
+    full = ("bump", "setup1", "hands_off", "full", "large_suv")
+    rows += _references(full)
+    rows += [_row("lqr", full, s, _cost(0.5)) for s in SEEDS]
+    rows += [_row("ppo", full, s, _cost(v), train_seed=t) for s in SEEDS for t, v in ((0, 0.75), (1, 0.5))]
+    lqr = improvement(score_rows(rows), reps=200)[("ppo", "lqr")]
+    assert set(lqr) == {"all", "hands_off", "in_loop", "hands_off/design", "hands_off/full"}  # in_loop: one fidelity
+    assert lqr["hands_off/design"]["probability"].point == pytest.approx(3 / 6)
+    assert lqr["hands_off/full"]["probability"].point == pytest.approx(4.5 / 6)
+    assert lqr["hands_off"]["tasks"] == 2 and lqr["hands_off/full"]["tasks"] == 1
+    assert "P(agent > baseline), hands_off/full" in improvement_markdown({("ppo", "lqr"): lqr})

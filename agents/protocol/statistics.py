@@ -122,13 +122,16 @@ def improvement(scored_rows: list[dict], reps: int = 2000, seed: int = 0,
     """The paired comparison of every learned agent with every classical baseline over the unflagged tasks both
     have: within a task each (training seed, evaluation seed) episode of the agent is paired with the baseline's
     episode at that evaluation seed, and the agent's training seeds are the independent units the interval
-    resamples (with the tasks). ``{(learned, classical): {part: entry | None}}`` with part "all" and each driver
-    mode (sorted), entry = {"probability": Interval of P(learned > classical) (ties 0.5), "difference": Interval of
-    the mean paired score difference learned - classical, "tasks": int, "pairs": int}; None where the two have no
-    common task."""
+    resamples (with the tasks). ``{(learned, classical): {part: entry | None}}`` with part "all", each driver
+    mode (sorted) and each "<driver>/<fidelity>" where a driver mode has more than one fidelity, entry =
+    {"probability": Interval of P(learned > classical) (ties 0.5), "difference": Interval of the mean paired score
+    difference learned - classical, "tasks": int, "pairs": int}; None where the two have no common task."""
     kinds = policy_kinds(scored_rows)
     rows, _ = scored(scored_rows, min_gap_ratio, score)
     drivers = sorted({task_of(r)[2] for r in rows})
+    by_fidelity = ("driver", "fidelity")
+    groups = sorted({group(task_of(r), by_fidelity) for r in rows})
+    groups = [g for g in groups if sum(h.split("/")[0] == g.split("/")[0] for h in groups) > 1]
     learned = [p for p, k in kinds.items() if k == "learned"]
     classical = [p for p, k in kinds.items() if k == "classical"]
     by_policy = {p: episodes(rows, p, score) for p in learned + classical}
@@ -142,8 +145,9 @@ def improvement(scored_rows: list[dict], reps: int = 2000, seed: int = 0,
                     if x:
                         paired[task] = (x, y)
             parts = {}
-            for part in ["all", *drivers]:
-                chosen = [xy for t, xy in paired.items() if part == "all" or t[2] == part]
+            for part in ["all", *drivers, *groups]:
+                chosen = [xy for t, xy in paired.items()
+                          if part == "all" or t[2] == part or group(t, by_fidelity) == part]
                 if not chosen:
                     parts[part] = None
                     continue
@@ -175,6 +179,9 @@ def profiles(scored_rows: list[dict], taus=PROFILE_TAUS, reps: int = 1000, seed:
     kinds = policy_kinds(scored_rows)
     rows, _ = scored(scored_rows, min_gap_ratio, score)
     drivers = sorted({task_of(r)[2] for r in rows})
+    by_fidelity = ("driver", "fidelity")
+    groups = sorted({group(task_of(r), by_fidelity) for r in rows})
+    groups = [g for g in groups if sum(h.split("/")[0] == g.split("/")[0] for h in groups) > 1]
     out: dict = {d: {} for d in drivers}
     for policy, kind in kinds.items():
         scores = {task: runs(eps, kind == "learned") for task, eps in episodes(rows, policy, score).items()}

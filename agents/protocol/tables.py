@@ -83,7 +83,8 @@ def sensitivity_markdown(sensitivity: dict) -> str:
 
 def improvement_markdown(improvement: dict) -> str:
     """Tables of P(agent > baseline) [interval] (rows: learned agents, columns: classical baselines): over
-    all common tasks, then per driver mode; then the mean paired score difference over all common tasks."""
+    all common tasks, then per driver mode and per driver mode and fidelity; then the mean paired score difference
+    over all common tasks."""
     if not improvement:
         return "No learned agent and classical baseline to compare."
     agents = list(dict.fromkeys(a for a, _ in improvement))
@@ -102,7 +103,7 @@ def improvement_markdown(improvement: dict) -> str:
 
     lines = []
     for part in parts:
-        title = "all tasks" if part == "all" else f"driver {part}"
+        title = "all tasks" if part == "all" else f"driver {part}" if "/" not in part else part
         lines += [f"P(agent > baseline), {title} (number of common tasks in brackets):", "",
                   *table(part, "probability"), ""]
     lines += ["Mean paired score difference agent - baseline, all tasks:", "", *table("all", "difference")]
