@@ -1,4 +1,5 @@
-# The hands-off ablation of the learners: `aarb bench benchmark_ablation` (27 minutes on 2 CPU cores: the published run, 1631 s).
+# The hands-off ablation of the learners: `aarb bench benchmark_ablation` (about 37 minutes on 2 CPU cores: the
+# published runs took 1631 s for the first seven rows and 548 s for the two `_noise` rows).
 #
 # Each PPO agent below is the shipped hands-off PPO (ppo_mixed_hands_off.yaml, trained on `full`) with one change
 # more than the row before it, and the residual PPO on preview LQR as shipped in 0.2 and with the same changes; five
@@ -28,6 +29,8 @@ suite:
 #   ppo_std45_kl_lin  the same with exploration std 0.011 (22 N m; log_std_init -4.5)
 #   residual_0.2      residual PPO on preview LQR as in aarb-gym 0.2 (std 0.135, learning rate 3e-4)
 #   residual_std_kl_lin  the same with std 0.030, target_kl 0.02 and lin_3e-4
+#   residual_std_kl_lin_noise  and trained with the suite's sensor noise (0.2 % of each signal's scale)
+#   ppo_std_kl_noise  ppo_std_kl trained with the suite's sensor noise
 agents:
   - {label: ppo_0.2, config: ppo_mixed_hands_off.yaml, total_timesteps: 2000000,
      set: {env.kwargs.fidelity: full, policy.log_std_init: -2.0, algo.target_kl: null, algo.learning_rate: 1.0e-3}}
@@ -40,11 +43,17 @@ agents:
   - {label: ppo_std45_kl_lin, config: ppo_mixed_hands_off.yaml, total_timesteps: 2000000,
      set: {env.kwargs.fidelity: full, policy.log_std_init: -4.5, algo.target_kl: 0.02, algo.learning_rate: lin_1e-3}}
   - {label: residual_0.2, config: residual_ppo_hands_off.yaml, total_timesteps: 1000000,
-     set: {env.kwargs.fidelity: full, eval.every_steps: 250000, policy.log_std_init: -2.0, algo.target_kl: null,
-           algo.learning_rate: 3.0e-4}}
+     set: {env.kwargs.fidelity: full, env.kwargs.sensor_noise: 0.0, eval.every_steps: 250000,
+           policy.log_std_init: -2.0, algo.target_kl: null, algo.learning_rate: 3.0e-4}}
   - {label: residual_std_kl_lin, config: residual_ppo_hands_off.yaml, total_timesteps: 1000000,
-     set: {env.kwargs.fidelity: full, eval.every_steps: 250000, policy.log_std_init: -3.5, algo.target_kl: 0.02,
-           algo.learning_rate: lin_3e-4}}
+     set: {env.kwargs.fidelity: full, env.kwargs.sensor_noise: 0.0, eval.every_steps: 250000,
+           policy.log_std_init: -3.5, algo.target_kl: 0.02, algo.learning_rate: lin_3e-4}}
+  - {label: residual_std_kl_lin_noise, config: residual_ppo_hands_off.yaml, total_timesteps: 1000000,
+     set: {env.kwargs.fidelity: full, env.kwargs.sensor_noise: 0.002, eval.every_steps: 250000,
+           policy.log_std_init: -3.5, algo.target_kl: 0.02, algo.learning_rate: lin_3e-4}}
+  - {label: ppo_std_kl_noise, config: ppo_mixed_hands_off.yaml, total_timesteps: 2000000,
+     set: {env.kwargs.fidelity: full, env.kwargs.sensor_noise: 0.002, policy.log_std_init: -3.5,
+           algo.target_kl: 0.02, algo.learning_rate: 1.0e-3}}
 
 workers: 2
 output_dir: runs
