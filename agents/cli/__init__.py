@@ -289,8 +289,8 @@ def build_parser() -> argparse.ArgumentParser:
     bench = commands.add_parser(
         "bench", help="the benchmark: train PPO/SAC, evaluate them against every baseline, write the report",
         description="Train the benchmark's agents, evaluate them and the classical baselines on the thesis's "
-                    "scenarios, and write runs/bench-<timestamp>/report.md (about 30 minutes on 2 cores: the "
-                    "published run took 1732 s).")
+                    "scenarios, and write runs/bench-<timestamp>/report.md (up to 30 minutes on 2 cores: the "
+                    "published runs took 1029 s and 1732 s).")
     bench.add_argument("benchmark", nargs="?", help="a benchmark YAML file or shipped name (default: benchmark)")
     bench.add_argument("--quick", action="store_true",
                        help="tiny budgets and fewer cells: a smoke test of about 1.5 minutes")
