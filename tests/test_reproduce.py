@@ -167,7 +167,8 @@ def test_reproduce_writes_the_table_json_and_figures(run):
     assert len(rows) == len(data["rows"]) > 30
     assert all(len(r) == 9 for r in rows)
     assert {r[6] for r in rows} <= set(reproduce.VERDICTS)
-    assert all(re.search(r"\(l\. \d+\)", r[2]) for r in rows)
+    # the thesis column cites a section, table or figure by number (A.2, 5.1.2, ...), never a line of the OCR'd text
+    assert all(re.match(r"^[A-Z0-9]+(\.\d+)*", r[2]) and "l. " not in r[2] for r in rows), [r[2] for r in rows]
     assert all(r[7].startswith("rule: ") for r in rows)
     # every contradicted row in one of the four groups, with its cause; the others in none
     from agents.reproduce.groups import GROUPS

@@ -144,15 +144,16 @@ def test_rl_zoo3_trains_and_replays(algo, budget, tmp_path):
           "--conf-file", f"hyperparams/{algo}.yml", "-n", str(budget), "-f", str(logs), "--seed", "0",
           "--num-threads", "1"], REPO_ROOT)
     # rl-zoo3's layout: LOGDIR/ALGO/ENV_1/ENV.zip, the ID's slash written as a dash
-    run = logs / algo / "AARB-Bump-v1_1"
-    model_file = run / "AARB-Bump-v1.zip"
+    name = env_id.replace("/", "-")
+    run = logs / algo / f"{name}_1"
+    model_file = run / f"{name}.zip"
     assert model_file.is_file(), sorted(p.name for p in logs.rglob("*"))
     entry = hyperparams(algo)[env_id]
-    with open(run / "AARB-Bump-v1" / "config.yml") as f:
+    with open(run / name / "config.yml") as f:
         saved = dict(yaml.load(f, Loader=yaml.UnsafeLoader))
     assert saved["env_kwargs"] == entry["env_kwargs"]
     if entry["normalize"]:
-        assert (run / "AARB-Bump-v1" / "vecnormalize.pkl").is_file()
+        assert (run / name / "vecnormalize.pkl").is_file()
     model = ALGORITHMS[algo].load(model_file, device="cpu")
     assert model.observation_space == gymnasium.make(env_id).observation_space
     assert model.gamma == entry["env_kwargs"]["gamma"]
