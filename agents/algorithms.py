@@ -37,22 +37,21 @@ class Algorithm:
         return getattr(importlib.import_module(module), name)
 
 
+PPO_PARAMS = {
+    "learning_rate": (NUMBER, 1e-7, 1.0), "n_steps": (int, 8, 100_000), "batch_size": (int, 8, 1_000_000),
+    "n_epochs": (int, 1, 100), "gamma": (NUMBER, 0.0, 1.0), "gae_lambda": (NUMBER, 0.0, 1.0),
+    "clip_range": (NUMBER, 0.0, 10.0), "ent_coef": (NUMBER, 0.0, 1.0), "vf_coef": (NUMBER, 0.0, 10.0),
+    "max_grad_norm": (NUMBER, 0.0, 100.0), "target_kl": (NUMBER + (type(None),), 0.0, 10.0),
+    "use_sde": (bool, None, None), "sde_sample_freq": (int, -1, 100_000),
+}
+"""The hyperparameters a PPO config may set (RecurrentPPO takes them too)."""
+
 ALGORITHMS: dict[str, Algorithm] = {
-    "ppo": Algorithm("ppo", "stable_baselines3:PPO", {
-        "learning_rate": (NUMBER, 1e-7, 1.0), "n_steps": (int, 8, 100_000), "batch_size": (int, 8, 1_000_000),
-        "n_epochs": (int, 1, 100), "gamma": (NUMBER, 0.0, 1.0), "gae_lambda": (NUMBER, 0.0, 1.0),
-        "clip_range": (NUMBER, 0.0, 10.0), "ent_coef": (NUMBER, 0.0, 1.0), "vf_coef": (NUMBER, 0.0, 10.0),
-        "max_grad_norm": (NUMBER, 0.0, 100.0), "target_kl": (NUMBER + (type(None),), 0.0, 10.0),
-        "use_sde": (bool, None, None), "sde_sample_freq": (int, -1, 100_000),
-    }),
+    "ppo": Algorithm("ppo", "stable_baselines3:PPO", dict(PPO_PARAMS)),
     # RecurrentPPO (sb3-contrib): PPO with an LSTM before the actor's and the critic's layers, for observations that
     # do not hold the state (production sensors, the road preview); lstm_hidden_size is the LSTM's width.
     "recurrent_ppo": Algorithm("recurrent_ppo", "sb3_contrib:RecurrentPPO", {
-        "learning_rate": (NUMBER, 1e-7, 1.0), "n_steps": (int, 8, 100_000), "batch_size": (int, 8, 1_000_000),
-        "n_epochs": (int, 1, 100), "gamma": (NUMBER, 0.0, 1.0), "gae_lambda": (NUMBER, 0.0, 1.0),
-        "clip_range": (NUMBER, 0.0, 10.0), "ent_coef": (NUMBER, 0.0, 1.0), "vf_coef": (NUMBER, 0.0, 10.0),
-        "max_grad_norm": (NUMBER, 0.0, 100.0), "target_kl": (NUMBER + (type(None),), 0.0, 10.0),
-        "use_sde": (bool, None, None), "sde_sample_freq": (int, -1, 100_000), "lstm_hidden_size": (int, 1, 4096),
+        **PPO_PARAMS, "lstm_hidden_size": (int, 1, 4096),
     }, defaults={"lstm_hidden_size": 64}, policy_params=("lstm_hidden_size",), recurrent=True),
     "sac": Algorithm("sac", "stable_baselines3:SAC", {
         "learning_rate": (NUMBER, 1e-7, 1.0), "buffer_size": (int, 100, 100_000_000),

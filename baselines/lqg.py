@@ -12,13 +12,11 @@ because these sensors cannot resolve what the LQR would need:
 
 - Offsets. A sensor's bias is a constant of the episode that no other sensor can tell apart from a signal
   (the IMU's yaw-rate offset, 0.1 deg/s, exceeds the peak yaw rate of the thesis's bump, 0.07 deg/s): the
-  controller calibrates
-  at the episode's start, where every scenario holds the car at rest in its equilibrium, as an ECU does at
-  standstill. For ``calibration_s`` [s] it commands no torque and averages each sensor's reading there
-  (its offset: the readings at rest are 0); then it subtracts the offsets. Without it the hands-off bump
-  costs hundreds of times the passive car's without a lane sensor (the offsets steer the car off its
-  lane). Sensors without
-  offsets (``production_ideal``) are not calibrated.
+  controller calibrates at the episode's start, where every scenario holds the car at rest in its equilibrium,
+  as an ECU does at standstill. For ``calibration_s`` [s] it commands no torque and averages each sensor's
+  reading there (its offset: the readings at rest are 0); then it subtracts the offsets. Without it, and
+  without a lane sensor, the hands-off bump costs hundreds of times the passive car's (the offsets steer the car
+  off its lane). Sensors without offsets (``production_ideal``) are not calibrated.
 - Relative attitude. Ride heights measure the body against the road, and the roll gyro's integral drifts
   with its remaining offset: the absolute heave, pitch and roll are not observable to the precision a gain
   needs. The gain acts on them relative to the body's rest attitude on the estimated road

@@ -184,6 +184,7 @@ class SensorLayer:
         """Latency of each sensor [control periods]."""
         self.hold = np.array([sample_steps(s, dt) for s in sensors])
         """Sample period of each sensor [control periods]."""
+        self._holding = bool(np.any(self.hold > 1))
         self._held = np.zeros((self.num_cars, len(sensors)))
         self._periods = np.zeros(self.num_cars, dtype=np.int64)
         self._noise = np.array([s.noise_std for s in sensors])
@@ -231,11 +232,12 @@ class SensorLayer:
         q = self._quantised
         measured[:, q] = self._lsb[q] * np.round(measured[:, q] / self._lsb[q])
         fresh = self._fresh[cars]
-        self._periods[cars[fresh]] = 0
-        sampled = fresh[:, None] | (self._periods[cars, None] % self.hold == 0)
-        measured = np.where(sampled, measured, self._held[cars])
-        self._held[cars] = measured
-        self._periods[cars] += 1
+        if self._holding:  # between two samples a sensor holds its last one
+            self._periods[cars[fresh]] = 0
+            sampled = fresh[:, None] | (self._periods[cars, None] % self.hold == 0)
+            measured = np.where(sampled, measured, self._held[cars])
+            self._held[cars] = measured
+            self._periods[cars] += 1
         history = self._history[cars]
         history[fresh] = measured[fresh, None, :]
         history[~fresh] = np.concatenate([measured[~fresh, None, :], history[~fresh, :-1]], axis=1)

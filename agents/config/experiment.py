@@ -263,10 +263,10 @@ def _algo_params(algo: Reader, name: str) -> dict:
                     and not ALGORITHMS[name].imitation:
                 params[key] = value
                 try:
-                    initial = linear_start(value)
+                    in_range = low <= linear_start(value) <= high
                 except ValueError:
-                    initial = None
-                if initial is None or not low <= initial <= high:
+                    in_range = False
+                if not in_range:
                     algo.fail(algo.key(key), f"{value!r}; allowed: a number in [{low:g}, {high:g}] or "
                                              f"'lin_<initial>' (rl-zoo3's linear decay to 0 over the training)")
             else:
