@@ -11,9 +11,9 @@ price (``rewards.CostModel``), the episode end (``termination``) and the observa
 Sources of derived entries (``SOURCE_*``): a signal column of the readout is >= 0; the codes below stand
 for what the fleet computes.
 
-The two step loops repeat their few lines of bookkeeping around the period on purpose: shared helpers that
-take the argument tuples cost 60 % of the vector step (numba counts a reference for every array it takes out
-of a tuple, per car).
+The two step loops repeat their few lines of bookkeeping around the period on purpose, and hand the cars' parts
+vectors to one call of the shared episode logic per step: a helper called per car with the argument tuples
+costs more than the work it does (numba counts a reference for every array it passes, per call).
 
 numba caches each function by its own file; ``kernel_cache.drop_stale`` (run when ``kernel_nonlinear`` is
 imported, before this module's loops are compiled) drops the cache when either file changed, so that
@@ -47,7 +47,7 @@ LOGIC_COLUMNS = ("yaw_rate", "yaw_rate_ref", "roll", "lateral_deviation")
 """The readout columns the episode logic needs by name, in order."""
 
 
-@njit(cache=True, fastmath=FAST)
+@njit(cache=True, fastmath=FAST, inline="always")
 def _driver_target(i, z, k, in_loop, delay_steps, driver_gain, curvature_gain, curvature_ahead, delay_line):
     """The path layer's target over the coming period [rad], ``delay_steps`` periods late (the delay line
     advances); 0 hands off. ``driver_gain`` (n,), ``curvature_gain`` and ``delay_steps`` are car i's."""
@@ -65,7 +65,7 @@ def _driver_target(i, z, k, in_loop, delay_steps, driver_gain, curvature_gain, c
     return late
 
 
-@njit(cache=True, fastmath=FAST)
+@njit(cache=True, fastmath=FAST, inline="always")
 def _current_target(i, z, k, in_loop, delay_steps, driver_gain, curvature_gain, curvature_ahead, delay_line):
     """The target the arm pulls towards from now on (signals are read at the start of a period)."""
     if not in_loop:
@@ -79,68 +79,80 @@ def _current_target(i, z, k, in_loop, delay_steps, driver_gain, curvature_gain, 
 
 
 @njit(cache=True, fastmath=FAST)
-def _finish(i, parts, readout, action, torque, torque_rate, diverged, time_up, logic_constants, logic_columns,
-            term_sources, term_weights, term_scales, observation_sources, inverse_scales, preview, preview_on, k,
-            previous_action, previous_torque, yaw_rate_error_integral, reference_cost, episode_cost,
-            y, obs, reward, terminated, truncated, cost, term_cost):
-    """The episode logic of car i after its period: signals, cost, end, reward and observation."""
-    n_read, n_parts = readout.shape
-    for c in range(n_read):
-        acc = 0.0
-        for p in range(n_parts):
-            acc += parts[p] * readout[c, p]
-        y[c] = acc
-    dt, r_min, penalty = logic_constants[0], logic_constants[1], logic_constants[2]
-    yaw_rate_error = y[logic_columns[0]] - y[logic_columns[1]]
-    yaw_rate_error_integral[i] += yaw_rate_error * dt
-    previous_action[i] = action
-    previous_torque[i] = torque
-    total = 0.0
-    for t in range(term_sources.shape[0]):
-        source = term_sources[t]
-        if source == SOURCE_YAW_RATE_ERROR:
-            value = yaw_rate_error
-        elif source == SOURCE_ROLL_TORQUE_RATE:
-            value = torque_rate
-        else:
-            value = y[source]
-        ratio = value / term_scales[t]
-        term_cost[i, t] = dt * term_weights[t] * (ratio * ratio)
-        total += term_cost[i, t]
-    ended = diverged or not np.isfinite(total)
-    if ended:
-        total = -r_min
-    ended = ended or abs(y[logic_columns[2]]) > logic_constants[3] or abs(y[logic_columns[3]]) > logic_constants[4]
-    terminated[i] = ended
-    truncated[i] = time_up and not ended
-    cost[i] = total
-    episode_cost[i] += total
-    reward[i] = (-total + (penalty if ended else 0.0)) / reference_cost[i]
-    bound = logic_constants[5]
+def _episode_logic(actions, max_torque, parts, readout, simulator, model_of_car, logic, fleet, out):
+    """The episode logic of every car after its period, from the cars' extended parts vectors (N, parts):
+    signals, cost, end, reward and observation. Called once per step with the whole fleet (a call per car
+    with these arguments costs more than the logic itself)."""
+    readout, read_columns, read_counts = readout
+    step_index, num_steps, diverged = simulator
+    logic_constants, logic_columns, term_sources, term_weights, term_scales, observation_sources, inverse_scales, \
+        preview, preview_on = logic
+    previous_action, previous_torque, yaw_rate_error_integral, reference_cost, episode_cost = fleet
+    obs, reward, terminated, truncated, cost, term_cost = out
+    dt, r_min, penalty, bound = logic_constants[0], logic_constants[1], logic_constants[2], logic_constants[5]
     n_signals = observation_sources.shape[0]
-    for e in range(obs.shape[1]):
-        if e < n_signals:
-            source = observation_sources[e]
-            if source >= 0:
-                value = y[source]
-            elif source == SOURCE_YAW_RATE_ERROR:
+    y = np.empty(readout.shape[1])
+    for i in range(actions.shape[0]):
+        row = model_of_car[i]
+        action = min(max(actions[i], -1.0), 1.0)
+        torque = action * max_torque[i]
+        torque_rate = (torque - previous_torque[i]) / dt
+        k = step_index[i]
+        for c in range(y.shape[0]):  # the map's nonzero entries only
+            acc = 0.0
+            for t in range(read_counts[c]):
+                p = read_columns[c, t]
+                acc += parts[i, p] * readout[row, c, p]
+            y[c] = acc
+        yaw_rate_error = y[logic_columns[0]] - y[logic_columns[1]]
+        yaw_rate_error_integral[i] += yaw_rate_error * dt
+        previous_action[i] = action
+        previous_torque[i] = torque
+        total = 0.0
+        for t in range(term_sources.shape[0]):
+            source = term_sources[t]
+            if source == SOURCE_YAW_RATE_ERROR:
                 value = yaw_rate_error
-            elif source == SOURCE_YAW_RATE_ERROR_INTEGRAL:
-                value = yaw_rate_error_integral[i]
+            elif source == SOURCE_ROLL_TORQUE_RATE:
+                value = torque_rate
             else:
-                value = previous_action[i]
-        elif preview_on:
-            value = preview[i, min(k, preview.shape[1] - 1), e - n_signals]
-        else:
-            value = 0.0
-        value *= inverse_scales[e]
-        if value > bound:
-            value = bound
-        elif value < -bound:
-            value = -bound
-        elif value != value:  # NaN, which only a diverged state gives
-            value = 0.0
-        obs[i, e] = value
+                value = y[source]
+            ratio = value / term_scales[t]
+            term_cost[i, t] = dt * term_weights[t] * (ratio * ratio)
+            total += term_cost[i, t]
+        ended = diverged[i] or not np.isfinite(total)
+        if ended:
+            total = -r_min
+        ended = (ended or abs(y[logic_columns[2]]) > logic_constants[3]
+                 or abs(y[logic_columns[3]]) > logic_constants[4])
+        terminated[i] = ended
+        truncated[i] = k >= num_steps[i] and not ended
+        cost[i] = total
+        episode_cost[i] += total
+        reward[i] = (-total + (penalty if ended else 0.0)) / reference_cost[i]
+        for e in range(obs.shape[1]):
+            if e < n_signals:
+                source = observation_sources[e]
+                if source >= 0:
+                    value = y[source]
+                elif source == SOURCE_YAW_RATE_ERROR:
+                    value = yaw_rate_error
+                elif source == SOURCE_YAW_RATE_ERROR_INTEGRAL:
+                    value = yaw_rate_error_integral[i]
+                else:
+                    value = previous_action[i]
+            elif preview_on:
+                value = preview[i, min(k, preview.shape[1] - 1), e - n_signals]
+            else:
+                value = 0.0
+            value *= inverse_scales[e]
+            if value > bound:
+                value = bound
+            elif value < -bound:
+                value = -bound
+            elif value != value:  # NaN, which only a diverged state gives
+                value = 0.0
+            obs[i, e] = value
 
 
 @njit(cache=True, fastmath=FAST)
@@ -148,50 +160,43 @@ def step_linear(actions, max_torque, simulator, model, readout, logic, fleet, ou
     """One control period of every car on a linear fidelity (see the module doc). ``simulator``: (state,
     roll_torque, roll_torque_command, step_index, num_steps, diverged, delay_line, forcing, exo,
     yaw_rate_ref, curvature_ahead); ``model``: per-model rows of (Phi, Gamma, driver_gain, curvature_gain,
-    delay_steps), the driver mode (in_loop) and each car's row (model_of_car); ``readout``: per-model rows
-    (models, signals, parts); ``logic``: (constants, columns, term_sources, term_weights, term_scales,
-    observation_sources,
-    inverse_scales, preview, preview_on); ``fleet``: (previous_action, previous_torque,
-    yaw_rate_error_integral, reference_cost, episode_cost); ``out``: (obs, reward, terminated, truncated,
-    cost, term_cost, target). The actions are clipped to [-1, 1]; False (and nothing stepped) if one is not
-    finite."""
+    delay_steps), the driver mode (in_loop) and each car's row (model_of_car); ``readout``: the per-model
+    maps (models, signals, parts) with each signal's nonzero columns and their count
+    (``Simulator.readout_map``); ``logic``: (constants, columns, term_sources, term_weights, term_scales,
+    observation_sources, inverse_scales, preview, preview_on); ``fleet``: (previous_action,
+    previous_torque, yaw_rate_error_integral, reference_cost, episode_cost); ``out``: (obs, reward,
+    terminated, truncated, cost, term_cost, target). The actions are clipped to [-1, 1]; False (and nothing
+    stepped) if one is not finite."""
     state, roll_torque, command, step_index, num_steps, diverged, delay_line, forcing, exo, yaw_ref, curvature = \
         simulator
     Phis, Gammas, driver_gains, curvature_gains, delays, in_loop, model_of_car = model
-    constants, columns, term_sources, term_weights, term_scales, observation_sources, inverse_scales, preview, \
-        preview_on = logic
-    previous_action, previous_torque, integral, reference_cost, episode_cost = fleet
-    obs, reward, terminated, truncated, cost, term_cost, target_out = out
+    target_out = out[6]
     for i in range(actions.shape[0]):
         if not np.isfinite(actions[i]):
             return False  # nothing stepped: the caller names the bad action
-    n = state.shape[1]
+    num_cars, n = state.shape
     n_exo = exo.shape[2]
     capacity = exo.shape[1]
-    dt = constants[0]
-    parts = np.zeros(readout.shape[2])
-    y = np.zeros(readout.shape[1])
-    z_next = np.zeros(n)
-    for i in range(state.shape[0]):
+    dt, bound = logic[0][0], logic[0][6]
+    parts = np.empty((num_cars, readout[0].shape[2]))
+    z_next = np.empty(n)
+    for i in range(num_cars):
         row = model_of_car[i]
-        Phi, Gamma, driver_gain, curvature_gain, delay_steps = (Phis[row], Gammas[row], driver_gains[row],
-                                                                curvature_gains[row], delays[row])
-        a = min(max(actions[i], -1.0), 1.0)
-        torque = a * max_torque[i]
-        torque_rate = (torque - previous_torque[i]) / dt
+        torque = min(max(actions[i], -1.0), 1.0) * max_torque[i]
         k = min(step_index[i], capacity - 1)
         z = state[i]
+        driver_gain, curvature_gain, delay_steps = driver_gains[row], curvature_gains[row], delays[row]
         target = _driver_target(i, z, k, in_loop, delay_steps, driver_gain, curvature_gain, curvature, delay_line)
         command[i] = torque
         for r in range(n):  # z[k+1] = Phi z + Gamma [torque, target] + forcing[k]
             acc = 0.0
             for c in range(n):
-                acc += z[c] * Phi[r, c]
-            z_next[r] = acc + (torque * Gamma[r, 0] + target * Gamma[r, 1]) + forcing[i, k, r]
+                acc += z[c] * Phis[row, r, c]
+            z_next[r] = acc + (torque * Gammas[row, r, 0] + target * Gammas[row, r, 1]) + forcing[i, k, r]
         finite = True
         for r in range(n):
             z[r] = z_next[r]
-            finite = finite and abs(z_next[r]) < constants[6]  # False for NaN: diverged
+            finite = finite and abs(z_next[r]) < bound  # False for NaN: diverged
         roll_torque[i] = torque
         step_index[i] += 1
         diverged[i] = diverged[i] or not finite
@@ -199,16 +204,14 @@ def step_linear(actions, max_torque, simulator, model, readout, logic, fleet, ou
         now = _current_target(i, z, k, in_loop, delay_steps, driver_gain, curvature_gain, curvature, delay_line)
         target_out[i] = now
         for r in range(n):
-            parts[r] = z[r]
-        parts[n], parts[n + 1] = torque, now
+            parts[i, r] = z[r]
+        parts[i, n], parts[i, n + 1] = torque, now
         for e in range(n_exo):
-            parts[n + 2 + e] = exo[i, k, e]
+            parts[i, n + 2 + e] = exo[i, k, e]
         m = n + 2 + n_exo
-        parts[m], parts[m + 1], parts[m + 2], parts[m + 3] = torque, yaw_ref[i, k], step_index[i] * dt, 1.0
-        _finish(i, parts, readout[row], a, torque, torque_rate, diverged[i], step_index[i] >= num_steps[i], constants,
-                columns, term_sources, term_weights, term_scales, observation_sources, inverse_scales, preview,
-                preview_on, step_index[i], previous_action, previous_torque, integral, reference_cost,
-                episode_cost, y, obs, reward, terminated, truncated, cost, term_cost)
+        parts[i, m], parts[i, m + 1], parts[i, m + 2], parts[i, m + 3] = torque, yaw_ref[i, k], step_index[i] * dt, 1.0
+    _episode_logic(actions, max_torque, parts, readout, (step_index, num_steps, diverged), model_of_car, logic, fleet,
+                   out[:6])
     return True
 
 
@@ -225,25 +228,19 @@ def step_nonlinear(actions, max_torque, simulator, model, plants, readout, logic
     state, roll_torque, command, step_index, num_steps, diverged, delay_line, exo_fine, exo, yaw_ref, curvature = \
         simulator
     driver_gains, curvature_gains, delays, in_loop, model_of_car = model
-    constants, columns, term_sources, term_weights, term_scales, observation_sources, inverse_scales, preview, \
-        preview_on = logic
-    previous_action, previous_torque, integral, reference_cost, episode_cost = fleet
-    obs, reward, terminated, truncated, cost, term_cost, target_out = out
-    n = state.shape[1]
+    target_out = out[6]
+    num_cars, n = state.shape
     n_exo = exo.shape[2]
     capacity = exo.shape[1]
-    dt = constants[0]
-    parts = np.zeros(readout.shape[2])
-    y = np.zeros(readout.shape[1])
+    dt, bound = logic[0][0], logic[0][6]
+    parts = np.empty((num_cars, readout[0].shape[2]))
     held = np.zeros(12)
     work = np.empty(work_length(plants[0]))
-    for i in range(state.shape[0]):
+    for i in range(num_cars):
         row = model_of_car[i]
         plant = plants[row]
         driver_gain, curvature_gain, delay_steps = driver_gains[row], curvature_gains[row], delays[row]
-        a = min(max(actions[i], -1.0), 1.0)
-        torque = a * max_torque[i]
-        torque_rate = (torque - previous_torque[i]) / dt
+        torque = min(max(actions[i], -1.0), 1.0) * max_torque[i]
         k = min(step_index[i], capacity - 1)
         z = state[i]
         target = _driver_target(i, z, k, in_loop, delay_steps, driver_gain, curvature_gain, curvature, delay_line)
@@ -251,7 +248,7 @@ def step_nonlinear(actions, max_torque, simulator, model, plants, readout, logic
         applied = advance_into(z, roll_torque[i], torque, target, exo_fine[i, k], plant, work, z)
         finite = True
         for r in range(n):
-            finite = finite and abs(z[r]) < constants[6]  # False for NaN: diverged
+            finite = finite and abs(z[r]) < bound  # False for NaN: diverged
         roll_torque[i] = applied
         step_index[i] += 1
         diverged[i] = diverged[i] or not finite
@@ -259,21 +256,19 @@ def step_nonlinear(actions, max_torque, simulator, model, plants, readout, logic
         now = _current_target(i, z, k, in_loop, delay_steps, driver_gain, curvature_gain, curvature, delay_line)
         target_out[i] = now
         for r in range(n):
-            parts[r] = z[r]
-        parts[n], parts[n + 1] = applied, now
+            parts[i, r] = z[r]
+        parts[i, n], parts[i, n + 1] = applied, now
         for e in range(n_exo):
-            parts[n + 2 + e] = exo[i, k, e]
+            parts[i, n + 2 + e] = exo[i, k, e]
         held_tyre_inputs_into(now, exo[i, k], plant, held)
         forces = tyre_forces(z, applied, held, plant)
         m = n + 2 + n_exo
         for w in range(N_TYRE_OUTPUTS):
-            parts[m + w] = forces[w]
+            parts[i, m + w] = forces[w]
         m += N_TYRE_OUTPUTS
-        parts[m], parts[m + 1], parts[m + 2], parts[m + 3] = torque, yaw_ref[i, k], step_index[i] * dt, 1.0
-        _finish(i, parts, readout[row], a, torque, torque_rate, diverged[i], step_index[i] >= num_steps[i], constants,
-                columns, term_sources, term_weights, term_scales, observation_sources, inverse_scales, preview,
-                preview_on, step_index[i], previous_action, previous_torque, integral, reference_cost,
-                episode_cost, y, obs, reward, terminated, truncated, cost, term_cost)
+        parts[i, m], parts[i, m + 1], parts[i, m + 2], parts[i, m + 3] = torque, yaw_ref[i, k], step_index[i] * dt, 1.0
+    _episode_logic(actions, max_torque, parts, readout, (step_index, num_steps, diverged), model_of_car, logic, fleet,
+                   out[:6])
     return True
 
 

@@ -102,6 +102,24 @@ class Episode:
     """The episode as a linear discrete system (linear fidelities; None on ``nonlinear``)."""
 
 
+def nonzero_columns(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The True columns of each row of a boolean matrix (rows, columns), in order: (columns (rows, width) padded
+    with 0, count (rows,)), width the largest count."""
+    counts = mask.sum(axis=1)
+    columns = np.zeros((mask.shape[0], max(1, int(counts.max(initial=0)))), dtype=np.int64)
+    for r in range(mask.shape[0]):
+        columns[r, :counts[r]] = np.flatnonzero(mask[r])
+    return columns, counts.astype(np.int64)
+
+
+def covers(columns: np.ndarray, counts: np.ndarray, maps: np.ndarray) -> bool:
+    """True if every nonzero entry of ``maps`` (models, rows, parts) lies in its row's listed columns."""
+    outside = maps != 0.0
+    for r in range(columns.shape[0]):
+        outside[:, r, columns[r, :counts[r]]] = False
+    return not outside.any()
+
+
 class Simulator:
     """``num_cars`` cars with one fidelity, driver mode and timing; each drives its own scenario, with the
     vehicle the simulator was built with or, per car, one given at reset (``reset(..., vehicles=...)``).
@@ -181,6 +199,9 @@ class Simulator:
         for _key, (build, rows) in self._stacks.items():
             for car in cars:
                 rows[car] = build(self._models[car])
+        for key, view in list(self._kernel_views.items()):  # a readout's columns must cover the new maps' entries
+            if key[0] == "readout" and not covers(view[1], view[2], view[0][cars]):
+                del self._kernel_views[key]
         delay = max(m.delay_steps for m in models)
         if delay > self._delay_line.shape[1]:
             grown = np.zeros((self.num_cars, delay))
@@ -440,14 +461,15 @@ class Simulator:
                                       List([m.stepper.kernel_constants() for m in self._models]))
         return self._stacks["plants"][1]
 
-    def readout_map(self, names: Sequence[str]) -> np.ndarray:
+    def readout_map(self, names: Sequence[str]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The named signals as one linear map per model of the extended parts vector of a car
-        (``CarModel.readout_map``), transposed: (models, len(names), parts); what the compiled step reads
-        its signals with."""
+        (``CarModel.readout_map``), transposed: (models, len(names), parts); with the parts each signal reads
+        in any model (columns (len(names), width) and their count (len(names),), ``nonzero_columns``): most
+        signals are one state, and the compiled step reads only those entries."""
         key = ("readout", tuple(names))
         if key not in self._kernel_views:
-            self._kernel_views[key] = self._stack(
-                key, lambda m: np.ascontiguousarray(m.readout_map(key[1], self.signal_names).T))
+            maps = self._stack(key, lambda m: np.ascontiguousarray(m.readout_map(key[1], self.signal_names).T))
+            self._kernel_views[key] = (maps, *nonzero_columns(np.any(maps != 0.0, axis=0)))
         return self._kernel_views[key]
 
     def driver_buffer(self, car: int) -> np.ndarray:
