@@ -49,7 +49,10 @@ VERSION_HISTORY: dict[int, str] = {
        "(formerly sedan) with its CoG at 0.67 m; vehicle= takes presets, files and mappings. Moves every score.",
     2: "aarb-gym 0.3: the production sensors gain the front lane camera (lateral offset and heading to the lane, "
        "15 frames/s, 100 ms late): sensors='production' observes 17 entries (v1: 15) and LQG keeps the lane hands "
-       "off. Full-state envs are unchanged (their numbers are v1's); runs of v1 load and drive v2.",
+       "off. Full-state envs are unchanged (their numbers are v1's); runs of v1 load and drive v2. In aarb-gym 0.4 "
+       "the nonlinear fidelity's default integrator became the exponential one (within 1.2 % of RK4 at 0.1 ms on "
+       "every scenario's cost, as RK4 at 1 ms is within 1.4 %; integrator='rk4' gives 0.3's numbers); the linear "
+       "fidelities are unchanged.",
 }
 """What each version of the IDs is, and what it moved."""
 

@@ -15,9 +15,10 @@ def _close(compiled: np.ndarray, reference: np.ndarray, what: str) -> None:
     """Equal to 1e-10 relative, each column against its own magnitude over the episode (a signal that
     crosses zero is compared at its scale, not at the crossing)."""
     assert compiled.shape == reference.shape
-    # roundoff around an exact zero: a column that stays below 1e-5 over the episode (e.g. the pitch of a
-    # left-right symmetric event, ~1e-16 observation units) is compared at that floor
-    scale = np.maximum(np.max(np.abs(reference), axis=0, keepdims=True), 1e-5)
+    # roundoff around an exact zero: a column that stays below 1e-4 over the episode (e.g. the pitch of a
+    # left-right symmetric event, ~1e-15 observation units after hundreds of steps of sums in a different order)
+    # is compared at that floor
+    scale = np.maximum(np.max(np.abs(reference), axis=0, keepdims=True), 1e-4)
     error = np.abs(compiled - reference) / (np.abs(reference) + scale + 1e-300)
     step, column = np.unravel_index(np.argmax(error), error.shape)
     assert error.max() <= 1e-10, (f"{what}: step {step}, column {column}: {compiled[step, column]!r} vs "

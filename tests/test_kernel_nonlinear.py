@@ -1,6 +1,7 @@
 """The compiled nonlinear plant (``kernel_nonlinear``) against its numpy reference
-(``NonlinearStepper.transition`` and ``_tyre_forces_from``): one car at a time against the batched call,
-on the exogenous inputs of loaded episodes (bump, bank, corner, gust; driver in the loop and hands off),
+(``NonlinearStepper.transition`` and ``_tyre_forces_from``), by either integrator: one car at a time against
+the batched call, on the exogenous inputs of loaded episodes (bump, bank, corner, gust; driver in the loop and
+hands off),
 from random states that reach the nonlinearities (tyres past their peak, a lifted wheel, sliding rack
 friction, a saturated and a rate-limited actuator), for the preset and randomised vehicles."""
 
@@ -13,6 +14,7 @@ from mutation import shared_scope
 from aarb_env.kernel import nonlinear as kn
 from aarb_env.physics.scenarios import make_scenario
 from aarb_env.physics.simulator import Simulator
+from aarb_env.physics.steppers import INTEGRATORS
 from aarb_env.physics.vehicle import WHEELS, ActuatorParams, preset
 
 SCENARIOS = ("bump", "bank", "corner", "gust")
@@ -40,10 +42,10 @@ def preset_lanes():
     return [sim.passive_yaw_rate(c) for c in range(len(SCENARIOS))]
 
 
-def _loaded(params, driver, lanes):
+def _loaded(params, driver, lanes, integrator="exponential"):
     """A nonlinear simulator with CARS_PER_SCENARIO cars on each scenario (hands off on the given lanes)."""
     cars = CARS_PER_SCENARIO * len(SCENARIOS)
-    sim = Simulator(params, "nonlinear", driver, num_cars=cars)
+    sim = Simulator(params, "nonlinear", driver, num_cars=cars, integrator=integrator)
     scenarios = [make_scenario(SCENARIOS[c % len(SCENARIOS)], np.random.default_rng(c % len(SCENARIOS)))
                  for c in range(cars)]
     passive = [lanes[c % len(SCENARIOS)] if driver == "hands_off" else None for c in range(cars)]
@@ -133,10 +135,11 @@ def _assert_kernel_is_reference(sim, rng):
     return _reached(sim, z, torque, command, target, k)
 
 
+@pytest.mark.parametrize("integrator", INTEGRATORS)
 @pytest.mark.parametrize("driver", DRIVERS)
-def test_advance_and_tyre_forces_are_the_numpy_reference(driver, preset_lanes):
+def test_advance_and_tyre_forces_are_the_numpy_reference(driver, integrator, preset_lanes):
     rng = np.random.default_rng(13)
-    sim = _loaded(preset(), driver, preset_lanes)
+    sim = _loaded(preset(), driver, preset_lanes, integrator)
     reached = _assert_kernel_is_reference(sim, rng)
     for what, cars in reached.items():
         assert cars.any(), f"no draw reached: {what}"

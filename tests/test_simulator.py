@@ -248,4 +248,5 @@ def test_hands_off_lane_is_the_passive_path_under_the_hand_torque(fidelity):
     simulated = np.concatenate([passive.signal("yaw_rate"), run(passive, scenario, names=("yaw_rate",))[:, 0, 0]])
     turned = np.abs(simulated).sum() * sim.dt  # rad: the heading the lane turns through
     assert turned > 1e-4 and np.abs(heading).max() < 1e-3 * turned  # within the substeps' interpolation
-    np.testing.assert_allclose(sim.passive_yaw_rate(0), simulated, rtol=0, atol=1e-12 * np.abs(simulated).max())
+    # to rounding: the helper steps its cars in a batch of another size, whose matrix products round differently
+    np.testing.assert_allclose(sim.passive_yaw_rate(0), simulated, rtol=0, atol=1e-11 * np.abs(simulated).max())

@@ -12,6 +12,7 @@ from aarb_env.episode.sensors import SIGNALS as SENSOR_SIGNALS
 from aarb_env.physics.driver import DRIVER_MODES
 from aarb_env.physics.fidelities import FIDELITIES
 from aarb_env.physics.scenarios import SCENARIOS
+from aarb_env.physics.steppers import INTEGRATORS
 from aarb_env.physics.units import DEG
 from aarb_env.physics.vehicle import KINEMATIC_SETUPS, RENAMED_VEHICLES
 from aarb_env.physics.vehicle_spec import plain_spec, resolve_vehicle
@@ -91,6 +92,13 @@ class EnvConfig:
     """Put every signal and reward term into ``info`` (False: an empty info, for training throughput)."""
     backend: str = "numba"
     """The stepping core: ``numba`` (compiled, ``aarb_env.kernel.linear``) or ``numpy`` (the plain reference)."""
+    integrator: str = "exponential"
+    """How the ``nonlinear`` fidelity is integrated: ``exponential`` (exact linear part, tyres and Dahl friction
+    held to second order, 2 ms steps) or ``rk4`` (RK4 at the physics step, the reference it is validated
+    against: ``aarb_env.physics.steppers``); the linear fidelities step exactly either way."""
+    physics_step_s: float = 0.001
+    """The physics substep [s] (the control period holds a whole number of them, the nearest): the road and
+    wind inputs are held over it, RK4 steps by it."""
 
     def __post_init__(self) -> None:
         def choice(key, value, allowed):
@@ -110,6 +118,11 @@ class EnvConfig:
         choice("driver", self.driver, DRIVER_MODES)
         choice("fidelity", self.fidelity, FIDELITIES)
         choice("backend", self.backend, BACKENDS)
+        choice("integrator", self.integrator, INTEGRATORS)
+        number("physics_step_s", self.physics_step_s, 1e-5, 0.01)
+        if self.integrator != "exponential" and self.fidelity != "nonlinear":
+            raise ValueError(f"integrator={self.integrator!r} applies to fidelity='nonlinear' only "
+                             f"(fidelity={self.fidelity!r} is stepped exactly); allowed: leave it out")
         number("speed_kmh", self.speed_kmh, 20.0, 200.0)
         number("control_hz", self.control_hz, 10.0, 1000.0)
         number("sensor_noise", self.sensor_noise, 0.0, 10.0)

@@ -18,9 +18,6 @@ from aarb_env.physics.units import KMH
 from aarb_env.physics.vehicle import VehicleParams
 from aarb_env.physics.vehicle_spec import resolve_vehicle
 
-PHYSICS_STEP_S = 0.001
-"""The physics substep the control period is divided into (about) [s]."""
-
 REFERENCE_BLOCK = 8
 """Episodes drawn ahead per car when rewards are normalised by the passive car's cost (fewer for
 large fleets: about a thousand episodes are priced per batch)."""
@@ -41,10 +38,12 @@ def driver_for(config: EnvConfig) -> Driver:
 
 
 def simulator_for(config: EnvConfig, params: VehicleParams, num_cars: int, fidelity: str | None = None) -> Simulator:
-    """The simulator of the configured driver and timing (physics substeps of about 1 ms)."""
+    """The simulator of the configured driver, timing (physics substeps of about ``config.physics_step_s``) and
+    integrator."""
     dt = 1.0 / config.control_hz
     return Simulator(params, fidelity=fidelity or config.fidelity, driver=driver_for(config), control_period_s=dt,
-                     substeps=max(1, int(round(dt / PHYSICS_STEP_S))), num_cars=num_cars)
+                     substeps=max(1, int(round(dt / config.physics_step_s))), num_cars=num_cars,
+                     integrator=config.integrator)
 
 
 @dataclass(frozen=True)

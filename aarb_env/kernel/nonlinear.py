@@ -26,6 +26,8 @@ drop_stale()  # before the functions below are compiled or loaded from the cache
 
 N_TYRE_INPUTS = 12
 """Inputs of the tyres per car: slip angle [rad], camber [rad] and wheel-load change [N] of each wheel."""
+SLIP_ITERATIONS = 3
+"""Fixed-point iterations of the rack friction's slip per step (``steppers.SLIP_ITERATIONS``)."""
 N_TYRE_OUTPUTS = 8
 """Outputs of the tyres per car, the plant's tyre inputs: lateral force [N], then aligning moment [N m], of each
 wheel."""
@@ -90,6 +92,30 @@ class NonlinearConstants(NamedTuple):
     """Physics substep [s]."""
     substeps: int
     """Substeps per control period [-]."""
+    exponential: bool
+    """True: the exponential integrator (the fields below); False: RK4 at the physics substep."""
+    Phi_T: np.ndarray
+    """(n, n) exp(L h), transposed: the linear part with the tyres linearised, over a physics substep h."""
+    P1_T: np.ndarray
+    """(n, n) h phi_1(L h), transposed: the state change per residual held over the substep [s]."""
+    P2_T: np.ndarray
+    """(n, n) h phi_2(L h), transposed: the state change per residual rising linearly over the substep [s]."""
+    target_map: np.ndarray
+    """(n,) the state change over a step per driver's target angle held over it [state units per rad]."""
+    exo_map: np.ndarray
+    """(n_exo, n) the state change over a substep per road input held over it [state units per input unit]."""
+    tyre_jacobian: np.ndarray
+    """(12, 8) the tyres' forces and moments per tyre input, linearised at the static load [N or N m per input]."""
+    b_torque: np.ndarray
+    """(n,) state derivative per applied bar torque with the tyres linearised [state units/s per N m]."""
+    slip_held: np.ndarray
+    """(n,) the state change over a step per N m of friction slip held over it [state units per N m]."""
+    slip_ramp: np.ndarray
+    """(n,) the same for a slip rising linearly in time over it [state units per N m]."""
+    friction_stiffness: float
+    """sigma of the Dahl law [N m/rad]."""
+    angle_index: int
+    """Index of steering_wheel_angle [rad] in the state."""
 
 
 @njit(cache=True)
@@ -191,6 +217,136 @@ def work_length(k):
 
 
 @njit(cache=True)
+def _phi1_of_negative(x):
+    """phi_1(-x) = (1 - exp(-x)) / x for x >= 0 [-] (``steppers.phi1_of_negative``)."""
+    if x > 1e-12:
+        return -math.expm1(-x) / x
+    return 1.0 - 0.5 * x
+
+
+@njit(cache=True)
+def _sign(x):
+    """np.sign of a float."""
+    if x > 0.0:
+        return 1.0
+    if x < 0.0:
+        return -1.0
+    return 0.0 * x  # 0, or NaN for NaN
+
+
+@njit(cache=True)
+def _friction_over(friction, angle, rate, angle_end, rate_end, h, sigma, gain):
+    """(end, mean) of the rack friction torque [N m] over a step (``NonlinearStepper._friction_over``)."""
+    reverses = rate * rate_end < 0.0
+    first = h * rate / (rate - rate_end) if reverses else h
+    turn = angle + 0.5 * first * rate if reverses else angle_end
+    total = 0.0
+    for leg in range(2 if reverses else 1):
+        duration, travel = (first, turn - angle) if leg == 0 else (h - first, angle_end - turn)
+        level = _sign(travel) * (sigma / gain)
+        x = gain * abs(travel)
+        total += duration * (level - (level - friction) * _phi1_of_negative(x))
+        friction = level - (level - friction) * math.exp(-x)
+    return friction, total / h
+
+
+@njit(cache=True)
+def actuator_torque(torque, limited, lag, max_rate, h):
+    """The applied bar torque [N m] after h [s] of the lag with its rate limit, in closed form
+    (``steppers.actuator_torque``)."""
+    error = limited - torque
+    ramp_s = max(abs(error) - max_rate / lag, 0.0) / max_rate
+    ramped = torque + _sign(error) * max_rate * min(ramp_s, h)
+    return limited - (limited - ramped) * math.exp(-lag * max(h - ramp_s, 0.0))
+
+
+@njit(cache=True)
+def _advance_exponential(z, torque, command, target, exo_fine, k, work, z_out):
+    """``advance_into`` by the exponential integrator (``NonlinearStepper._exponential``, the same steps)."""
+    n, n_exo = z.shape[0], k.B_exo_T.shape[0]
+    start = work[0:n]
+    end = work[n:2 * n]
+    predicted = work[2 * n:3 * n]
+    current = work[3 * n:4 * n]
+    tyre_held = work[4 * n:4 * n + N_TYRE_INPUTS]
+    v = work[4 * n + N_TYRE_INPUTS:4 * n + 2 * N_TYRE_INPUTS]
+    forces = work[4 * n + 2 * N_TYRE_INPUTS:4 * n + 2 * N_TYRE_INPUTS + N_TYRE_OUTPUTS]
+    Phi_T, P1_T, P2_T, target_map, exo_map = k.Phi_T, k.P1_T, k.P2_T, k.target_map, k.exo_map
+    m_state, m_torque, J, B_tyre_T, b_torque = k.tyre_map_state, k.tyre_map_torque, k.tyre_jacobian, k.B_tyre_T, \
+        k.b_torque
+    static_load, cornering, camber, c2, static_law = (k.static_load_n, k.cornering_n_per_rad, k.camber_n_per_rad,
+                                                      k.c2_n, k.static_law)
+    mu, shape, curvature = k.friction, k.shape, k.curvature
+    trail, camber_trail = k.pneumatic_trail_m, k.camber_thrust_trail_m
+    m_target, m_exo, slip_held, slip_ramp = k.tyre_map_target, k.tyre_map_exo, k.slip_held, k.slip_ramp
+    angle, rate, friction = k.angle_index, k.rate_index, k.friction_index
+    sigma, gain, h = k.friction_stiffness, k.dahl_gain_per_rad, k.h_s
+    limited = _clip(command, -k.max_torque_nm, k.max_torque_nm)
+    for i in range(n):
+        current[i] = z[i]
+    for s in range(k.substeps):
+        torque_end = actuator_torque(torque, limited, k.lag_rate_per_s, k.max_rate_nm_per_s, h)
+        for i in range(N_TYRE_INPUTS):  # target * tyre_map_target + exo @ tyre_map_exo, held over the substep
+            acc = 0.0
+            for e in range(n_exo):
+                acc += exo_fine[s, e] * m_exo[e, i]
+            tyre_held[i] = target * m_target[i] + acc
+        for phase in range(2):  # the residual at the substep's start, the prediction, the residual at its end
+            src, tq, out = (current, torque, start) if phase == 0 else (predicted, torque_end, end)
+            _tyre_inputs_into(src, tq, tyre_held, m_state, m_torque, v)  # (F(v) - v @ J) @ B_tyre^T + tq b_torque
+            for w in range(4):
+                forces[w], forces[4 + w] = _wheel_force(v[w], v[4 + w], static_load[w] + v[8 + w], static_load[w],
+                                                        cornering[w], camber[w], c2[w], static_law[w], mu, shape,
+                                                        curvature, trail, camber_trail)
+            for i in range(N_TYRE_INPUTS):
+                vi = v[i]
+                for o in range(N_TYRE_OUTPUTS):
+                    forces[o] -= vi * J[i, o]
+            for r in range(n):
+                out[r] = tq * b_torque[r]
+            for o in range(N_TYRE_OUTPUTS):
+                fo = forces[o]
+                for r in range(n):
+                    out[r] += fo * B_tyre_T[o, r]
+            if phase == 1:
+                break
+            for r in range(n):  # exp(L h) z + h phi_1(L h) (start + target and road parts)
+                predicted[r] = target * target_map[r]
+            for e in range(n_exo):
+                u = exo_fine[s, e]
+                if u != 0.0:
+                    for r in range(n):
+                        predicted[r] += u * exo_map[e, r]
+            for c in range(n):
+                zc, sc = current[c], start[c]
+                for r in range(n):
+                    predicted[r] += zc * Phi_T[c, r] + sc * P1_T[c, r]
+        for c in range(n):
+            d = end[c] - start[c]
+            for r in range(n):
+                predicted[r] += d * P2_T[c, r]
+        if gain != 0.0:
+            f0, a0, w0 = current[friction], current[angle], current[rate]
+            held, ramp = 0.0, 0.0
+            for _ in range(SLIP_ITERATIONS):
+                a1 = predicted[angle] + held * slip_held[angle] + ramp * slip_ramp[angle]
+                w1 = predicted[rate] + held * slip_held[rate] + ramp * slip_ramp[rate]
+                f1, mean = _friction_over(f0, a0, w0, a1, w1, h, sigma, gain)
+                slip_end = f1 - (f0 + sigma * (a1 - a0))
+                slip_mean = mean - (f0 + sigma * h * (w0 / 3 + w1 / 6))
+                held, ramp = 2 * slip_mean - slip_end, 2 * (slip_end - slip_mean)
+            for r in range(n):
+                predicted[r] += held * slip_held[r] + ramp * slip_ramp[r]
+            predicted[friction] = _friction_over(f0, a0, w0, predicted[angle], predicted[rate], h, sigma, gain)[0]
+        for r in range(n):
+            current[r] = predicted[r]
+        torque = torque_end
+    for r in range(n):
+        z_out[r] = current[r]
+    return torque
+
+
+@njit(cache=True)
 def advance_into(z, torque, command, target, exo_fine, k, work, z_out):
     """One control period of one car into z_out (n,) (which may be z itself); returns the applied torque
     [N m] after it. Arguments as ``advance``; work is a float64 array of ``work_length(k)``.
@@ -202,6 +358,8 @@ def advance_into(z, torque, command, target, exo_fine, k, work, z_out):
     slew rate. The constants are unpacked once here and the stages' array loops written out: numba
     counts references on every access to an array in the tuple, and a call with many array arguments
     costs about as much as the loop it calls."""
+    if k.exponential:
+        return _advance_exponential(z, torque, command, target, exo_fine, k, work, z_out)
     A_T, B_torque, B_target, B_exo_T, B_tyre_T = k.A_T, k.B_torque, k.B_target, k.B_exo_T, k.B_tyre_T
     m_state, m_torque, m_target, m_exo = k.tyre_map_state, k.tyre_map_torque, k.tyre_map_target, k.tyre_map_exo
     static_load, cornering, camber, c2, static_law = (k.static_load_n, k.cornering_n_per_rad, k.camber_n_per_rad,

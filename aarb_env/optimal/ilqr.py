@@ -50,7 +50,7 @@ class EpisodeILQR:
         self.m = self.n + self.d + 2
         self.max_torque_nm = float(fleet.max_torque[car])
         self._lab = Simulator(model.params, fidelity="nonlinear", driver=model.driver, control_period_s=sim.dt,
-                              substeps=sim.substeps, num_cars=self.n + 4)
+                              substeps=sim.substeps, num_cars=self.n + 4, integrator=sim.integrator)
         self._lab.compiled_transition = fleet.config.backend == "numba"  # the env's backend steps the lab too
         self._lab.reset([fleet.scenarios[car]] * self._lab.num_cars,
                         passive_yaw_rates=[sim.passive_yaw_rate(car)] * self._lab.num_cars)

@@ -101,14 +101,16 @@ def _path_layer(params: VehicleParams, driver: Driver, state_names: tuple[str, .
 
 @lru_cache(maxsize=MODELS_KEPT)
 def car_model(params: VehicleParams, fidelity: str, driver: Driver, control_period_s: float,
-              substeps: int) -> CarModel:
-    """The car model of a vehicle and driver at a fidelity and control timing (built once, then kept)."""
+              substeps: int, integrator: str = "exponential") -> CarModel:
+    """The car model of a vehicle and driver at a fidelity and control timing (built once, then kept); the
+    nonlinear fidelity advanced by ``integrator`` (``steppers.INTEGRATORS``)."""
     spec = fidelity_spec(fidelity)
     system = assembly.vehicle_system(params, params.speed_mps, spec.full, driver,
                                      roll_moment_of_lateral_force=spec.roll_moment_of_lateral_force,
                                      linear_tyres=spec.linear_tyres)
     exo_names = assembly.exogenous_inputs(spec.full)
-    stepper = stepper_for(spec)(system, params, control_period_s, substeps, len(exo_names))
+    options = {} if spec.linear else {"integrator": integrator}
+    stepper = stepper_for(spec)(system, params, control_period_s, substeps, len(exo_names), **options)
     gain, curvature_gain = _path_layer(params, driver, tuple(system.state_labels))
     delay_steps = int(round(driver.reaction_delay_s / control_period_s)) if driver.in_loop else 0
     return CarModel(params, driver, fidelity, system, stepper, exo_names, np.hstack([system.C, system.D]), gain,

@@ -29,7 +29,7 @@ from aarb_env.physics.driver import Driver, make_driver
 from aarb_env.physics.fidelities import FIDELITIES
 from aarb_env.physics.plant import TYRE_INPUTS, UNITS
 from aarb_env.physics.scenarios import Scenario, exogenous_signals
-from aarb_env.physics.steppers import LinearTransition
+from aarb_env.physics.steppers import INTEGRATORS, LinearTransition
 from aarb_env.physics.vehicle import WHEELS, VehicleParams
 
 DIVERGENCE_BOUND = 1e6
@@ -127,9 +127,12 @@ class Simulator:
     Signals are read by name with ``signal(name)`` (shape ``(num_cars,)``, SI units, see ``units``)."""
 
     def __init__(self, params: VehicleParams, fidelity: str = "design", driver: str | Driver = "in_loop",
-                 control_period_s: float = 0.01, substeps: int = 10, num_cars: int = 1):
+                 control_period_s: float = 0.01, substeps: int = 10, num_cars: int = 1,
+                 integrator: str = "exponential"):
         if fidelity not in FIDELITIES:
             raise SimulationError(f"unknown fidelity {fidelity!r}; allowed: {list(FIDELITIES)}")
+        if integrator not in INTEGRATORS:
+            raise SimulationError(f"integrator = {integrator!r}; allowed: {list(INTEGRATORS)}")
         if not (np.isfinite(control_period_s) and 1e-4 <= control_period_s <= 0.1):
             raise SimulationError(f"control_period_s = {control_period_s!r} is out of range; allowed [0.0001, 0.1] s")
         if not (isinstance(substeps, (int, np.integer)) and 1 <= substeps <= 1000):
@@ -141,7 +144,9 @@ class Simulator:
         self.params, self.fidelity, self.driver = params, fidelity, make_driver(driver)
         self.dt, self.substeps, self.num_cars = float(control_period_s), int(substeps), int(num_cars)
         self.h = self.dt / self.substeps
-        self.nominal = car_model(params, fidelity, self.driver, self.dt, self.substeps)
+        self.integrator = integrator
+        """How the nonlinear fidelity is integrated (``steppers.INTEGRATORS``); the linear ones step exactly."""
+        self.nominal = car_model(params, fidelity, self.driver, self.dt, self.substeps, integrator)
         """The model of the vehicle the simulator was built with (every car's, unless ``reset`` gives others)."""
         self.stepper = self.nominal.stepper
         self.state_names = self.nominal.state_names
@@ -289,7 +294,8 @@ class Simulator:
                 raise SimulationError(f"vehicles must be VehicleParams, got {type(params).__name__}")
             if not isinstance(driver, Driver) or driver.mode != self.driver.mode:
                 raise SimulationError(f"drivers must be Drivers in the {self.driver.mode!r} mode, got {driver!r}")
-        return [car_model(p, self.fidelity, d, self.dt, self.substeps) for p, d in zip(vehicles, drivers)]
+        return [car_model(p, self.fidelity, d, self.dt, self.substeps, self.integrator)
+                for p, d in zip(vehicles, drivers)]
 
     def passive_yaw_rate(self, car: int) -> np.ndarray | None:
         """The yaw rate [rad/s] per control step of the passive path that defines the car's hands-off lane
@@ -330,7 +336,8 @@ class Simulator:
         """Yaw rate [rad/s] per control step of the passive car hands off, for each (model, hand-torque
         profile, steps)."""
         models = [m for m, _, _ in paths]
-        helper = Simulator(self.params, self.fidelity, self.driver, self.dt, self.substeps, num_cars=len(paths))
+        helper = Simulator(self.params, self.fidelity, self.driver, self.dt, self.substeps, num_cars=len(paths),
+                           integrator=self.integrator)
         helper._lanes_from_passive_path = False  # its lane is irrelevant: hands off, nothing steers by it
         helper._set_models(list(range(len(paths))), models)
         helper.reset([Scenario("passive", hand_torque=t, duration_s=n * self.dt) for _, t, n in paths])
