@@ -77,7 +77,7 @@ def _scalar_info(info: dict | None, car: int = 0) -> dict:
             return {k: float(v[car]) for k, v in value.items()}
         return float(value[car])
 
-    return {key: one(value) for key, value in info.items()}
+    return LazySignals(lambda: {key: one(value) for key, value in info.items()})
 
 
 class AARBEnv(FleetViews, gym.Env):

@@ -82,4 +82,4 @@ class AARBVectorEnv(FleetViews, VectorEnv):
             reward[restart] = 0.0
             terminated[restart] = truncated[restart] = False
         self._autoreset = terminated | truncated
-        return noisy.astype(np.float32), reward, terminated, truncated, info or {}
+        return noisy.astype(np.float32), reward, terminated, truncated, {} if info is None else info

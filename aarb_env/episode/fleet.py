@@ -95,6 +95,11 @@ class Fleet:
         self.observation.load_preview(cars, scenarios, speeds, tracks, self.sim.capacity)
         self.observation.start_sensors(cars, np.array(speeds), np.array(tracks))
 
+    @property
+    def signals_read(self) -> tuple[str, ...]:
+        """The signals the episode logic reads each step (reward, termination, observation), in its order."""
+        return self._read
+
     def vehicle(self, car: int) -> VehicleParams:
         """The car's vehicle this episode (``params`` unless the fleet is randomised)."""
         return self.sim.vehicle(car)
@@ -137,7 +142,8 @@ class Fleet:
         reward, cost, target = np.empty(n), np.empty(n), np.empty(n)
         terminated, truncated = np.empty(n, dtype=bool), np.empty(n, dtype=bool)
         term_cost = np.empty((n, len(self.cost.names)))
-        out = (obs, reward, terminated, truncated, cost, term_cost, target)
+        parts = np.empty((n, readout[0].shape[2]))
+        out = (obs, reward, terminated, truncated, cost, term_cost, target, parts)
         if sim.stepper.linear:
             stepped = kernel.step_linear(action, self.max_torque, sim.kernel_arrays(), sim.kernel_model(),
                                          readout, logic, fleet, out)
@@ -148,25 +154,32 @@ class Fleet:
             self.check_actions(action)  # raises, naming the bad value
         if not info:
             return obs, reward, terminated, truncated, None
-        return obs, reward, terminated, truncated, self._info(cost, term_cost, terminated, sim.moment(target=target))
+        if self.episodes.randomized:  # a car's map changes at its reset, maybe before the info is read: keep the moment
+            moment = sim.moment(target=target)
+            snapshot = lambda: sim.signals_at(moment, sim.signal_names)
+        else:  # the fleet's one map, applied to the parts vectors the step wrote
+            snapshot = lambda: parts @ sim.readout_map(sim.signal_names)[0][0].T
+        return obs, reward, terminated, truncated, self._info(cost, term_cost, terminated, snapshot)
 
-    def _info(self, cost, term_cost, terminated, moment) -> dict:
-        """The step's info arrays; ``signals`` is computed at its first read (``LazySignals``)."""
-        sim, integral = self.sim, self.yaw_rate_error_integral.copy()
+    def _info(self, cost, term_cost, terminated, snapshot) -> LazySignals:
+        """The step's info arrays, computed at the first read of the info (``LazySignals``), ``signals`` at the
+        first read of its own; ``snapshot()`` gives every signal of the step, (N, len(signal_names))."""
+        sim, names, penalty = self.sim, self.cost.names, self.termination_penalty
+        integral, reference = self.yaw_rate_error_integral.copy(), self.reference_cost.copy()
 
         def signals() -> dict:
-            values = dict(zip(sim.signal_names, sim.signals_at(moment, sim.signal_names).T))
+            values = dict(zip(sim.signal_names, snapshot().T))
             values["yaw_rate_error"] = values["yaw_rate"] - values["yaw_rate_ref"]
             values["yaw_rate_error_integral"] = integral
             return values
 
-        term_rewards = -term_cost / self.reference_cost[:, None]
-        return {
-            "rewards": {name: term_rewards[:, i] for i, name in enumerate(self.cost.names)},
-            "signals": LazySignals(signals),
-            "cost": cost, "reference_cost": self.reference_cost.copy(),
-            "termination_penalty": np.where(terminated, self.termination_penalty / self.reference_cost, 0.0),
-        }
+        def fill() -> dict:
+            term_rewards = -term_cost / reference[:, None]
+            return {"rewards": {name: term_rewards[:, i] for i, name in enumerate(names)},
+                    "signals": LazySignals(signals), "cost": cost, "reference_cost": reference,
+                    "termination_penalty": np.where(terminated, penalty / reference, 0.0)}
+
+        return LazySignals(fill)
 
     def _reference_step(self, actions, info: bool):
         """The numpy reference of a step (the compiled one does the same arithmetic)."""

@@ -1,4 +1,5 @@
-"""``info["signals"]`` computed at its first read: a training step that never reads it pays for nothing."""
+"""An env's ``info`` and its ``signals`` computed at their first read: a training step that never reads them pays
+for nothing."""
 
 from __future__ import annotations
 
@@ -6,8 +7,8 @@ from collections.abc import Callable
 
 
 class LazySignals(dict):
-    """A dict of signals by name that is filled by ``compute()`` the first time anything is read from it
-    (then it is a plain dict). Pickling and copying fill it first."""
+    """A dict (of signals by name, or an env's whole info) that is filled by ``compute()`` the first time anything
+    is read from it (then it is a plain dict). Pickling and copying fill it first."""
 
     def __init__(self, compute: Callable[[], dict]):
         super().__init__()

@@ -165,12 +165,13 @@ def step_linear(actions, max_torque, simulator, model, readout, logic, fleet, ou
     (``Simulator.readout_map``); ``logic``: (constants, columns, term_sources, term_weights, term_scales,
     observation_sources, inverse_scales, preview, preview_on); ``fleet``: (previous_action,
     previous_torque, yaw_rate_error_integral, reference_cost, episode_cost); ``out``: (obs, reward,
-    terminated, truncated, cost, term_cost, target). The actions are clipped to [-1, 1]; False (and nothing
-    stepped) if one is not finite."""
+    terminated, truncated, cost, term_cost, target, parts): each car's extended parts vector after the
+    period goes to parts (N, parts), what its signals are read from. The actions are clipped to [-1, 1];
+    False (and nothing stepped) if one is not finite."""
     state, roll_torque, command, step_index, num_steps, diverged, delay_line, forcing, exo, yaw_ref, curvature = \
         simulator
     Phis, Gammas, driver_gains, curvature_gains, delays, in_loop, model_of_car = model
-    target_out = out[6]
+    target_out, parts = out[6], out[7]
     for i in range(actions.shape[0]):
         if not np.isfinite(actions[i]):
             return False  # nothing stepped: the caller names the bad action
@@ -178,7 +179,6 @@ def step_linear(actions, max_torque, simulator, model, readout, logic, fleet, ou
     n_exo = exo.shape[2]
     capacity = exo.shape[1]
     dt, bound = logic[0][0], logic[0][6]
-    parts = np.empty((num_cars, readout[0].shape[2]))
     z_next = np.empty(n)
     for i in range(num_cars):
         row = model_of_car[i]
@@ -228,12 +228,11 @@ def step_nonlinear(actions, max_torque, simulator, model, plants, readout, logic
     state, roll_torque, command, step_index, num_steps, diverged, delay_line, exo_fine, exo, yaw_ref, curvature = \
         simulator
     driver_gains, curvature_gains, delays, in_loop, model_of_car = model
-    target_out = out[6]
+    target_out, parts = out[6], out[7]
     num_cars, n = state.shape
     n_exo = exo.shape[2]
     capacity = exo.shape[1]
     dt, bound = logic[0][0], logic[0][6]
-    parts = np.empty((num_cars, readout[0].shape[2]))
     held = np.zeros(12)
     work = np.empty(work_length(plants[0]))
     for i in range(num_cars):
