@@ -31,6 +31,11 @@ single-core. The machine's load average is printed at start and end: a busy mach
 from __future__ import annotations
 
 import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -39,6 +44,7 @@ import bench_common  # noqa: F401  (first: one thread for every pool, before num
 
 # isort: split
 import gymnasium as gym
+import machine_limit
 import numpy as np
 from bench_common import finish, header, load_average, median, single_thread
 
@@ -321,6 +327,69 @@ def run_randomised(repeats: int, quick: bool, n: int) -> list[dict]:
 
 # ----------------------------------------------------------------------------------------------- main
 
+TARGETS = (
+    ("scalar design / CartPole-v1 (default info)", "<= 1.5"),
+    ("scalar design / CartPole-v1, info_signals=False", ""),
+    ("info cost: scalar design, info on / off", "<= 1.2"),
+    ("scalar nonlinear / CartPole-v1", "<= 2.5"),
+    ("vector N = 1024 design / CartPoleVectorEnv", ">= 0.6"),
+    ("vector N = 1024 nonlinear / CartPoleVectorEnv", ">= 0.1"),
+    ("randomised / unrandomised, hands off (lowest)", ">= 0.9"),
+)
+"""The summary's measures (``summary``) and the targets they are held to."""
+
+
+def summary(result: dict) -> dict:
+    """The headline ratios of a run (None where its part was not run)."""
+    scalar = {row["env"]: row["ratio_to_cartpole"] for row in result.get("scalar", [])}
+    vector = {(row["num_envs"], row["env"]): row["ratio_to_cartpole_vector"] for row in result.get("vector", [])}
+    hands_off = [row["ratio"] for row in result.get("randomised", []) if row["driver"] == "hands_off"]
+    design, design_off = scalar.get(f"{ENV_ID} design"), scalar.get(f"{ENV_ID} design, info_signals=False")
+    values = (design, design_off, design / design_off if design and design_off else None,
+              scalar.get(f"{ENV_ID} nonlinear"), vector.get((INFO_SIZE, "AARB native design")),
+              vector.get((INFO_SIZE, "AARB native nonlinear")), min(hands_off) if hands_off else None)
+    return {label: value for (label, _), value in zip(TARGETS, values)}
+
+
+def limit_fractions(result: dict, limits, works: dict) -> dict:
+    """The fraction of the machine's limit (``machine_limit``) each fidelity's native vector env reaches at
+    N = 1024: limit time per car-step / measured time per car-step."""
+    fractions = {}
+    for row in result.get("vector", []):
+        fidelity = row["env"].removeprefix("AARB native ")
+        if row["num_envs"] == INFO_SIZE and fidelity in works:
+            fractions[fidelity] = works[fidelity].limit_ns(limits) / (1e9 / row["env_steps_per_s"])
+    return fractions
+
+
+def print_side_by_side(baseline: dict | None, now: dict, baseline_label: str) -> None:
+    """The summary table: each measure's ratio in the baseline's run and this one, with its target."""
+    print()
+    print(f"summary (ratios of this sitting{'; baseline: ' + baseline_label if baseline else ''})")
+    print(f"{'measure':48} {'baseline':>9} {'now':>9} {'target':>8}")
+    rows = [(label, baseline["summary"].get(label) if baseline else None, now["summary"].get(label), target)
+            for label, target in TARGETS]
+    for fidelity, fraction in now.get("limit_fraction", {}).items():
+        old = baseline.get("limit_fraction", {}).get(fidelity) if baseline else None
+        rows.append((f"vector N = 1024 {fidelity}: fraction of the limit", old, fraction, ""))
+    cell = lambda v: f"{v:9.3f}" if v is not None else f"{'-':>9}"
+    for label, old, value, target in rows:
+        print(f"{label:48} {cell(old)} {cell(value)} {target:>8}")
+
+
+def run_baseline(path: str, argv: list[str]) -> dict:
+    """This benchmark, run with the package of another checkout first on the path (its output shown as it
+    goes); its numbers (the limit fractions use this run's counts of a car-step's work and machine limits)."""
+    with tempfile.TemporaryDirectory() as folder:
+        out = os.path.join(folder, "baseline.json")
+        env = dict(os.environ, PYTHONPATH=os.pathsep.join([os.path.abspath(path), os.environ.get("PYTHONPATH", "")]))
+        print(f"--- baseline: {path} ---", flush=True)
+        subprocess.run([sys.executable, __file__, *argv, "--json", out, "--no-limit"], env=env, check=True)
+        print("--- end of baseline; now: this checkout ---", flush=True)
+        with open(out) as handle:
+            return json.load(handle)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--quick", action="store_true", help="a smoke run: fewer steps and repeats, N = 64 and 1024")
@@ -328,12 +397,24 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, help="repeats per measurement (default 5, quick 2)")
     parser.add_argument("--sizes", help="comma-separated N of the vector envs (default 64,256,1024,4096)")
     parser.add_argument("--json", metavar="PATH", help="also write the numbers to PATH (atomically)")
+    parser.add_argument("--baseline", metavar="CHECKOUT",
+                        help="first run this benchmark on the package of another checkout (e.g. a git worktree of "
+                             "the previous release) and print both runs' figures side by side")
+    parser.add_argument("--no-limit", action="store_true", help=argparse.SUPPRESS)  # a baseline's run
     args = parser.parse_args()
     repeats = args.repeats or (2 if args.quick else 5)
     if repeats < 1:
         parser.error("--repeats must be >= 1")
     sizes = [int(s) for s in args.sizes.split(",")] if args.sizes else ([64, 1024] if args.quick else list(SIZES))
     started = time.perf_counter()
+    baseline = None
+    if args.baseline:
+        if not os.path.isdir(os.path.join(args.baseline, "aarb_env")):
+            parser.error(f"--baseline {args.baseline!r} is not a checkout of this project (no aarb_env folder)")
+        argv = [a for a in sys.argv[1:] if a not in ("--baseline", args.baseline) and not a.startswith("--baseline=")]
+        if args.json:
+            argv = [a for a in argv if a not in ("--json", args.json) and not a.startswith("--json=")]
+        baseline = run_baseline(args.baseline, argv)
     with single_thread():
         result = {"benchmark": "env_speed", "args": vars(args), "repeats": repeats}
         load = load_average()  # before anything runs
@@ -346,6 +427,23 @@ def main() -> None:
             result["vector"] = run_vector(repeats, args.quick, sizes)
         if args.only in (None, "randomised"):
             result["randomised"] = run_randomised(repeats, args.quick, RANDOMISED_SIZE)
+        result["summary"] = summary(result)
+        if not args.no_limit:
+            limits = machine_limit.measure()
+            print()
+            print(limits.text())
+            works = {f: machine_limit.work_per_car_step(f) for f in FIDELITIES}
+            result["limits"] = vars(limits)
+            result["work_per_car_step"] = {f: vars(w) for f, w in works.items()}
+            result["limit_fraction"] = limit_fractions(result, limits, works)
+            if baseline is not None:
+                old_works = dict(works, nonlinear=machine_limit.work_per_car_step("nonlinear", "rk4"))
+                baseline["limit_fraction"] = limit_fractions(baseline, limits, old_works)
+            for fidelity, work in works.items():
+                print(f"  {fidelity:10} {work.flops:8.0f} flop, {work.calls:4.0f} transcendental calls, "
+                      f"{work.bytes:5.0f} bytes per car-step: limit {work.limit_ns(limits):7.1f} ns")
+            print_side_by_side(baseline, result, args.baseline)
+            result["baseline"] = baseline
     finish(result, started, args.json)
 
 
