@@ -12,7 +12,7 @@ Rooms, from the bottom up: ``kernel`` (the compiled step), ``physics`` (vehicle 
 from aarb_env.faces import lazy_exports
 from aarb_env.registration import ENV_IDS, register_envs
 
-__version__ = "0.3.0"
+__version__ = "0.4.0"
 
 register_envs()
 
