@@ -4,7 +4,8 @@ the arithmetic in the order the numpy code writes it (its matrix products sum in
 sin(2 atan x) is evaluated as 2x / (1 + x^2)), so that the two agree to ~1e-12.
 
 Over one control period: the command clipped to the actuator's peak torque, the first-order lag with its
-rate limit, fixed-step RK4 at the physics substep over the plant, the magic-formula tyres (thesis eq. 2.2)
+rate limit, the exponential integrator or fixed-step RK4 at the physics substep over the plant
+(``NonlinearConstants.exponential``; ``steppers`` describes both), the magic-formula tyres (thesis eq. 2.2)
 with the load-dependent cornering stiffness of Bakker, Pacejka and Lidner (1989, SAE 890087) and the brush
 model's pneumatic trail (``tyres``), and the
 full Dahl law of the rack friction (Dahl 1968). The numpy stepper stays the reference; these functions
@@ -211,6 +212,15 @@ def _clip(x, low, high):
 
 
 @njit(cache=True)
+def _work_views(work, n):
+    """The parts of ``advance_into``'s work array: four vectors of the n states, the tyre inputs' held part, the
+    tyre inputs (12 each) and the tyres' forces and moments (8)."""
+    tyres = 4 * n + N_TYRE_INPUTS
+    return (work[0:n], work[n:2 * n], work[2 * n:3 * n], work[3 * n:4 * n], work[4 * n:tyres],
+            work[tyres:tyres + N_TYRE_INPUTS], work[tyres + N_TYRE_INPUTS:tyres + N_TYRE_INPUTS + N_TYRE_OUTPUTS])
+
+
+@njit(cache=True)
 def work_length(k):
     """Length of the work array ``advance_into`` needs [-]."""
     return 4 * k.A_T.shape[0] + 2 * N_TYRE_INPUTS + N_TYRE_OUTPUTS
@@ -264,13 +274,7 @@ def actuator_torque(torque, limited, lag, max_rate, h):
 def _advance_exponential(z, torque, command, target, exo_fine, k, work, z_out):
     """``advance_into`` by the exponential integrator (``NonlinearStepper._exponential``, the same steps)."""
     n, n_exo = z.shape[0], k.B_exo_T.shape[0]
-    start = work[0:n]
-    end = work[n:2 * n]
-    predicted = work[2 * n:3 * n]
-    current = work[3 * n:4 * n]
-    tyre_held = work[4 * n:4 * n + N_TYRE_INPUTS]
-    v = work[4 * n + N_TYRE_INPUTS:4 * n + 2 * N_TYRE_INPUTS]
-    forces = work[4 * n + 2 * N_TYRE_INPUTS:4 * n + 2 * N_TYRE_INPUTS + N_TYRE_OUTPUTS]
+    start, end, predicted, current, tyre_held, v, forces = _work_views(work, n)
     Phi_T, P1_T, P2_T, target_map, exo_map = k.Phi_T, k.P1_T, k.P2_T, k.target_map, k.exo_map
     m_state, m_torque, J, B_tyre_T, b_torque = k.tyre_map_state, k.tyre_map_torque, k.tyre_jacobian, k.B_tyre_T, \
         k.b_torque
@@ -369,13 +373,7 @@ def advance_into(z, torque, command, target, exo_fine, k, work, z_out):
     lag, max_rate, dahl_gain = k.lag_rate_per_s, k.max_rate_nm_per_s, k.dahl_gain_per_rad
     rate_index, friction_index = k.rate_index, k.friction_index
     n, n_exo = z.shape[0], B_exo_T.shape[0]
-    held = work[0:n]
-    z_stage = work[n:2 * n]
-    z_dot = work[2 * n:3 * n]
-    total = work[3 * n:4 * n]
-    tyre_held = work[4 * n:4 * n + N_TYRE_INPUTS]
-    v = work[4 * n + N_TYRE_INPUTS:4 * n + 2 * N_TYRE_INPUTS]
-    forces = work[4 * n + 2 * N_TYRE_INPUTS:4 * n + 2 * N_TYRE_INPUTS + N_TYRE_OUTPUTS]
+    held, z_stage, z_dot, total, tyre_held, v, forces = _work_views(work, n)
     for i in range(n):
         z_out[i] = z[i]
     limited = _clip(command, -k.max_torque_nm, k.max_torque_nm)
