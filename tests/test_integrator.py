@@ -99,7 +99,7 @@ def test_the_exponential_integrator_stays_stable_where_rk4_at_1_ms_diverges():
         with np.errstate(all="ignore"):
             sim.step(np.zeros(1))
             friction = float(sim.signal("steering_friction_torque")[0])
-            for _ in range(99):
+            for _ in range(4 if name == "reference" else 99):  # the reference for its friction only
                 sim.step(np.zeros(1))
         results[name] = (friction, bool(np.isfinite(sim.state).all() and not sim.diverged[0]))
     assert results["rk4"][1] is False

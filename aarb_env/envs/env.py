@@ -43,6 +43,8 @@ Versions (``aarb_env.registration.VERSION_HISTORY``; a former version's ID raise
     v2  aarb-gym 0.3: the production sensors gain the front lane camera (lateral offset and heading to the lane,
         15 frames/s, 100 ms late): ``sensors="production"`` observes 17 entries (v1: 15) and LQG keeps the lane
         hands off. Full-state envs are unchanged (their numbers are v1's); runs of v1 load and drive v2.
+        aarb-gym 0.4: ``nonlinear`` is integrated by the exponential integrator (``integrator="rk4"`` gives 0.3's
+        numbers); the linear fidelities are unchanged.
 """
 
 from __future__ import annotations

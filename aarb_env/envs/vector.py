@@ -8,7 +8,8 @@ s + i, or give a list), and its own scenario episode, so that car i gives the sa
 vectorization_mode="vector_entry_point")`` builds it.
 
 Versions: those of ``AARBEnv`` (``aarb_env.envs.env``; ``aarb_env.registration.VERSION_HISTORY``): v0 aarb-gym 0.1,
-v1 aarb-gym 0.2 (physics, second pass; every score moved), v2 aarb-gym 0.3 (the production sensors' lane camera).
+v1 aarb-gym 0.2 (physics, second pass; every score moved), v2 aarb-gym 0.3 (the production sensors' lane camera;
+in aarb-gym 0.4 the nonlinear fidelity's exponential integrator).
 """
 
 from __future__ import annotations
