@@ -14,11 +14,13 @@ from aarb_env.physics.vehicle import preset
 
 
 def run(sim: Simulator, scenario: Scenario, torque_nm=0.0, names=("lateral_deviation",)):
-    """Drive one episode with a constant bar torque; the named signals over time, shape (steps, cars, k)."""
+    """Drive one episode with a constant bar torque (one for every car, or one per car); the named signals over
+    time, shape (steps, cars, k)."""
     sim.reset(scenario)
+    torque = np.broadcast_to(np.asarray(torque_nm, dtype=float), (sim.num_cars,)).copy()
     log = []
     while not sim.time_up.all():
-        sim.step(np.full(sim.num_cars, float(torque_nm)))
+        sim.step(torque)
         log.append(sim.signals(names))
     return np.array(log)
 
@@ -43,13 +45,14 @@ def test_hands_off_roll_torque_yaws_setup1_with_it_and_setup2_far_less():
     fidelities with the friction's describing function, 5-6 deg on the nonlinear one, whose rack slides)."""
     straight = Scenario("straight", duration_s=4.0)
     names = ("yaw_rate", "front_steer_angle", "steering_wheel_angle")
+    torques = (2000.0, -2000.0)
     for fidelity in FIDELITIES:
         final = {}
-        for setup in ("setup1", "setup2"):
-            for torque in (2000.0, -2000.0):
-                log = run(Simulator(preset(setup=setup), fidelity=fidelity, driver="hands_off"), straight, torque,
-                          names=names)
-                final[setup, torque] = log[-1, 0]
+        for setup in ("setup1", "setup2"):  # one car per torque (a fleet's cars are its scalar runs)
+            log = run(Simulator(preset(setup=setup), fidelity=fidelity, driver="hands_off", num_cars=len(torques)),
+                      straight, torques, names=names)
+            for car, torque in enumerate(torques):
+                final[setup, torque] = log[-1, car]
         for torque in (2000.0, -2000.0):
             yaw_1, steer_1, wheel_1 = final["setup1", torque]
             yaw_2, steer_2, wheel_2 = final["setup2", torque]
@@ -241,11 +244,12 @@ def test_hands_off_lane_is_the_passive_path_under_the_hand_torque(fidelity):
     cached 1 N m path, scaled, equals a simulation of the torque itself."""
     from aarb_env.physics.scenarios import HandTorque
     scenario = Scenario("corner", hand_torque=HandTorque(torque_nm=-0.7), duration_s=6.0)
-    sim = Simulator(preset(), fidelity=fidelity, driver="hands_off")
-    heading = run(sim, scenario, names=("heading",))[:, 0, 0]
-    passive = Simulator(preset(), fidelity=fidelity, driver="hands_off")  # hands off, nothing steers by the lane
-    passive.reset(scenario)
-    simulated = np.concatenate([passive.signal("yaw_rate"), run(passive, scenario, names=("yaw_rate",))[:, 0, 0]])
+    sim = Simulator(preset(), fidelity=fidelity, driver="hands_off")  # hands off, nothing steers by the lane
+    sim.reset(scenario)
+    start = sim.signal("yaw_rate")
+    log = run(sim, scenario, names=("heading", "yaw_rate"))  # the passive car itself: one episode gives both
+    heading = log[:, 0, 0]
+    simulated = np.concatenate([start, log[:, 0, 1]])
     turned = np.abs(simulated).sum() * sim.dt  # rad: the heading the lane turns through
     assert turned > 1e-4 and np.abs(heading).max() < 1e-3 * turned  # within the substeps' interpolation
     np.testing.assert_allclose(sim.passive_yaw_rate(0), simulated, rtol=0, atol=1e-12 * np.abs(simulated).max())
