@@ -88,8 +88,11 @@ def test_the_lane_camera_keeps_the_hands_off_lqg_in_its_lane():
     reads the lane from the production camera (15 frames/s, 100 ms late, with its noise and offsets) and keeps
     the car within 0.2 m of the centre on every seed."""
     for scenario in ("bank", "corner"):
-        env = gym.make("AARB/Bump-v2", scenario=scenario, driver="hands_off", sensors="production")
-        lqg = [run_episode(env, baselines.make("lqg", env), seed=s) for s in range(3)]
+        kwargs = dict(scenario=scenario, driver="hands_off", sensors="production")
+        # the three seeds as one fleet, car i driving seed i's episode (test_a_batch_drives_as_the_scalar_env)
+        venv = gym.make_vec("AARB/Bump-v2", num_envs=3, vectorization_mode="vector_entry_point", **kwargs)
+        lqg = run_episodes(venv, baselines.make("lqg", venv), seeds=[0, 1, 2])
+        env = gym.make("AARB/Bump-v2", **kwargs)
         passive = run_episode(env, baselines.make("passive", env), seed=0)
         assert all(k["terminated"] == 0 and k["peak_lateral_deviation_m"] < 0.2 for k in lqg), (scenario, lqg)
         assert passive["penalised_cost"] > 30 * max(k["penalised_cost"] for k in lqg), (scenario, passive, lqg)
