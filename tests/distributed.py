@@ -12,12 +12,15 @@ import pytest
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
 
+# The tiny trainings evaluate at their first step and at their last only (eval.every_steps = the budget): these
+# tests check how workers share a study or a benchmark, and no evaluation in between takes part in that. The
+# checkpoints every 512 steps stay: the kill tests wait for the first one to kill a worker mid-trial.
 TINY_CONFIG = """\
 base: ppo_mixed_in_loop
 total_timesteps: {steps}
 num_envs: 8
 algo: {{n_steps: 64, batch_size: 256, n_epochs: 2}}
-eval: {{every_steps: 512, scenarios: [bump], validation_episodes: 4, baselines: [passive], figure_scenario: bump}}
+eval: {{every_steps: {steps}, scenarios: [bump], validation_episodes: 4, baselines: [passive], figure_scenario: bump}}
 checkpoint_every_steps: 512
 """
 
@@ -37,7 +40,7 @@ suite: {{scenarios: [bump, bank], heldout: 0, setups: [setup1], drivers: [hands_
          policies: [passive, lqr]}}
 agents:
   - {{label: ppo, config: {config}, total_timesteps: 1024, setups: [setup1],
-     set: {{num_envs: 8, algo.n_steps: 64, algo.batch_size: 256, algo.n_epochs: 2, eval.every_steps: 512,
+     set: {{num_envs: 8, algo.n_steps: 64, algo.batch_size: 256, algo.n_epochs: 2, eval.every_steps: 1024,
            eval.scenarios: [bump], eval.baselines: [passive], eval.figure_scenario: bump,
            checkpoint_every_steps: 512}}}}
 workers: 2
