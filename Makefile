@@ -31,18 +31,20 @@ docs: $(STAMP)
 docs-serve: $(STAMP)
 	$(DOCS_ENV) $(BIN)/mkdocs serve
 
-# Every test but the long end-to-end runs (CI runs this; about 10 minutes on 2 cores).
+# Every test but the long end-to-end runs: about 4.5 minutes on 2 cores, 7 with the PostgreSQL tests (CI runs them,
+# .ci/run starting the server; without one they skip). CI as a whole, from a fresh clone's set-up to the tests'
+# summary with the wheel check beside them, about 9 minutes.
 test: $(STAMP)
 	$(BIN)/python -m pytest -m "not long" --cov=aarb_env --cov=baselines --cov=agents --cov-branch --cov-report=
 	@$(BIN)/python tools/coverage_line.py
 
-# The long end-to-end runs (marker `long` in pyproject.toml; about 10 minutes): the quick benchmark, sweep workers,
+# The long end-to-end runs (marker `long` in pyproject.toml; about 13 minutes): the quick benchmark, sweep workers,
 # trainings killed, interrupted or resumed, DAgger, rl-zoo3, the compiled nonlinear floor, the stress sweep,
 # validation and tuning runs.
 test-long: $(STAMP)
 	$(BIN)/python -m pytest -m long
 
-# The unit tier (about two minutes): everything not marked slow or integration (markers in pyproject.toml).
+# The unit tier (under two minutes): everything not marked slow or integration (markers in pyproject.toml).
 test-fast: $(STAMP)
 	$(BIN)/python -m pytest -m "not slow and not integration"
 
