@@ -14,7 +14,8 @@ stability at high steering rates.
    turning at omega_0 (2 to 50 rad/s), at the randomisation's rack friction extremes (1 and 3 N m): whether each
    integrator keeps the state finite over 1 s, and the friction torque after 0.05 s against the reference's.
 
-Slow (the reference takes 100 RK4 substeps per control step in numpy): about 10 minutes on one core.
+Slow (the reference takes 100 RK4 substeps per control step in numpy): about 20 minutes on one core (1235 s on
+the development machine, load about 2).
 """
 
 from __future__ import annotations
