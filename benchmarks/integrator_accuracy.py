@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import time
+from dataclasses import replace
 
 import bench_common  # noqa: F401  (first: one thread for every pool, before numpy loads)
 
@@ -87,8 +88,6 @@ def accuracy(scenarios: list[str]) -> list[dict]:
 
 def spin(integrator: str, physics_step_s: float, friction_nm: float, rate: float) -> tuple[bool, float]:
     """(finite after 1 s, friction torque after 0.05 s [N m]) of a hands-off car whose wheel starts at ``rate``."""
-    from dataclasses import replace
-
     base = preset("large_suv", "setup1")
     params = replace(base, steering=replace(base.steering, friction_torque_nm=friction_nm))
     sim = Simulator(params, "nonlinear", "hands_off", 0.01, int(round(0.01 / physics_step_s)),

@@ -116,6 +116,7 @@ def work_per_car_step(fidelity: str, integrator: str = "exponential", env_id: st
     import gymnasium as gym
 
     import aarb_env  # noqa: F401  (registers the env IDs)
+    from aarb_env.kernel.nonlinear import SLIP_ITERATIONS  # here: a baseline checkout's env_speed run lacks it
 
     env = gym.make(env_id, fidelity=fidelity, info_signals=False,
                    **({"integrator": integrator} if fidelity == "nonlinear" else {}))
@@ -144,10 +145,6 @@ def work_per_car_step(fidelity: str, integrator: str = "exponential", env_id: st
     flops += tyres + logic + 2 * n  # the tyre forces the readout needs, the episode logic, the driver
     calls += 4 * WHEEL_CALLS
     return Work(flops, calls, per_car + 8 * substeps * n_exo)
-
-
-SLIP_ITERATIONS = 3
-"""The rack friction's fixed-point iterations per substep (``aarb_env.kernel.nonlinear.SLIP_ITERATIONS``)."""
 
 
 if __name__ == "__main__":

@@ -8,6 +8,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
+from scipy.linalg import expm
 
 from aarb_env.episode.config import make_config
 from aarb_env.physics.scenarios import make_scenario
@@ -21,19 +22,13 @@ def test_phi_functions_are_the_integrals_of_the_matrix_exponential():
     L, h = rng.normal(size=(4, 4)), 0.3
     Phi, P1, P2 = phi_functions(L, h)
     s = np.linspace(0.0, h, 4001)
-    expm = np.array([scipy_expm(L * t) for t in s])
-    np.testing.assert_allclose(Phi, scipy_expm(L * h), rtol=1e-12)
-    np.testing.assert_allclose(P1, np.trapezoid(expm, s, axis=0), rtol=1e-6)  # int_0^h e^{L s} ds
-    np.testing.assert_allclose(P2, np.trapezoid(expm[::-1] * (s / h)[:, None, None], s, axis=0), rtol=1e-6)
+    exps = np.array([expm(L * t) for t in s])
+    np.testing.assert_allclose(Phi, expm(L * h), rtol=1e-12)
+    np.testing.assert_allclose(P1, np.trapezoid(exps, s, axis=0), rtol=1e-6)  # int_0^h e^{L s} ds
+    np.testing.assert_allclose(P2, np.trapezoid(exps[::-1] * (s / h)[:, None, None], s, axis=0), rtol=1e-6)
     assert phi1_of_negative(0.0) == 1.0
     np.testing.assert_allclose(phi1_of_negative(np.array([1e-13, 1e-3, 1.0, 50.0])),
                                [1.0, (1 - np.exp(-1e-3)) / 1e-3, 1 - np.exp(-1.0), 1 / 50.0], rtol=1e-12)
-
-
-def scipy_expm(M):
-    import scipy.linalg
-
-    return scipy.linalg.expm(M)
 
 
 @pytest.mark.parametrize("torque, limited", [(0.0, 2000.0), (1500.0, -2000.0), (100.0, 120.0), (-50.0, -50.0)])
