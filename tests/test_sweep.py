@@ -81,7 +81,7 @@ def test_the_pooled_score_is_the_iqm_of_every_seed_and_episode_with_an_interval(
 def test_storage_errors_name_the_storage(tmp_path):
     with pytest.raises(ConfigError, match=r"unknown storage; allowed: a postgresql://"):
         studies.open_storage("redis://localhost/0")
-    with pytest.raises(ConfigError, match=r"postgresql\+psycopg://u:\*\*\*@127.0.0.1:1/x: cannot open the storage"):
+    with pytest.raises(ConfigError, match=r"--storage postgresql://u:\*\*\*@127.0.0.1:1/x: cannot open the storage"):
         studies.open_storage("postgresql://u:secret@127.0.0.1:1/x")
 
 

@@ -115,8 +115,7 @@ class AARBEnv(FleetViews, gym.Env):
     def step(self, action):
         if self.fleet.scenarios[0] is None:
             raise RuntimeError("call reset() before step()")
-        obs, reward, terminated, truncated, info = self.fleet.step(np.asarray(action, dtype=np.float64).reshape(1, -1),
-                                                                   info=self.config.info_signals)
+        obs, reward, terminated, truncated, info = self.fleet.step(action, info=self.config.info_signals)
         obs = self.fleet.add_noise(obs, [self.np_random])
         self._record()
         return obs[0].astype(np.float32), float(reward[0]), bool(terminated[0]), bool(truncated[0]), _scalar_info(info)

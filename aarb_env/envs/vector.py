@@ -26,6 +26,11 @@ from aarb_env.episode.episodes import scenario_option
 from aarb_env.episode.fleet import Fleet
 
 
+def _is_seed(value) -> bool:
+    """Whether ``value`` is a seed numpy's generators take: an integer >= 0 (not a bool)."""
+    return isinstance(value, (int, np.integer)) and not isinstance(value, bool) and value >= 0
+
+
 class AARBVectorEnv(FleetViews, VectorEnv):
     """``num_envs`` cars; the options are those of ``AARBEnv`` (a randomised config draws each car's vehicle)."""
 
@@ -53,12 +58,15 @@ class AARBVectorEnv(FleetViews, VectorEnv):
         """``options={"scenario": name or Scenario, or a list of them, one per car}`` drives that scenario
         this episode; the episodes after an autoreset are the config's again."""
         scenario = scenario_option(options, self.num_envs)
-        if seed is None or isinstance(seed, (int, np.integer)):
+        if seed is None or _is_seed(seed):
             seeds = [None if seed is None else int(seed) + i for i in range(self.num_envs)]
-        else:
+        elif isinstance(seed, (list, tuple, np.ndarray)) and all(s is None or _is_seed(s) for s in seed):
             seeds = list(seed)
             if len(seeds) != self.num_envs:
                 raise ValueError(f"reset(seed=...) got {len(seeds)} seeds for {self.num_envs} envs")
+        else:
+            raise ValueError(f"reset(seed={seed!r}); allowed: None, an integer >= 0 (car i gets seed + i) or a list "
+                             f"of {self.num_envs} integers >= 0 or None")
         self._rngs = [seeding.np_random(s)[0] for s in seeds]
         cars = list(range(self.num_envs))
         self.fleet.reset_cars(cars, self._rngs, scenario)

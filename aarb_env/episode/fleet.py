@@ -108,7 +108,12 @@ class Fleet:
 
     def _action_array(self, actions) -> np.ndarray:
         """The actions as (N,) float64 (a wrong shape raises; the values are checked where they are used)."""
-        a = np.asarray(actions, dtype=np.float64)
+        raw = np.asarray(actions)
+        if raw.dtype.kind not in "biuf":
+            shown = np.array2string(raw, threshold=8, separator=", ").replace("\n", "")
+            raise ValueError(f"action must be real numbers, got {shown} (dtype {raw.dtype}); allowed: floats in "
+                             f"[-1, 1], shape ({self.num_cars}, 1) (or (1,) per env)")
+        a = raw.astype(np.float64, copy=False)
         if a.size != self.num_cars:
             raise ValueError(f"action must have shape ({self.num_cars}, 1) (or (1,) per env), got {np.shape(actions)}")
         return a.reshape(self.num_cars)

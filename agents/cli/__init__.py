@@ -11,6 +11,7 @@ import numpy as np
 
 import aarb_env
 from aarb_env.physics.vehicle import KINEMATIC_SETUPS, KMH, VEHICLES
+from agents.cli.arguments import count, output_dir, output_file, run_dir, storage_url
 from agents.cli.errors import fail
 
 VEHICLE_HELP = (f"a preset ({', '.join(VEHICLES)}; aarb vehicle list), a vehicle file (YAML or TOML) or its path "
@@ -188,6 +189,14 @@ def _reproduce(args: argparse.Namespace) -> int:
     return main_args(args)
 
 
+def os_error(error: OSError) -> str:
+    """A failed file operation, naming the file: 'runs/x/results.csv: No space left on device'."""
+    if error.filename is None:
+        return str(error.strerror or error)
+    other = f" -> {error.filename2}" if error.filename2 else ""
+    return f"{error.filename}{other}: {error.strerror or error}"
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="aarb",
@@ -215,7 +224,7 @@ def build_parser() -> argparse.ArgumentParser:
     analyze.add_argument("--vehicle", default="large_suv", help=VEHICLE_HELP)
     analyze.add_argument("--setup", default="setup1", choices=sorted(KINEMATIC_SETUPS))
     analyze.add_argument("--speed-kmh", type=float, default=100.0, help="forward speed [km/h] (default 100)")
-    analyze.add_argument("--out-dir", default=None, help="write the Bode and pole plots (PNG) here")
+    analyze.add_argument("--out-dir", default=None, type=output_dir, help="write the Bode and pole plots (PNG) here")
     analyze.set_defaults(handler=_analyze)
 
     reproduce = commands.add_parser(
@@ -226,7 +235,7 @@ def build_parser() -> argparse.ArgumentParser:
                     "and 2, in the loop and hands off). Writes reproduction.md (one row per claim: thesis value, "
                     "ours, verdict and reason), reproduction.json and the PNG figures (about 30 s on 2 cores).",
         epilog="example: aarb reproduce --out-dir runs/reproduce")
-    reproduce.add_argument("--out-dir", help="output directory (default runs/reproduce-<timestamp>)")
+    reproduce.add_argument("--out-dir", type=output_dir, help="output directory (default runs/reproduce-<timestamp>)")
     reproduce.add_argument("--cases", nargs="+", metavar="SECTION",
                            help="chapter-5 cases to run, by thesis section (default all: 5.1.1 5.1.2 5.2.1 5.2.2 "
                                 "5.3.1 5.3.2); the plant, K&C and fig. 4.4 rows always run")
@@ -259,7 +268,8 @@ def build_parser() -> argparse.ArgumentParser:
                                                  "(aarb configs), e.g. ppo_mixed_hands_off")
     train.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE",
                        help="override a config value (parsed as YAML), e.g. --set algo.learning_rate=1e-4")
-    train.add_argument("--resume", metavar="RUN_DIR", help="continue the run in RUN_DIR from its newest checkpoint")
+    train.add_argument("--resume", metavar="RUN_DIR", type=run_dir,
+                       help="continue the run in RUN_DIR from its newest checkpoint")
     train.set_defaults(handler=_train)
     evaluation = commands.add_parser(
         "eval", help="evaluate baselines and trained agents on a suite; writes results.csv/json and report.md",
@@ -275,15 +285,16 @@ def build_parser() -> argparse.ArgumentParser:
     evaluation.add_argument("--setups", nargs="+", metavar="SETUP")
     evaluation.add_argument("--drivers", nargs="+", metavar="DRIVER")
     evaluation.add_argument("--fidelities", nargs="+", metavar="FIDELITY")
-    evaluation.add_argument("--seeds", type=int, help="number of seeds (0 .. N-1)")
-    evaluation.add_argument("--heldout", type=int, metavar="K", help="held-out mixed episodes of the test split per "
-                                                                    "setup x driver x fidelity (0: none)")
+    evaluation.add_argument("--seeds", type=count(1), help="number of seeds (0 .. N-1)")
+    evaluation.add_argument("--heldout", type=count(0), metavar="K",
+                            help="held-out mixed episodes of the test split per "
+                                 "setup x driver x fidelity (0: none)")
     evaluation.add_argument("--stress", action="store_true",
                             help="the stress protocol: every policy on perturbed cars (mass, speed, K&C, tyres, "
                                  "friction, driver delay, sensor noise, actuator; a joint draw); writes stress.md")
     evaluation.add_argument("--quick", action="store_true", help="with --stress: each property's extreme values only")
-    evaluation.add_argument("--workers", type=int, default=None, help="worker processes (default: up to 2)")
-    evaluation.add_argument("--out-dir", help="output directory (default runs/eval-<timestamp>)")
+    evaluation.add_argument("--workers", type=count(1), default=None, help="worker processes (default: up to 2)")
+    evaluation.add_argument("--out-dir", type=output_dir, help="output directory (default runs/eval-<timestamp>)")
     evaluation.set_defaults(handler=_eval)
 
     bench = commands.add_parser(
@@ -294,19 +305,21 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("benchmark", nargs="?", help="a benchmark YAML file or shipped name (default: benchmark)")
     bench.add_argument("--quick", action="store_true",
                        help="tiny budgets and fewer cells: a smoke test of about 1.5 minutes")
-    bench.add_argument("--output-dir", help="where the bench-<timestamp> directory goes (default: runs)")
-    bench.add_argument("--resume", metavar="BENCH_DIR", help="finish an interrupted benchmark")
-    bench.add_argument("--seeds", type=int, metavar="N", help="training seeds per agent (0 .. N-1; default: the "
+    bench.add_argument("--output-dir", type=output_dir,
+                       help="where the bench-<timestamp> directory goes (default: runs)")
+    bench.add_argument("--resume", metavar="BENCH_DIR", type=run_dir, help="finish an interrupted benchmark")
+    bench.add_argument("--seeds", type=count(1), metavar="N", help="training seeds per agent (0 .. N-1; default: the "
                                                               "benchmark file's, 3)")
-    bench.add_argument("--storage", help="run the benchmark as jobs in an Optuna storage shared by workers: "
-                                         "postgresql://USER:PASSWORD@HOST:PORT/DB (default with --worker: the "
-                                         "embedded journal runs/optuna.journal)")
+    bench.add_argument("--storage", type=storage_url,
+                       help="run the benchmark as jobs in an Optuna storage shared by workers: "
+                            "postgresql://USER:PASSWORD@HOST:PORT/DB (default with --worker: the "
+                            "embedded journal runs/optuna.journal)")
     bench.add_argument("--worker", action="store_true", help="take the benchmark's jobs (trainings, tuning, cells) "
                                                              "until every one is done; start one per machine or core")
     bench.add_argument("--report", action="store_true", help="write the report once every job is done")
     bench.add_argument("--status", action="store_true", help="the distributed benchmark's progress")
     bench.add_argument("--study", help="the study's name (default: bench-<hash of the resolved benchmark>)")
-    bench.add_argument("--heartbeat", type=int, default=60, metavar="SECONDS",
+    bench.add_argument("--heartbeat", type=count(1), default=60, metavar="SECONDS",
                        help="PostgreSQL: a job silent for 3 heartbeats is failed and queued again (default 60)")
     bench.set_defaults(handler=_bench)
 
@@ -326,17 +339,20 @@ def build_parser() -> argparse.ArgumentParser:
                "aarb sweep --export ppo_mixed_in_loop--ppo_in_loop")
     sweep.add_argument("config", nargs="?", help="the experiment config swept (a file or a shipped name)")
     sweep.add_argument("--space", help="the search-space YAML (a file or a shipped name: configs/sweeps/)")
-    sweep.add_argument("--trials", type=int, help="the study's budget of trials (when it is created)")
-    sweep.add_argument("--storage", help="postgresql://USER:PASSWORD@HOST:PORT/DB for workers on many machines "
-                                         "(default: the embedded journal runs/optuna.journal)")
+    sweep.add_argument("--trials", type=count(1), help="the study's budget of trials (when it is created)")
+    sweep.add_argument("--storage", type=storage_url,
+                       help="postgresql://USER:PASSWORD@HOST:PORT/DB for workers on many machines "
+                            "(default: the embedded journal runs/optuna.journal)")
     sweep.add_argument("--study", help="the study's name (default: <config>--<space>)")
-    sweep.add_argument("--seeds", type=int, help="training seeds per trial (default: the space's)")
-    sweep.add_argument("--heartbeat", type=int, default=60, metavar="SECONDS",
+    sweep.add_argument("--seeds", type=count(1), help="training seeds per trial (default: the space's)")
+    sweep.add_argument("--heartbeat", type=count(1), default=60, metavar="SECONDS",
                        help="PostgreSQL: a trial silent for 3 heartbeats is failed and queued again (default 60)")
-    sweep.add_argument("--output-dir", help="where sweep-<study>/ goes (default: the config's output_dir)")
+    sweep.add_argument("--output-dir", type=output_dir,
+                       help="where sweep-<study>/ goes (default: the config's output_dir)")
     sweep.add_argument("--status", action="store_true", help="print the study's progress table")
     sweep.add_argument("--export", metavar="STUDY", help="write the study's best trial as a config file")
-    sweep.add_argument("--output", "-o", help="with --export: the file to write (default <study>-best.yaml)")
+    sweep.add_argument("--output", "-o", type=output_file,
+                       help="with --export: the file to write (default <study>-best.yaml)")
     sweep.set_defaults(handler=_sweep)
     return parser
 
@@ -358,6 +374,8 @@ def main(argv: list[str] | None = None) -> int:
         return args.handler(args)
     except ValueError as error:
         return fail(args.command, error)
+    except OSError as error:  # a file that cannot be written: a full disk, a folder that is a file, no permission
+        return fail(args.command, os_error(error))
 
 
 __all__ = ["build_parser", "main"]

@@ -27,6 +27,7 @@ import warnings
 from pathlib import Path
 
 from agents.errors import ConfigError
+from agents.io import process_alive, process_record
 
 DEFAULT_JOURNAL = Path("runs") / "optuna.journal"
 IDENTITY = "aarb_gym"
@@ -41,9 +42,72 @@ HEARTBEAT_S = 60
 POLL_S = 2.0
 
 
+SECRET_PARAMETERS = ("password", "passwd", "pwd", "sslpassword", "secret", "token")
+"""Query parameters of a storage URL whose values are secrets (libpq takes ``?password=``)."""
+
+
+def _parts(url: str) -> tuple[str, str, str, str]:
+    """(scheme, user information, the rest of the authority and path, query) of ``url``; the user information ends
+    at the last ``@`` before the path (so a raw ``@`` in a password stays in it)."""
+    scheme, sep, rest = url.partition("://")
+    if not sep:
+        return "", "", url, ""
+    rest, _, query = rest.partition("?")
+    slash = rest.find("/", rest.rfind("@") + 1) if "@" in rest else rest.find("/")
+    authority = rest if slash < 0 else rest[:slash]
+    if "@" not in authority:
+        return scheme, "", rest, query
+    at = authority.rfind("@")
+    return scheme, rest[:at], rest[at + 1:], query
+
+
+def secrets(url: str) -> list[str]:
+    """The secrets written in ``url``: its password and the values of its secret query parameters, each also
+    percent-decoded and cut at a raw ``@`` or ``/``, longest first."""
+    from urllib.parse import unquote
+
+    _, userinfo, _, query = _parts(url)
+    raw = [userinfo.split(":", 1)[1]] if ":" in userinfo else []
+    raw += [pair.split("=", 1)[1] for pair in query.split("&")
+            if "=" in pair and pair.split("=", 1)[0].lower() in SECRET_PARAMETERS]
+    whole = {text for value in raw for text in (value, unquote(value)) if text}
+    pieces = {piece for text in whole for piece in re.split(r"[@/]", text) if piece}  # as a driver may cut it
+    return sorted(whole | pieces, key=len, reverse=True)
+
+
 def redact(url: str) -> str:
-    """The URL without its password."""
-    return re.sub(r"(://[^:/@]+):[^@]*@", r"\1:***@", url)
+    """``url`` with its password and secret query parameters replaced by ``***``."""
+    scheme, userinfo, rest, query = _parts(url)
+    if not scheme:
+        return scrub(url, url)
+    user = userinfo.split(":", 1)[0] + (":***" if ":" in userinfo else "")
+    pairs = [(p.split("=", 1)[0] + "=***") if p.split("=", 1)[0].lower() in SECRET_PARAMETERS and "=" in p else p
+             for p in query.split("&")] if query else []
+    return f"{scheme}://{user + '@' if userinfo else ''}{rest}{'?' + '&'.join(pairs) if pairs else ''}"
+
+
+def scrub(text: str, url: str) -> str:
+    """``text`` (a driver's error message, say) with every secret of ``url`` in it replaced by ``***``."""
+    for secret in secrets(url):
+        text = text.replace(secret, "***")
+    return text
+
+
+def check_url(url: str) -> str:
+    """``url`` when it names a storage ``open_storage`` takes; ConfigError naming it (without its secrets) and the
+    allowed forms otherwise - a password with a raw ``@``, ``/`` or ``?`` among them (they must be
+    percent-encoded: ``%40``, ``%2F``, ``%3F``)."""
+    if url is None or url.startswith("journal:") or url.endswith(".journal"):
+        return url
+    if not url.startswith(("postgres://", "postgresql://", "postgresql+", "sqlite:", "mysql")):
+        raise ConfigError(f"{redact(url)!r}: unknown storage; allowed: a postgresql://USER:PASSWORD@HOST:"
+                          "PORT/DB URL, journal:FILE (or a FILE.journal path), or none (the embedded journal "
+                          f"{DEFAULT_JOURNAL})")
+    _, userinfo, _, _ = _parts(url)
+    if "@" in userinfo or "/" in userinfo:
+        raise ConfigError(f"{redact(url)!r}: the user or password holds a raw '@' or '/'; allowed: "
+                          "percent-encode them in the URL ('@' as %40, '/' as %2F, e.g. with urllib.parse.quote)")
+    return url
 
 
 def storage_label(url: str | None) -> str:
@@ -57,16 +121,16 @@ def open_storage(url: str | None, heartbeat_s: int = HEARTBEAT_S):
     from optuna.storages import JournalStorage, RDBStorage, RetryHeartbeatStaleTrialCallback
     from optuna.storages.journal import JournalFileBackend
 
+    try:
+        given = url = check_url(url)
+    except ConfigError as error:
+        raise ConfigError(f"--storage {error}") from None
     if url is None or url.startswith("journal:") or url.endswith(".journal"):
         path = Path(DEFAULT_JOURNAL if url is None else url[len("journal:"):] if url.startswith("journal:") else url)
         path.parent.mkdir(parents=True, exist_ok=True)
         return JournalStorage(JournalFileBackend(str(path)))
     if url.startswith(("postgres://", "postgresql://")):
         url = "postgresql+psycopg://" + url.split("://", 1)[1]
-    elif not url.startswith(("postgresql+", "sqlite:", "mysql")):
-        raise ConfigError(f"--storage {redact(url)!r}: unknown storage; allowed: a postgresql://USER:PASSWORD@HOST:"
-                          "PORT/DB URL, journal:FILE (or a FILE.journal path), or none (the embedded journal "
-                          f"{DEFAULT_JOURNAL})")
     if heartbeat_s < 1:
         raise ConfigError(f"--heartbeat {heartbeat_s}: allowed: an interval >= 1 s")
     engine = {"pool_pre_ping": True, **({"connect_args": {"connect_timeout": 10}} if "postgresql" in url else {})}
@@ -78,14 +142,14 @@ def open_storage(url: str | None, heartbeat_s: int = HEARTBEAT_S):
                                   grace_period=3 * heartbeat_s,
                                   heartbeat_stale_trial_callback=RetryHeartbeatStaleTrialCallback(max_retry=MAX_RETRY))
         except ImportError as error:
-            raise ConfigError(f"--storage {redact(url)}: its database driver is not installed ({error}); for "
+            raise ConfigError(f"--storage {redact(given)}: its database driver is not installed ({error}); for "
                               "PostgreSQL: pip install 'aarb-gym[postgres]' (psycopg)") from None
         except Exception as error:
             if attempt + 1 < SCHEMA_ATTEMPTS and _schema_race(error):
                 time.sleep(0.5 * (attempt + 1))  # another worker is creating the tables: they exist in a moment
                 continue
             first = str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
-            raise ConfigError(f"--storage {redact(url)}: cannot open the storage ({first})") from None
+            raise ConfigError(f"--storage {redact(given)}: cannot open the storage ({scrub(first, given)})") from None
 
 
 SCHEMA_ATTEMPTS = 5
@@ -153,29 +217,8 @@ def _states(study, *names):
     return study.get_trials(deepcopy=False, states=tuple(getattr(TrialState, n) for n in names))
 
 
-def _start_ticks(pid: int) -> str | None:
-    """The process's start time in clock ticks since boot (Linux /proc; None elsewhere or when gone)."""
-    try:
-        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[19]
-    except (OSError, IndexError):
-        return None
-
-
 def worker_record(trial_number: int) -> dict:
-    pid = os.getpid()
-    return {"host": socket.gethostname(), "pid": pid, "start": _start_ticks(pid), "trial": trial_number}
-
-
-def _alive(record: dict) -> bool:
-    pid = int(record.get("pid", -1))
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    start = record.get("start")
-    return start is None or _start_ticks(pid) == start  # a reused pid is another process
+    return {**process_record(), "trial": trial_number}
 
 
 def retry_dead(study, log=print) -> int:
@@ -188,7 +231,7 @@ def retry_dead(study, log=print) -> int:
     host, count = socket.gethostname(), 0
     for trial in _states(study, "RUNNING"):
         record = trial.user_attrs.get(WORKER)
-        if not record or record.get("host") != host or record.get("trial") != trial.number or _alive(record):
+        if not record or record.get("host") != host or record.get("trial") != trial.number or process_alive(record):
             continue
         try:
             study.tell(trial.number, state=TrialState.FAIL)
@@ -279,4 +322,4 @@ def progress(study) -> dict:
 
 
 __all__ = ["open_storage", "open_study", "check_identity", "queue_slots", "retry_dead", "claim", "work", "progress",
-           "Surplus", "storage_label", "redact"]
+           "Surplus", "storage_label", "redact", "scrub", "secrets", "check_url"]
