@@ -4,14 +4,19 @@ A file is written under a temporary name in its folder (``.<name>.tmp-<pid>``), 
 onto its name (``os.replace``, atomic on POSIX): a reader, or a run restarted after ``kill -9``, finds the old
 file or the new one, never half of one. A checkpoint (model with its optimiser state, VecNormalize statistics,
 SAC's replay buffer; SB3's ``CheckpointCallback`` file names) is complete once the manifest
-``checkpoints/latest.json`` names it: the manifest is written last.
+``checkpoints/latest.json`` names it: the manifest is written last, with each file's sha256. A command writing a
+directory holds its lock file (``exclusive``); results a later run reuses are sealed (``write_sealed``).
 """
 
 from __future__ import annotations
 
+import contextlib
+import hashlib
 import itertools
 import json
 import os
+import socket
+import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -28,7 +33,7 @@ PREFIX = "model"
 
 def write_atomic(path: str | Path, write) -> None:
     """Call ``write(tmp_path)``, flush the file to disk and rename it onto ``path``; on any error (or Ctrl-C)
-    the temporary file is removed and ``path`` keeps its old content."""
+    the temporary file is removed and ``path`` keeps its old content (an OSError is raised again naming ``path``)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}{TMP_MARK}{os.getpid()}")
@@ -37,6 +42,9 @@ def write_atomic(path: str | Path, write) -> None:
         with open(tmp, "rb") as handle:
             os.fsync(handle.fileno())
         os.replace(tmp, path)
+    except OSError as error:  # a full disk, say: named by the file meant, which keeps its old content
+        tmp.unlink(missing_ok=True)
+        raise OSError(error.errno, error.strerror or str(error), str(path)) from error
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise
@@ -70,12 +78,26 @@ def discard_partial_writes(folder: str | Path) -> list[Path]:
 
 # --- run directories --------------------------------------------------------------------------------------
 
+def check_output_dir(path: str | Path) -> Path:
+    """``path`` as a directory to write into (created when missing); ValueError when it, or a folder above it, is a
+    file."""
+    path = Path(path)
+    if not str(path):
+        raise ValueError("output directory '': allowed: a directory path")
+    for part in (path, *path.parents):
+        if part.exists() and not part.is_dir():
+            where = "" if part == path else f" (its parent {str(part)!r} is a file)"
+            raise ValueError(f"output directory {str(path)!r} is not a directory{where}; allowed: a directory, "
+                             "created when missing")
+    return path
+
+
 def new_run_dir(root: str | Path, name: str, tag: str = "") -> Path:
     """Create and return ``root/<name>-<YYYYmmdd-HHMMSS>[-<tag>]``, with ``-2``, ``-3``, ... appended when
     that name is taken (created exclusively: two processes never get the same directory)."""
     if not name or "/" in name:
         raise ValueError(f"run name {name!r}; allowed: a non-empty name without '/'")
-    root = Path(root)
+    root = check_output_dir(root)
     root.mkdir(parents=True, exist_ok=True)
     stem = f"{name}-{time.strftime('%Y%m%d-%H%M%S')}" + (f"-{tag}" if tag else "")
     for k in itertools.count(1):
@@ -86,6 +108,123 @@ def new_run_dir(root: str | Path, name: str, tag: str = "") -> Path:
         except FileExistsError:
             continue
     raise AssertionError("unreachable")
+
+
+# --- one writer per directory ------------------------------------------------------------------------
+
+LOCK = ".aarb.lock"
+"""In a run, benchmark or evaluation directory while a command writes it: its owner's host, pid, start and command."""
+
+
+class DirectoryInUse(ValueError):
+    """A second command asked to write a directory that another command is writing."""
+
+
+def _start_ticks(pid: int) -> str | None:
+    """The process's start time in clock ticks since boot (Linux /proc; None elsewhere or when gone)."""
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[19]
+    except (OSError, IndexError):
+        return None
+
+
+def process_record() -> dict:
+    """This process as another can recognise it later: host, pid and start time (a reused pid is another one)."""
+    pid = os.getpid()
+    return {"host": socket.gethostname(), "pid": pid, "start": _start_ticks(pid)}
+
+
+def process_alive(record: dict) -> bool:
+    """Whether the process of ``record`` (``process_record``, on this host) still runs."""
+    pid = int(record.get("pid", -1))
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    start = record.get("start")
+    return start is None or _start_ticks(pid) == start
+
+
+@contextlib.contextmanager
+def exclusive(folder: str | Path, what: str = ""):
+    """Hold ``folder``'s lock file (``LOCK``) while the block writes the folder. Another live owner: DirectoryInUse
+    naming it. A lock left by a process that is gone (killed with SIGKILL, say) is stale: it is taken over. A lock
+    of another host cannot be checked: refused, with the file to delete when that command is known to be over."""
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    lock = folder / LOCK
+    mine = {**process_record(), "command": what or " ".join(sys.argv[:3]), "since": time.strftime("%Y-%m-%d %H:%M:%S")}
+    for _ in range(3):
+        try:
+            descriptor = os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
+        except FileExistsError:
+            try:
+                owner = json.loads(lock.read_text())
+            except (OSError, ValueError):
+                owner = {}
+            if owner.get("pid") == os.getpid() and owner.get("host") == mine["host"]:
+                yield lock  # this process holds it already (a benchmark's evaluation in its own directory)
+                return
+            if owner and owner.get("host") != mine["host"]:
+                raise DirectoryInUse(f"{folder} is being written by {owner.get('command', '?')!r} (pid "
+                                     f"{owner.get('pid')} on host {owner.get('host')}, since {owner.get('since')});"
+                                     f" when that command is over, delete {lock}") from None
+            if owner and process_alive(owner):
+                raise DirectoryInUse(f"{folder} is being written by {owner.get('command', '?')!r} (pid "
+                                     f"{owner.get('pid')}, since {owner.get('since')}); wait for it to finish, or "
+                                     "write into another directory") from None
+            lock.unlink(missing_ok=True)  # stale: its owner is gone (or the file is unreadable)
+            continue
+        try:
+            with os.fdopen(descriptor, "w") as handle:
+                json.dump(mine, handle)
+        except OSError as error:  # a full disk
+            lock.unlink(missing_ok=True)
+            raise OSError(error.errno, error.strerror or str(error), str(lock)) from error
+        break
+    else:
+        raise DirectoryInUse(f"{folder}: could not take its lock {lock}")
+    try:
+        yield lock
+    finally:
+        lock.unlink(missing_ok=True)
+
+
+# --- checksums --------------------------------------------------------------------------------------------
+
+def sha256_file(path: str | Path) -> str:
+    """The sha256 of a file's bytes (hex)."""
+    digest = hashlib.sha256()
+    with open(path, "rb") as handle:
+        for block in iter(lambda: handle.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
+
+
+SEAL = ".sha256"
+"""A sealed file's checksum sits beside it: ``<name>.sha256`` (the sha256 of its bytes, written after them)."""
+
+
+def write_sealed(path: str | Path, data: bytes) -> None:
+    """Write ``data`` to ``path`` atomically, then its checksum beside it (``SEAL``): a file a later read can tell
+    from a truncated or edited one."""
+    path = Path(path)
+    write_atomic_bytes(path, data)
+    write_atomic_text(path.with_name(path.name + SEAL), hashlib.sha256(data).hexdigest() + "\n")
+
+
+def read_sealed(path: str | Path) -> bytes | None:
+    """The bytes of a file ``write_sealed`` wrote, or None when it is missing, its checksum is, or they disagree (a
+    truncated, edited or half-replaced file: the caller computes it again)."""
+    path = Path(path)
+    try:
+        data = path.read_bytes()
+        expected = path.with_name(path.name + SEAL).read_text().strip()
+    except OSError:
+        return None
+    return data if hashlib.sha256(data).hexdigest() == expected else None
 
 
 # --- checkpoints ------------------------------------------------------------------------------------------
@@ -127,6 +266,8 @@ def save_checkpoint(model, run_dir: str | Path) -> Checkpoint:
                 model.save_replay_buffer(handle)
         write_atomic(buffer, write_buffer)
         entry["replay_buffer"] = buffer.name
+    entry["sha256"] = {entry[key]: sha256_file(folder / entry[key]) for key in ("model", "vecnormalize",
+                                                                               "replay_buffer") if key in entry}
     write_atomic_text(folder / MANIFEST, json.dumps(entry))
     for old in folder.glob(f"{PREFIX}_replay_buffer_*_steps.pkl"):
         if old.name != entry.get("replay_buffer"):
@@ -136,7 +277,8 @@ def save_checkpoint(model, run_dir: str | Path) -> Checkpoint:
 
 def read_checkpoint(run_dir: str | Path) -> Checkpoint:
     """The checkpoint ``checkpoints/latest.json`` names. FileNotFoundError without a manifest; ValueError
-    when the manifest is unreadable or names a file that is missing."""
+    when the manifest is unreadable, CorruptCheckpoint when it names a file that is missing or differs from the
+    sha256 the manifest holds."""
     manifest = Path(run_dir) / CHECKPOINTS / MANIFEST
     if not manifest.is_file():
         raise FileNotFoundError(f"{run_dir}: no checkpoint (missing {manifest})")
@@ -150,8 +292,17 @@ def read_checkpoint(run_dir: str | Path) -> Checkpoint:
     paths = {key: None if name is None else manifest.parent / name for key, name in files.items()}
     missing = [str(p) for p in paths.values() if p is not None and not p.is_file()]
     if missing:
-        raise ValueError(f"{manifest}: names files that are missing: {missing}")
+        raise CorruptCheckpoint(f"{manifest}: names files that are missing: {missing}")
+    sums = entry.get("sha256") or {}  # manifests of aarb-gym < 0.5 have none
+    changed = [str(p) for p in paths.values() if p is not None and p.name in sums and sha256_file(p) != sums[p.name]]
+    if changed:
+        raise CorruptCheckpoint(f"{manifest}: files that do not match their checksums (truncated or edited): "
+                                f"{changed}")
     return Checkpoint(steps, **paths)
+
+
+class CorruptCheckpoint(ValueError):
+    """A checkpoint whose manifest names files that are missing or differ from their checksums."""
 
 
 SELECTION = "selection.json"

@@ -45,7 +45,7 @@ from agents.evaluation.policy_specs import AgentRun, PolicySpec, parse_policies
 from agents.evaluation.run import write_evaluation
 from agents.evaluation.suite import Suite, parse_suite
 from agents.evaluation.tuning import GRID, SUFFIX, TUNING_FIDELITY, tune_all, tuned_options, tuning_env
-from agents.io import HISTORY, new_run_dir, read_selection, write_atomic_text
+from agents.io import HISTORY, exclusive, new_run_dir, read_sealed, read_selection, write_atomic_text, write_sealed
 from agents.pool import spawn_map
 from agents.protocol.report import protocol_text
 from agents.protocol.splits import MAX_EPISODES, Split, check_disjoint, write_manifests
@@ -205,6 +205,13 @@ def load_benchmark(path: str | Path = DEFAULT_BENCHMARK, quick: bool = False, se
                 name = f"{label}_{driver}_{setup}_s{seed}"
                 trainings.append(AgentTraining(label, name, {**copy.deepcopy(resolved), "name": name, "seed": seed},
                                                str(config_path), seed))
+    try:  # every policy is known before the first training starts
+        policies = {spec.label for spec in parse_policies(suite.policies)}
+    except ValueError as error:
+        top.fail("suite.policies", str(error))
+    clashes = sorted(policies & {t.label for t in trainings})
+    if clashes:
+        top.fail("agents", f"labels {clashes} are also policies of the suite; choose other labels")
     return Benchmark(suite=suite, trainings=trainings, workers=top.get("workers", int, 2, 1, 64),
                      output_dir=top.get("output_dir", str, "runs"), source=str(path), seeds=training_seeds,
                      validation=validation, tune=tuple(tune))
@@ -317,14 +324,14 @@ has it."""
     path = bench_dir / "tuning.json"
     if not bench.tune:
         return {}
-    if path.is_file():
-        saved = json.loads(path.read_text())
-        if saved.get("validation_sha256") == bench.validation.sha256:
-            return tuned_options(saved["tunings"])
+    sealed = read_sealed(path)  # a truncated or edited tuning.json is tuned again
+    saved = json.loads(sealed) if sealed is not None else {}
+    if saved.get("validation_sha256") == bench.validation.sha256:
+        return tuned_options(saved["tunings"])
     start = time.perf_counter()
     tunings = tune_all(list(bench.tune), _tuning_envs(bench), bench.validation, bench_dir / "references", bench.workers)
-    write_atomic_text(path, json.dumps({"validation_sha256": bench.validation.sha256, "fidelity": TUNING_FIDELITY,
-                                        "tunings": tunings}, indent=1))
+    write_sealed(path, json.dumps({"validation_sha256": bench.validation.sha256, "fidelity": TUNING_FIDELITY,
+                                   "tunings": tunings}, indent=1).encode())
     log(f"tuned {', '.join(bench.tune)} on the validation split ({TUNING_FIDELITY}) "
         f"in {time.perf_counter() - start:.0f} s")
     return tuned_options(tunings)
@@ -398,6 +405,11 @@ def run_benchmark(path: str | Path = DEFAULT_BENCHMARK, quick: bool = False, out
         root = Path(output_dir or bench.output_dir)
         bench_dir = new_run_dir(root, "bench", tag="quick" if quick else "")
         write_atomic_text(bench_dir / "benchmark.yaml", yaml.safe_dump(resolved_dict(bench, quick), sort_keys=False))
+    with exclusive(bench_dir, f"aarb bench {bench.source}"):
+        return _run(bench, bench_dir, quick, start, log)
+
+
+def _run(bench: Benchmark, bench_dir: Path, quick: bool, start: float, log) -> Path:
     manifests = bench.manifests()
     write_manifests(bench_dir, manifests)
     log(f"benchmark {bench_dir}: {len(bench.trainings)} trainings ({len(bench.seeds)} seeds each), "

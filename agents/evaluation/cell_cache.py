@@ -1,6 +1,7 @@
 """Finished cells of an evaluation kept on disk (``<out_dir>/cells/<cell>.pkl``, written atomically), so that
 an interrupted ``aarb eval`` or ``aarb bench`` given the same output directory resumes where it stopped. An
-entry is used only when its key - what the cell's numbers depend on - is the same; a corrupt one is ignored.
+entry is used only when its key - what the cell's numbers depend on - is the same and its bytes match the checksum
+beside it (``agents.io.write_sealed``); a truncated, edited or unreadable one is evaluated again.
 """
 
 from __future__ import annotations
@@ -11,7 +12,7 @@ import pickle
 from pathlib import Path
 
 import aarb_env
-from agents.io import write_atomic_bytes
+from agents.io import read_sealed, write_sealed
 from agents.protocol.results import ROW_KEYS
 
 
@@ -45,17 +46,17 @@ def _path(cache_dir: str | Path, cell) -> Path:
 
 def load(cache_dir: str | Path, cell, key: str):
     """(rows, series) of the cell saved with this key, or None."""
-    path = _path(cache_dir, cell)
-    if not path.is_file():
+    data = read_sealed(_path(cache_dir, cell))
+    if data is None:
         return None
     try:
-        entry = pickle.loads(path.read_bytes())
+        entry = pickle.loads(data)
         if entry["key"] == key:
             return entry["rows"], entry["series"]
     except (pickle.UnpicklingError, EOFError, KeyError, TypeError, AttributeError, ValueError):
-        pass  # a corrupt entry: evaluate again
+        pass  # a file of another format: evaluate again
     return None
 
 
 def store(cache_dir: str | Path, cell, key: str, rows: list[dict], series: dict) -> None:
-    write_atomic_bytes(_path(cache_dir, cell), pickle.dumps({"key": key, "rows": rows, "series": series}))
+    write_sealed(_path(cache_dir, cell), pickle.dumps({"key": key, "rows": rows, "series": series}))

@@ -9,6 +9,7 @@ import time
 from pathlib import Path
 
 from agents.evaluation.evaluate import evaluate
+from agents.io import exclusive
 from agents.protocol.report import write_report
 from agents.protocol.results import write_results
 from agents.protocol.scores import score_rows
@@ -31,8 +32,10 @@ def run_eval(suite, specs: list, out_dir: Path, workers: int = 1, log=print) -> 
     """Evaluate ``specs`` on every cell of ``suite`` into ``out_dir`` (an interrupted run continues from its cell
     cache) and write its splits, results and report; returns the report's path and the scored rows."""
     start = time.perf_counter()
-    rows, series = evaluate(suite, specs, workers=workers, log=log, cache_dir=out_dir / "cells")
-    manifests = suite.manifests()
-    write_manifests(out_dir, manifests)
-    meta = {"wall_time_s": time.perf_counter() - start, "splits": {n: m["sha256"] for n, m in manifests.items()}}
-    return write_evaluation(out_dir, suite, specs, rows, series, meta)
+    with exclusive(out_dir, "aarb eval"):
+        rows, series = evaluate(suite, specs, workers=workers, log=log, cache_dir=Path(out_dir) / "cells")
+        manifests = suite.manifests()
+        write_manifests(out_dir, manifests)
+        meta = {"wall_time_s": time.perf_counter() - start,
+                "splits": {n: m["sha256"] for n, m in manifests.items()}}
+        return write_evaluation(out_dir, suite, specs, rows, series, meta)

@@ -27,7 +27,7 @@ from aarb_env.envs.vector import AARBVectorEnv
 from aarb_env.episode.config import EnvConfig
 from agents.controllers import baselines
 from agents.envspec import env_kwargs, env_mapping
-from agents.io import write_atomic_bytes
+from agents.io import read_sealed, write_sealed
 from agents.pool import spawn_map
 from agents.protocol.aggregates import MIN_GAP_RATIO, gap_ok, iqm, normalised_score
 from agents.protocol.splits import Split
@@ -66,14 +66,15 @@ def reference_costs(env: EnvConfig, split: Split, indices=None) -> dict[str, np.
 def load_references(env: EnvConfig, split: Split, cache_dir: str | Path | None = None) -> dict[str, np.ndarray]:
     """``reference_costs`` of the whole split, from ``cache_dir`` when it holds them (written there otherwise)."""
     path = None if cache_dir is None else Path(cache_dir) / f"{reference_key(env, split)}.pkl"
-    if path is not None and path.is_file():
+    data = None if path is None else read_sealed(path)
+    if data is not None:
         try:
-            return pickle.loads(path.read_bytes())
+            return pickle.loads(data)
         except (pickle.UnpicklingError, EOFError, AttributeError, ValueError):
-            pass  # a corrupt entry: compute again
+            pass  # a file of another format: compute again
     references = reference_costs(env, split)
     if path is not None:
-        write_atomic_bytes(path, pickle.dumps(references))
+        write_sealed(path, pickle.dumps(references))
     return references
 
 
@@ -123,7 +124,7 @@ def prepare_references(envs: list[EnvConfig], split: Split, cache_dir: str | Pat
     before the trainings that need them start (each nonlinear episode its own task: its floor is an iterative
     LQR)."""
     envs = list({reference_key(e, split): e for e in envs}.items())
-    missing = [(key, env) for key, env in envs if not (Path(cache_dir) / f"{key}.pkl").is_file()]
+    missing = [(key, env) for key, env in envs if read_sealed(Path(cache_dir) / f"{key}.pkl") is None]
     if not missing:
         return
     start = time.perf_counter()
@@ -135,5 +136,5 @@ def prepare_references(envs: list[EnvConfig], split: Split, cache_dir: str | Pat
     for key, _env in missing:
         parts = [r for (k, _), r in zip(tasks, results) if k == key]
         merged = {name: np.concatenate([p[name] for p in parts]) for name in REFERENCES}
-        write_atomic_bytes(Path(cache_dir) / f"{key}.pkl", pickle.dumps(merged))
+        write_sealed(Path(cache_dir) / f"{key}.pkl", pickle.dumps(merged))
     log(f"validation references: {len(missing)} env(s), {len(tasks)} task(s) in {time.perf_counter() - start:.0f} s")

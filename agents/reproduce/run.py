@@ -14,7 +14,7 @@ from pathlib import Path
 from threadpoolctl import threadpool_limits
 
 from aarb_env.physics.fidelities import FIDELITIES
-from agents.io import write_atomic_bytes
+from agents.io import exclusive, write_atomic_bytes
 from agents.reproduce.checks import friction_checks
 from agents.reproduce.kc_rows import corner_constant_torque_row, fig44_rows, kc_rows
 from agents.reproduce.plant_rows import a1_rows, dc_rows, norm_rows, stability_rows, understeer_row
@@ -110,8 +110,10 @@ def run_all(out: Path, cases: tuple[str, ...], fidelity: str, figures: bool,
 def main_args(args) -> int:
     """The ``aarb reproduce`` command (``agents.cli``)."""
     out_dir = args.out_dir or str(Path("runs") / f"reproduce-{time.strftime('%Y%m%d-%H%M%S')}")
-    path = reproduce(out_dir, tuple(args.cases or CASE_KEYS), args.fidelity, figures=not args.no_figures,
-                     progress=lambda message: print(f"aarb reproduce: {message}", flush=True), compare=args.compare)
+    with exclusive(out_dir, "aarb reproduce"):
+        path = reproduce(out_dir, tuple(args.cases or CASE_KEYS), args.fidelity, figures=not args.no_figures,
+                         progress=lambda message: print(f"aarb reproduce: {message}", flush=True),
+                         compare=args.compare)
     print(path.read_text())
     print(f"report: {path}")
     return 0

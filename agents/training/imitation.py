@@ -30,7 +30,7 @@ import numpy as np
 import torch
 
 from aarb_env.optimal.oracle import Oracle
-from agents.io import save_checkpoint, write_atomic_bytes
+from agents.io import read_sealed, save_checkpoint, write_sealed
 
 DATA = "dagger/data.npz"
 """The aggregated observations and labels of a DAgger run, in its run directory."""
@@ -104,13 +104,17 @@ def fit(policy, observations: np.ndarray, labels: np.ndarray, epochs: int, batch
 
 
 def load_data(run_dir) -> tuple[np.ndarray, np.ndarray]:
-    """The aggregated (observations, labels) of a run (empty when it has none yet)."""
+    """The aggregated (observations, labels) of a run (empty when it has none yet); ValueError naming the file when
+    it is truncated or edited (its checksum, ``agents.io.write_sealed``)."""
     path = run_dir / DATA
     if not path.is_file():
         return np.zeros((0, 0), np.float32), np.zeros((0, 1), np.float32)
+    data = read_sealed(path)
     try:
-        with np.load(path) as data:
-            return data["observations"], data["labels"]
+        if data is None:
+            raise ValueError("it does not match its checksum")
+        with np.load(io.BytesIO(data)) as arrays:
+            return arrays["observations"], arrays["labels"]
     except (OSError, ValueError, KeyError) as error:
         raise ValueError(f"{path}: corrupt DAgger data ({error}); "
                          "delete it and the checkpoints to start again") from None
@@ -119,7 +123,7 @@ def load_data(run_dir) -> tuple[np.ndarray, np.ndarray]:
 def save_data(run_dir, observations: np.ndarray, labels: np.ndarray) -> None:
     buffer = io.BytesIO()
     np.savez(buffer, observations=observations, labels=labels)
-    write_atomic_bytes(run_dir / DATA, buffer.getvalue())
+    write_sealed(run_dir / DATA, buffer.getvalue())
 
 
 def learn(model, config, run_dir, evaluation, log=print) -> bool:

@@ -15,6 +15,7 @@ too) with the step counter, optimiser state, replay buffer and normalisation int
 from __future__ import annotations
 
 import json
+import shutil
 import signal
 import sys
 import time
@@ -32,7 +33,10 @@ from agents.config.experiment import ExperimentConfig, load, parse
 from agents.config.files import read_yaml
 from agents.io import (
     CHECKPOINTS,
+    HISTORY,
+    CorruptCheckpoint,
     discard_partial_writes,
+    exclusive,
     new_run_dir,
     read_checkpoint,
     save_checkpoint,
@@ -94,15 +98,24 @@ def train(config: ExperimentConfig, run_dir: Path | None = None, resume: bool = 
     ``on_evaluation(step, validation_iqm) -> bool``: called after each validation; False stops the training
     (a sweep's pruner)."""
     torch.set_num_threads(1)
-    if run_dir is None:
-        run_dir = new_run_dir(config.output_dir, config.name)
-    run_dir = Path(run_dir)
+    run_dir = Path(new_run_dir(config.output_dir, config.name) if run_dir is None else run_dir)
+    with exclusive(run_dir, f"training {config.name}"):
+        return _train(config, run_dir, resume, progress_bar, log, reference_cache, on_evaluation)
+
+
+def _train(config: ExperimentConfig, run_dir: Path, resume: bool, progress_bar: bool | None, log,
+           reference_cache: Path | None, on_evaluation) -> Path:
     write_atomic_text(run_dir / "config.yaml", yaml.safe_dump(config.to_dict(), sort_keys=False))
     venv = make_env(config)
     tensorboard_dir = run_dir / "tb"
     if resume:
-        model = load_checkpoint(run_dir, config, venv)
-        log(f"resuming {run_dir} at step {model.num_timesteps}")
+        try:
+            model = load_checkpoint(run_dir, config, venv)
+            log(f"resuming {run_dir} at step {model.num_timesteps}")
+        except CorruptCheckpoint as error:  # never trusted: the run starts again
+            log(f"{error}; training {run_dir} again from step 0")
+            start_afresh(run_dir)
+            resume, model = False, make_model(config, venv)
     else:
         model = make_model(config, venv)
     model.set_logger(configure(str(tensorboard_dir / "agent"), ["tensorboard"]))
@@ -157,6 +170,14 @@ def train(config: ExperimentConfig, run_dir: Path | None = None, resume: bool = 
     log(f"done: {summary['steps']} steps in {elapsed:.1f} s ({summary['env_steps_per_s']:.0f} env-steps/s); "
         f"best validation IQM {evaluation.best_score:.3f} (normalised score: 0 passive, 1 floor); run {run_dir}")
     return run_dir
+
+
+def start_afresh(run_dir: Path) -> None:
+    """Delete what a run saved of its progress (checkpoints, best model, validation history), its config kept."""
+    for folder in (CHECKPOINTS, "best", "final"):
+        shutil.rmtree(run_dir / folder, ignore_errors=True)
+    for name in (HISTORY, imitation.DATA):
+        (run_dir / name).unlink(missing_ok=True)
 
 
 def load_checkpoint(run_dir: Path, config: ExperimentConfig, venv):

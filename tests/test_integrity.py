@@ -1,0 +1,226 @@
+"""Nothing lost, nothing trusted that should not be: one command per directory (lock files, stale ones taken over),
+checksums on what a later run reuses (cells, references, tuning, checkpoints, DAgger data) and a full disk (a real
+small tmpfs where this machine lets the tests mount one, and an injected ENOSPC) ending in one line naming the file
+with every earlier result intact."""
+
+import errno
+import json
+import os
+import shutil
+import socket
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from agents import io as agents_io
+from agents.cli import main
+from agents.io import (
+    LOCK,
+    CorruptCheckpoint,
+    DirectoryInUse,
+    exclusive,
+    read_checkpoint,
+    read_sealed,
+    save_checkpoint,
+    write_sealed,
+)
+
+REPO = Path(__file__).resolve().parents[1]
+EVAL = ["eval", "--scenarios", "bump", "--setups", "setup1", "--drivers", "hands_off", "--fidelities", "design",
+        "--seeds", "1", "--heldout", "0", "--workers", "1"]
+
+
+class FakeModel:
+    """What save_checkpoint uses of a stable-baselines3 model."""
+
+    def __init__(self, steps: int):
+        self.num_timesteps, self.replay_buffer = steps, object()
+
+    def save(self, handle) -> None:
+        handle.write(f"model at {self.num_timesteps}".encode())
+
+    def save_replay_buffer(self, handle) -> None:
+        handle.write(f"buffer at {self.num_timesteps}".encode())
+
+    def get_vec_normalize_env(self):
+        return None
+
+
+def run_cli(capsys, *argv) -> tuple[int, str]:
+    try:
+        status = main(list(argv))
+    except SystemExit as exit_:
+        status = exit_.code
+    out = capsys.readouterr()
+    return status, out.out + out.err
+
+
+# --- one command per directory --------------------------------------------------------------------------------
+
+def test_a_live_owner_keeps_its_directory(tmp_path):
+    other = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
+    try:
+        record = {**agents_io.process_record(), "pid": other.pid, "start": agents_io._start_ticks(other.pid),
+                  "command": "aarb eval", "since": "then"}
+        (tmp_path / LOCK).write_text(json.dumps(record))
+        with pytest.raises(DirectoryInUse, match=rf"{tmp_path} is being written by 'aarb eval' \(pid {other.pid}"):
+            with exclusive(tmp_path):
+                pass
+        assert json.loads((tmp_path / LOCK).read_text())["pid"] == other.pid  # not taken
+    finally:
+        other.kill()
+        other.wait()
+    with exclusive(tmp_path, "mine"):  # its owner gone, the lock is stale: taken over
+        assert json.loads((tmp_path / LOCK).read_text())["pid"] == os.getpid()
+    assert not (tmp_path / LOCK).exists()
+
+
+def test_a_reused_pid_is_another_process(tmp_path):
+    record = {**agents_io.process_record(), "start": "1", "command": "old"}  # this pid, another start time
+    (tmp_path / LOCK).write_text(json.dumps({**record, "pid": os.getppid()}))
+    with exclusive(tmp_path):
+        pass
+
+
+def test_a_lock_of_another_host_is_refused_naming_it(tmp_path):
+    (tmp_path / LOCK).write_text(json.dumps({"host": socket.gethostname() + "-other", "pid": 1, "command": "x"}))
+    with pytest.raises(DirectoryInUse, match=f"on host {socket.gethostname()}-other.*delete {tmp_path / LOCK}"):
+        with exclusive(tmp_path):
+            pass
+
+
+def test_a_second_eval_into_a_directory_in_use_is_refused(tmp_path, capsys):
+    other = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
+    try:
+        tmp_path.mkdir(exist_ok=True)
+        (tmp_path / LOCK).write_text(json.dumps({**agents_io.process_record(), "pid": other.pid,
+                                                 "start": agents_io._start_ticks(other.pid), "command": "aarb bench"}))
+        status, out = run_cli(capsys, *EVAL, "--policies", "passive", "--out-dir", str(tmp_path))
+    finally:
+        other.kill()
+        other.wait()
+    assert status == 2 and "is being written by 'aarb bench'" in out, out
+    assert not (tmp_path / "cells").exists()
+
+
+# --- checksums ------------------------------------------------------------------------------------------------
+
+def test_a_sealed_file_truncated_or_edited_is_not_read(tmp_path):
+    path = tmp_path / "x.pkl"
+    write_sealed(path, b"0123456789")
+    assert read_sealed(path) == b"0123456789"
+    path.write_bytes(b"01234")
+    assert read_sealed(path) is None
+    path.write_bytes(b"0123456780")
+    assert read_sealed(path) is None
+    write_sealed(path, b"ok")
+    (tmp_path / "x.pkl.sha256").unlink()
+    assert read_sealed(path) is None
+
+
+def test_a_checkpoint_that_differs_from_its_manifest_is_corrupt(tmp_path):
+    save_checkpoint(FakeModel(512), tmp_path)
+    checkpoint = read_checkpoint(tmp_path)
+    checkpoint.model.write_bytes(b"model at 513")  # same size, edited
+    with pytest.raises(CorruptCheckpoint, match="do not match their checksums"):
+        read_checkpoint(tmp_path)
+    save_checkpoint(FakeModel(1024), tmp_path)
+    read_checkpoint(tmp_path).replay_buffer.write_bytes(b"buf")  # truncated
+    with pytest.raises(CorruptCheckpoint, match="replay_buffer_1024"):
+        read_checkpoint(tmp_path)
+
+
+@pytest.mark.slow
+def test_an_edited_cell_is_evaluated_again(tmp_path, capsys):
+    out = tmp_path / "eval"
+    assert run_cli(capsys, *EVAL, "--policies", "passive", "--out-dir", str(out))[0] == 0
+    results = (out / "results.csv").read_bytes()
+    cells = sorted((out / "cells").glob("*.pkl"))
+    assert cells
+    data = bytearray(cells[0].read_bytes())
+    data[-20] ^= 1  # one bit of the numbers
+    cells[0].write_bytes(bytes(data))
+    assert run_cli(capsys, *EVAL, "--policies", "passive", "--out-dir", str(out))[0] == 0
+    assert read_sealed(cells[0]) is not None  # written again
+    assert (out / "results.csv").read_bytes() == results
+
+
+# --- a full disk ----------------------------------------------------------------------------------------------
+
+def no_space(after: int):
+    """An os.fsync that fails with ENOSPC from its ``after``-th call on (a disk that fills up)."""
+    calls = {"n": 0}
+    real = os.fsync
+
+    def fsync(fd):
+        calls["n"] += 1
+        if calls["n"] > after:
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+        return real(fd)
+    return fsync
+
+
+def test_a_full_disk_names_the_file_and_keeps_the_last_checkpoint(tmp_path, monkeypatch):
+    first = save_checkpoint(FakeModel(512), tmp_path)
+    monkeypatch.setattr(agents_io.os, "fsync", no_space(after=1))  # the model of the second one fits, no more
+    with pytest.raises(OSError, match="No space left on device") as error:
+        save_checkpoint(FakeModel(1024), tmp_path)
+    assert error.value.filename.endswith("model_replay_buffer_1024_steps.pkl")
+    monkeypatch.undo()
+    assert read_checkpoint(tmp_path) == first  # the manifest still names the complete first one
+    assert not [p for p in (tmp_path / "checkpoints").iterdir() if agents_io.TMP_MARK in p.name]
+
+
+def test_a_full_disk_ends_the_command_with_one_line(tmp_path, capsys, monkeypatch):
+    monkeypatch.setattr(agents_io.os, "fsync", no_space(after=0))
+    status, out = run_cli(capsys, *EVAL, "--policies", "passive", "--out-dir", str(tmp_path / "e"))
+    assert status == 2, out
+    line = [x for x in out.splitlines() if "error:" in x]
+    assert line and "No space left on device" in line[0] and str(tmp_path / "e") in line[0], out
+    assert "Traceback" not in out
+
+
+def _mount_tmpfs(path: Path, size: str) -> bool:
+    path.mkdir()
+    if shutil.which("mount") is None or os.geteuid() != 0:
+        return False
+    return subprocess.run(["mount", "-t", "tmpfs", "-o", f"size={size}", "tmpfs", str(path)],
+                          capture_output=True).returncode == 0
+
+
+@pytest.mark.slow
+def test_a_real_full_disk_keeps_every_earlier_result(tmp_path):
+    """On a 4 MiB tmpfs: an evaluation, then the disk filled, then a second one with another policy in the same
+    directory: one line naming the file it could not write, the first run's cells and results untouched; with space
+    again, the same command finishes, reusing the first run's cells."""
+    disk = tmp_path / "disk"
+    if not _mount_tmpfs(disk, "4m"):
+        pytest.skip("this machine does not let the tests mount a tmpfs (root and mount needed); the injected "
+                    "ENOSPC tests above still run")
+    try:
+        out = disk / "eval"
+        command = [sys.executable, "-m", "agents.cli", *EVAL, "--out-dir", str(out), "--policies"]
+        first = subprocess.run([*command, "passive"], capture_output=True, text=True, cwd=REPO)
+        assert first.returncode == 0, first.stderr[-2000:]
+        before = {p: p.read_bytes() for p in out.rglob("*") if p.is_file()}
+        with open(disk / "filler", "wb") as filler:  # fill the disk
+            try:
+                while True:
+                    filler.write(b"\0" * 65536)
+                    filler.flush()
+            except OSError as error:
+                assert error.errno == errno.ENOSPC
+        second = subprocess.run([*command, "passive", "lqr"], capture_output=True, text=True, cwd=REPO)
+        assert second.returncode == 2, second.stderr[-2000:]
+        assert "Traceback" not in second.stderr and "No space left on device" in second.stderr
+        assert str(out) in second.stderr
+        assert all(p.read_bytes() == data for p, data in before.items())
+        assert not [p for p in out.rglob(f"*{agents_io.TMP_MARK}*")] and not (out / LOCK).exists()
+        (disk / "filler").unlink()
+        third = subprocess.run([*command, "passive", "lqr"], capture_output=True, text=True, cwd=REPO)
+        assert third.returncode == 0, third.stderr[-2000:]
+        assert "lqr" in (out / "results.csv").read_text()
+    finally:
+        subprocess.run(["umount", str(disk)], capture_output=True)
