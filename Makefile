@@ -7,7 +7,7 @@ TORCH_SPEC ?= torch==2.13.0
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: venv lint docs docs-serve test test-long test-fast test-postgres mutate wheel-check bench bench-quick clean
+.PHONY: venv lint docs docs-serve test test-long test-fast test-faults test-postgres mutate wheel-check bench bench-quick clean
 
 venv: $(STAMP)
 
@@ -47,6 +47,10 @@ test-long: $(STAMP)
 # The unit tier (under two minutes): everything not marked slow or integration (markers in pyproject.toml).
 test-fast: $(STAMP)
 	$(BIN)/python -m pytest -m "not slow and not integration"
+
+# The fault-injection tests alone (each long command killed and run again; part of make test): about 5 minutes.
+test-faults: $(STAMP)
+	$(BIN)/python -m pytest -m faults
 
 # The distributed sweep and benchmark tests against a throw-away PostgreSQL server (as CI runs them).
 test-postgres: $(STAMP)

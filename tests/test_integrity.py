@@ -224,3 +224,19 @@ def test_a_real_full_disk_keeps_every_earlier_result(tmp_path):
         assert "lqr" in (out / "results.csv").read_text()
     finally:
         subprocess.run(["umount", str(disk)], capture_output=True)
+
+
+@pytest.mark.slow
+@pytest.mark.integration
+def test_a_corrupt_checkpoint_is_never_resumed_from(tmp_path):
+    """A checkpoint edited after it was written: `aarb train --resume` says so and trains again from step 0."""
+    from faults import TINY_TRAIN, finish
+
+    finish(["train", "ppo_bump", *TINY_TRAIN, "--set=total_timesteps=1024", f"--set=output_dir={tmp_path / 'runs'}"],
+           tmp_path)
+    run = next((tmp_path / "runs").glob("*/summary.json")).parent
+    model = read_checkpoint(run).model
+    model.write_bytes(model.read_bytes()[:-100])  # truncated
+    text = finish(["train", "--resume", str(run)], tmp_path)
+    assert "do not match their checksums" in text and "again from step 0" in text, text
+    assert read_checkpoint(run).steps == 1024 and json.loads((run / "summary.json").read_text())["steps"] == 1024

@@ -1,0 +1,299 @@
+"""Fault injection: each long command killed with SIGKILL at a random moment, then run again until it finishes;
+its outputs compared with an uninterrupted run's, and the units of work it had finished counted when the second run
+did them again (lost).
+
+``python tests/faults.py [--seeds N] [--only NAME ...]`` prints the matrix (command x kill point -> resumed, equal,
+lost) that the README shows; ``tests/test_faults.py`` runs each command with two kill times.
+
+A kill time is drawn uniformly over the middle 90 % of the uninterrupted run's wall time (seeded), so that it
+falls in the set-up, a unit of work, between two, or in the report. The kill point names what the killed run had
+written by then (its phase). "equal": the compared outputs are bit-identical to the uninterrupted run's (results
+rows, reproduction rows; timings left out), or, for a training, the step count and the set of files; a training
+resumed from a checkpoint is not bit-identical to an uninterrupted one (the episodes in flight start again), and
+the matrix says so.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import random
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from distributed import REPO_ROOT, write_benchmark, write_sweep_files
+
+TINY_TRAIN = ["--set=total_timesteps=2048", "--set=num_envs=8", "--set=algo.n_steps=64", "--set=algo.batch_size=256",
+              "--set=algo.n_epochs=2", "--set=checkpoint_every_steps=512", "--set=eval.every_steps=1024",
+              "--set=eval.scenarios=[bump]", "--set=eval.baselines=[passive]", "--set=eval.figure_scenario=bump",
+              "--set=eval.validation_episodes=2"]
+TINY_SAC = ["--set=total_timesteps=768", "--set=num_envs=4", "--set=algo.learning_starts=256",
+            "--set=algo.batch_size=64", "--set=checkpoint_every_steps=256", "--set=eval.every_steps=512",
+            "--set=eval.scenarios=[bump]", "--set=eval.baselines=[passive]", "--set=eval.figure_scenario=bump",
+            "--set=eval.validation_episodes=2"]
+TINY_DAGGER = ["--set=total_timesteps=1200", "--set=num_envs=4", "--set=algo.rollout_steps=100", "--set=algo.epochs=2",
+               "--set=algo.batch_size=256", "--set=eval.every_steps=400", "--set=eval.scenarios=[bump]",
+               "--set=eval.baselines=[passive]", "--set=eval.figure_scenario=bump", "--set=eval.validation_episodes=2"]
+EVAL = ["eval", "--scenarios", "bump", "bank", "--setups", "setup1", "--drivers", "hands_off", "in_loop",
+        "--fidelities", "design", "--seeds", "2", "--heldout", "2", "--workers", "1", "--policies", "passive", "lqr",
+        "lqi", "clairvoyant"]
+
+
+def aarb(args: list[str], cwd: Path) -> subprocess.Popen:
+    env = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "PYTHONPATH": str(REPO_ROOT)}
+    log = open(cwd / f"log-{time.monotonic_ns()}.txt", "w")
+    process = subprocess.Popen([sys.executable, "-m", "agents.cli", *args], cwd=cwd, env=env, stdout=log,
+                               stderr=subprocess.STDOUT)
+    process.log = log
+    return process
+
+
+def wait(process: subprocess.Popen, timeout: float = 900) -> str:
+    process.wait(timeout=timeout)
+    process.log.close()
+    return Path(process.log.name).read_text()
+
+
+def finish(args: list[str], cwd: Path) -> str:
+    process = aarb(args, cwd)
+    text = wait(process)
+    assert process.returncode == 0, f"aarb {' '.join(args)} failed:\n{text[-3000:]}"
+    return text
+
+
+def mtimes(paths) -> dict:
+    return {str(p): p.stat().st_mtime_ns for p in paths if p.is_file()}
+
+
+@dataclass
+class Case:
+    """A command, how it is run again after a kill, what of its outputs must equal, and its finished units."""
+
+    name: str
+    prepare: object  # (work dir) -> the command's arguments
+    again: object = None  # (work dir, arguments) -> the arguments of the run after the kill (default: the same)
+    outputs: object = None  # (work dir) -> {name: comparable content}
+    units: object = None  # (work dir) -> [paths of finished units of work]
+    phase: object = None  # (work dir) -> what the run had written when it was killed
+    bit_equal: bool = True
+    notes: list = field(default_factory=list)
+
+
+def _one(folder: Path, pattern: str) -> Path | None:
+    found = sorted(folder.glob(pattern))
+    return found[0] if found else None
+
+
+def _rows(path: Path) -> list:
+    return json.loads(path.read_text())["rows"]
+
+
+# --- the commands --------------------------------------------------------------------------------------------
+
+def _train_case(name: str, config: str, overrides: list[str]) -> Case:
+    def prepare(work: Path) -> list[str]:
+        return ["train", config, *overrides, f"--set=output_dir={work / 'runs'}", "--set=seed=3"]
+
+    def again(work: Path, args: list[str]) -> list[str]:
+        run = _one(work / "runs", "*/checkpoints/latest.json")
+        return ["train", "--resume", str(run.parents[1])] if run else args  # killed before its first checkpoint
+
+    def outputs(work: Path) -> dict:
+        runs = [p.parent for p in (work / "runs").glob("*/summary.json")]
+        assert len(runs) >= 1
+        done = runs[0] if len(runs) == 1 else max(runs, key=lambda p: p.stat().st_mtime)
+        files = sorted(str(p.relative_to(done)) for p in done.rglob("*") if p.is_file()
+                       and not p.name.startswith(("events.", "train.log")) and "checkpoints" not in p.parts)
+        return {"steps": json.loads((done / "summary.json").read_text())["steps"], "files": files}
+
+    def phase(work: Path) -> str:
+        run = _one(work / "runs", "*/checkpoints/latest.json")
+        if run is None:
+            return "before the first checkpoint"
+        steps = json.loads(run.read_text())["steps"]
+        return "after the last checkpoint" if _one(work / "runs", "*/summary.json") else f"after checkpoint {steps}"
+
+    return Case(name, prepare, again, outputs, phase=phase, bit_equal=False)
+
+
+def _eval_case() -> Case:
+    def prepare(work: Path) -> list[str]:
+        return [*EVAL, "--out-dir", str(work / "eval")]
+
+    def outputs(work: Path) -> dict:
+        return {"results.csv": (work / "eval" / "results.csv").read_text(), "rows": _rows(work / "eval" / "results.json")}
+
+    def units(work: Path) -> list:
+        return sorted((work / "eval" / "cells").glob("*.pkl"))
+
+    def phase(work: Path) -> str:
+        cells = len(units(work))
+        return "report" if cells == 8 else f"{cells} of 8 cells"
+
+    return Case("aarb eval", prepare, None, outputs, units, phase)
+
+
+def _bench_case() -> Case:
+    def prepare(work: Path) -> list[str]:
+        return ["bench", str(write_benchmark(work)), "--output-dir", str(work / "runs")]
+
+    def again(work: Path, args: list[str]) -> list[str]:
+        bench = _one(work / "runs", "bench-*/benchmark.yaml")
+        return ["bench", "--resume", str(bench.parent)] if bench else args
+
+    def outputs(work: Path) -> dict:
+        bench = _one(work / "runs", "bench-*/results.json").parent
+        return {"results.csv": (bench / "results.csv").read_text(), "rows": _rows(bench / "results.json")}
+
+    def units(work: Path) -> list:
+        bench = _one(work / "runs", "bench-*")
+        if bench is None:
+            return []
+        return sorted([*bench.glob("train/*/summary.json"), *bench.glob("tuning.json"), *bench.glob("cells/*.pkl")])
+
+    def phase(work: Path) -> str:
+        bench = _one(work / "runs", "bench-*")
+        if bench is None:
+            return "set-up"
+        trained = len(list(bench.glob("train/*/summary.json")))
+        if trained < 2:
+            return f"training ({trained} of 2 done)"
+        if not (bench / "tuning.json").is_file():
+            return "tuning"
+        cells = len(list(bench.glob("cells/*.pkl")))
+        return f"cells ({cells} of 2)" if cells < 2 else "report"
+
+    return Case("aarb bench", prepare, again, outputs, units, phase, bit_equal=True,
+                notes=["a training killed mid-way resumes from its checkpoint: its numbers differ from an "
+                       "uninterrupted run's (the matrix's 'equal' says where)"])
+
+
+def _sweep_case() -> Case:
+    def prepare(work: Path) -> list[str]:
+        config, space = write_sweep_files(work, steps=1024)
+        return ["sweep", str(config), "--space", str(space), "--trials", "2", "--study", "faults",
+                "--storage", f"journal:{work / 'optuna.journal'}"]
+
+    def again(work: Path, args: list[str]) -> list[str]:
+        return [a for a in args if a not in ("--trials", "2")] if (work / "optuna.journal").exists() else args
+
+    def outputs(work: Path) -> dict:
+        out = finish(["sweep", "--status", "--study", "faults", "--storage", f"journal:{work / 'optuna.journal'}"],
+                     work)
+        return {"complete": out.count("COMPLETE")}
+
+    def units(work: Path) -> list:
+        return sorted(work.glob("runs/sweep-*/*/summary.json"))
+
+    def phase(work: Path) -> str:
+        return f"{len(units(work))} of 2 trials done"
+
+    return Case("aarb sweep", prepare, again, outputs, units, phase, bit_equal=False,
+                notes=["a killed trial is queued again (same parameters) and resumes from its checkpoint"])
+
+
+def _reproduce_case() -> Case:
+    def prepare(work: Path) -> list[str]:
+        return ["reproduce", "--cases", "5.1.2", "--fidelity", "design", "--no-figures", "--out-dir",
+                str(work / "reproduce")]
+
+    def outputs(work: Path) -> dict:
+        document = json.loads((work / "reproduce" / "reproduction.json").read_text())
+        return {"rows": document["rows"], "checks": document.get("checks")}
+
+    def phase(work: Path) -> str:
+        return "report" if (work / "reproduce" / "reproduction.md").exists() else "computing"
+
+    return Case("aarb reproduce", prepare, None, outputs, None, phase)
+
+
+CASES = {case.name: case for case in [
+    _train_case("aarb train (PPO)", "ppo_bump", TINY_TRAIN),
+    _train_case("aarb train (SAC)", "sac_mixed_hands_off", TINY_SAC),
+    _train_case("aarb train (DAgger)", "dagger_preview_hands_off", TINY_DAGGER),
+    _eval_case(), _bench_case(), _sweep_case(), _reproduce_case()]}
+
+
+# --- the experiment ------------------------------------------------------------------------------------------
+
+def reference(case: Case, work: Path) -> tuple[dict, float]:
+    """The uninterrupted run's outputs and wall time."""
+    work.mkdir(parents=True, exist_ok=True)
+    start = time.perf_counter()
+    finish(case.prepare(work), work)
+    return case.outputs(work), time.perf_counter() - start
+
+
+def killed(case: Case, work: Path, kill_after_s: float) -> dict:
+    """Run, SIGKILL after ``kill_after_s``, run again until done; what happened."""
+    work.mkdir(parents=True, exist_ok=True)
+    args = case.prepare(work)
+    process = aarb(args, work)
+    try:
+        process.wait(timeout=kill_after_s)
+        ended = True  # finished before the kill
+    except subprocess.TimeoutExpired:
+        os.kill(process.pid, signal.SIGKILL)
+        ended = False
+    wait(process)
+    point = "ended before the kill" if ended else case.phase(work)
+    before = mtimes(case.units(work)) if case.units else {}
+    runs = 0
+    for runs in range(1, 4):  # a kill in the set-up can leave nothing to resume: the command is given again
+        process = aarb(case.again(work, args) if case.again else args, work)
+        text = wait(process)
+        if process.returncode == 0:
+            break
+    else:
+        raise AssertionError(f"{case.name}: not finished after 3 runs following a kill at {kill_after_s:.1f} s:\n"
+                             f"{text[-3000:]}")
+    after = mtimes(case.units(work)) if case.units else {}
+    lost = sum(1 for path, stamp in before.items() if after.get(path) != stamp)
+    return {"kill_s": round(kill_after_s, 2), "point": point, "runs_after": runs, "lost": lost,
+            "outputs": case.outputs(work)}
+
+
+def matrix(names: list[str], seeds: int, root: Path, log=print) -> list[dict]:
+    rows = []
+    for name in names:
+        case = CASES[name]
+        expected, wall_s = reference(case, root / f"{len(rows)}-ref")
+        log(f"{name}: uninterrupted {wall_s:.1f} s")
+        for seed in range(seeds):
+            kill = random.Random(f"{name}/{seed}").uniform(0.05, 0.95) * wall_s
+            result = killed(case, root / f"{len(rows)}-{seed}", kill)
+            result.update(command=name, seed=seed, wall_s=round(wall_s, 1),
+                          equal=result.pop("outputs") == expected, bit_equal=case.bit_equal)
+            log(f"  seed {seed}: killed at {result['kill_s']} s ({result['point']}): resumed in "
+                f"{result['runs_after']} run(s), equal {result['equal']}, lost {result['lost']}")
+            rows.append(result)
+    return rows
+
+
+def markdown(rows: list[dict]) -> str:
+    lines = ["| command | uninterrupted [s] | killed at [s] | kill point | finished after | outputs equal | "
+             "finished units redone |", "|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['command']} | {r['wall_s']} | {r['kill_s']} | {r['point']} | {r['runs_after']} run(s) | "
+                     f"{'yes' if r['equal'] else 'no'} | {r['lost']} |")
+    return "\n".join(lines)
+
+
+if __name__ == "__main__":
+    import tempfile
+
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--seeds", type=int, default=3)
+    parser.add_argument("--only", nargs="+", choices=sorted(CASES), default=list(CASES))
+    parser.add_argument("--json", help="write the rows here")
+    options = parser.parse_args()
+    with tempfile.TemporaryDirectory() as folder:
+        found = matrix(options.only, options.seeds, Path(folder))
+    print(markdown(found))
+    if options.json:
+        Path(options.json).write_text(json.dumps(found, indent=1))
