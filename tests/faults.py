@@ -126,7 +126,8 @@ def _eval_case() -> Case:
         return [*EVAL, "--out-dir", str(work / "eval")]
 
     def outputs(work: Path) -> dict:
-        return {"results.csv": (work / "eval" / "results.csv").read_text(), "rows": _rows(work / "eval" / "results.json")}
+        out = work / "eval"
+        return {"results.csv": (out / "results.csv").read_text(), "rows": _rows(out / "results.json")}
 
     def units(work: Path) -> list:
         return sorted((work / "eval" / "cells").glob("*.pkl"))
@@ -243,8 +244,9 @@ def killed(case: Case, work: Path, kill_after_s: float) -> dict:
     wait(process)
     point = "ended before the kill" if ended else case.phase(work)
     before = mtimes(case.units(work)) if case.units else {}
-    runs = 0
-    for runs in range(1, 4):  # a kill in the set-up can leave nothing to resume: the command is given again
+    runs, text = 0, ""
+    while runs < 3:  # a kill in the set-up can leave nothing to resume: the command is given again
+        runs += 1
         process = aarb(case.again(work, args) if case.again else args, work)
         text = wait(process)
         if process.returncode == 0:
