@@ -72,6 +72,8 @@ def test_no_command_prints_a_password_of_an_unreachable_server(capsys, url, pass
     ["sweep", "ppo_bump", "--space", "ppo_in_loop", "--trials", "1", "--output-dir", "{file}"],
     ["sweep", "--export", "s", "--output", "{dir}"],
     ["train", "--resume", "{file}"],
+    ["sweep", "ppo_bump", "--space", "ppo_in_loop", "--trials", "1", "--storage", "journal:{file}/x.journal"],
+    ["bench", "--worker", "--storage", "{file}/x.journal"],
     ["bench", "--resume", "{dir}/missing"],
 ])
 def test_an_output_path_that_is_a_file_is_refused(tmp_path, capsys, argv):

@@ -27,7 +27,7 @@ import warnings
 from pathlib import Path
 
 from agents.errors import ConfigError
-from agents.io import process_alive, process_record
+from agents.io import check_output_dir, process_alive, process_record
 
 DEFAULT_JOURNAL = Path("runs") / "optuna.journal"
 IDENTITY = "aarb_gym"
@@ -97,7 +97,16 @@ def check_url(url: str) -> str:
     """``url`` when it names a storage ``open_storage`` takes; ConfigError naming it (without its secrets) and the
     allowed forms otherwise - a password with a raw ``@``, ``/`` or ``?`` among them (they must be
     percent-encoded: ``%40``, ``%2F``, ``%3F``)."""
-    if url is None or url.startswith("journal:") or url.endswith(".journal"):
+    if url is None:
+        return url
+    if url.startswith("journal:") or url.endswith(".journal"):
+        path = Path(url[len("journal:"):] if url.startswith("journal:") else url)
+        if path.is_dir():
+            raise ConfigError(f"{url!r} is a directory; allowed: journal:FILE, a journal file's path")
+        try:
+            check_output_dir(path.parent)
+        except ValueError as error:
+            raise ConfigError(f"{url!r}: the journal's {error}") from None
         return url
     if not url.startswith(("postgres://", "postgresql://", "postgresql+", "sqlite:", "mysql")):
         raise ConfigError(f"{redact(url)!r}: unknown storage; allowed: a postgresql://USER:PASSWORD@HOST:"
