@@ -2,20 +2,22 @@
 its outputs compared with an uninterrupted run's, and the units of work it had finished counted when the second run
 did them again (lost).
 
-``python tests/faults.py [--seeds N] [--only NAME ...]`` prints the matrix (command x kill point -> resumed, equal,
-lost) that the README shows; ``tests/test_faults.py`` runs each command with two kill times.
+``python tests/faults.py [--seeds N] [--only NAME ...]`` prints the matrix (command x kill point -> finished,
+outputs, finished units redone) that the README shows; ``tests/test_faults.py`` kills each command once, as its
+first unit of work is written.
 
-A kill time is drawn uniformly over the middle 90 % of the uninterrupted run's wall time (seeded), so that it
-falls in the set-up, a unit of work, between two, or in the report. The kill point names what the killed run had
-written by then (its phase). "equal": the compared outputs are bit-identical to the uninterrupted run's (results
-rows, reproduction rows; timings left out), or, for a training, the step count and the set of files; a training
-resumed from a checkpoint is not bit-identical to an uninterrupted one (the episodes in flight start again), and
-the matrix says so.
+Kill times: N drawn uniformly over 5-95 % of the uninterrupted run's wall time (seeded by command and seed), so
+that they fall in the set-up, a unit of work, between two or in the report; and one as the first unit of work (a
+checkpoint, a cell, a trial's checkpoint) appears. The kill point names what the killed run had written by then.
+Outputs: "bit-identical" to the uninterrupted run's (results rows and results.csv, reproduction rows, a training's
+final policy weights; timings left out), or "same rows, other numbers" when a training resumed from a checkpoint
+(the episodes in flight start again on resume, so its numbers are not an uninterrupted run's).
 """
 
 from __future__ import annotations
 
 import argparse
+import hashlib
 import json
 import os
 import random
@@ -23,7 +25,8 @@ import signal
 import subprocess
 import sys
 import time
-from dataclasses import dataclass, field
+import zipfile
+from dataclasses import dataclass
 from pathlib import Path
 
 from distributed import REPO_ROOT, write_benchmark, write_sweep_files
@@ -66,6 +69,10 @@ def finish(args: list[str], cwd: Path) -> str:
     return text
 
 
+def glob_any(folder: Path, pattern: str) -> bool:
+    return any(folder.glob(pattern))
+
+
 def mtimes(paths) -> dict:
     return {str(p): p.stat().st_mtime_ns for p in paths if p.is_file()}
 
@@ -80,8 +87,7 @@ class Case:
     outputs: object = None  # (work dir) -> {name: comparable content}
     units: object = None  # (work dir) -> [paths of finished units of work]
     phase: object = None  # (work dir) -> what the run had written when it was killed
-    bit_equal: bool = True
-    notes: list = field(default_factory=list)
+    first_unit: str = ""  # the glob of the first finished unit: the targeted kill comes as it appears
 
 
 def _one(folder: Path, pattern: str) -> Path | None:
@@ -91,6 +97,12 @@ def _one(folder: Path, pattern: str) -> Path | None:
 
 def _rows(path: Path) -> list:
     return json.loads(path.read_text())["rows"]
+
+
+def _keys(rows: list) -> list:
+    """What identifies each row (policy, cell, seeds, status), not its numbers."""
+    return [[row[k] for k in ("policy", "scenario", "setup", "driver", "fidelity", "seed", "train_seed", "status")]
+            for row in rows]
 
 
 # --- the commands --------------------------------------------------------------------------------------------
@@ -109,7 +121,10 @@ def _train_case(name: str, config: str, overrides: list[str]) -> Case:
         done = runs[0] if len(runs) == 1 else max(runs, key=lambda p: p.stat().st_mtime)
         files = sorted(str(p.relative_to(done)) for p in done.rglob("*") if p.is_file()
                        and not p.name.startswith(("events.", "train.log")) and "checkpoints" not in p.parts)
-        return {"steps": json.loads((done / "summary.json").read_text())["steps"], "files": files}
+        with zipfile.ZipFile(done / "final" / "model.zip") as model:
+            weights = hashlib.sha256(model.read("policy.pth")).hexdigest()
+        return {"exact": weights, "shape": {"steps": json.loads((done / "summary.json").read_text())["steps"],
+                                            "files": files}}
 
     def phase(work: Path) -> str:
         run = _one(work / "runs", "*/checkpoints/latest.json")
@@ -118,7 +133,8 @@ def _train_case(name: str, config: str, overrides: list[str]) -> Case:
         steps = json.loads(run.read_text())["steps"]
         return "after the last checkpoint" if _one(work / "runs", "*/summary.json") else f"after checkpoint {steps}"
 
-    return Case(name, prepare, again, outputs, phase=phase, bit_equal=False)
+    return Case(name, prepare, again, outputs, phase=phase,
+                first_unit="runs/*/checkpoints/latest.json")
 
 
 def _eval_case() -> Case:
@@ -127,7 +143,8 @@ def _eval_case() -> Case:
 
     def outputs(work: Path) -> dict:
         out = work / "eval"
-        return {"results.csv": (out / "results.csv").read_text(), "rows": _rows(out / "results.json")}
+        rows = _rows(out / "results.json")
+        return {"exact": [(out / "results.csv").read_text(), rows], "shape": _keys(rows)}
 
     def units(work: Path) -> list:
         return sorted((work / "eval" / "cells").glob("*.pkl"))
@@ -136,7 +153,7 @@ def _eval_case() -> Case:
         cells = len(units(work))
         return "report" if cells == 8 else f"{cells} of 8 cells"
 
-    return Case("aarb eval", prepare, None, outputs, units, phase)
+    return Case("aarb eval", prepare, None, outputs, units, phase, first_unit="eval/cells/*.pkl")
 
 
 def _bench_case() -> Case:
@@ -149,7 +166,9 @@ def _bench_case() -> Case:
 
     def outputs(work: Path) -> dict:
         bench = _one(work / "runs", "bench-*/results.json").parent
-        return {"results.csv": (bench / "results.csv").read_text(), "rows": _rows(bench / "results.json")}
+        rows = _rows(bench / "results.json")
+        baselines = [row for row in rows if row["train_seed"] is None]
+        return {"exact": [(bench / "results.csv").read_text(), rows], "shape": [_keys(rows), baselines]}
 
     def units(work: Path) -> list:
         bench = _one(work / "runs", "bench-*")
@@ -169,9 +188,8 @@ def _bench_case() -> Case:
         cells = len(list(bench.glob("cells/*.pkl")))
         return f"cells ({cells} of 2)" if cells < 2 else "report"
 
-    return Case("aarb bench", prepare, again, outputs, units, phase, bit_equal=True,
-                notes=["a training killed mid-way resumes from its checkpoint: its numbers differ from an "
-                       "uninterrupted run's (the matrix's 'equal' says where)"])
+    return Case("aarb bench", prepare, again, outputs, units, phase,
+                first_unit="runs/bench-*/train/*/checkpoints/latest.json")
 
 
 def _sweep_case() -> Case:
@@ -186,7 +204,7 @@ def _sweep_case() -> Case:
     def outputs(work: Path) -> dict:
         out = finish(["sweep", "--status", "--study", "faults", "--storage", f"journal:{work / 'optuna.journal'}"],
                      work)
-        return {"complete": out.count("COMPLETE")}
+        return {"exact": out.count("COMPLETE"), "shape": out.count("COMPLETE")}
 
     def units(work: Path) -> list:
         return sorted(work.glob("runs/sweep-*/*/summary.json"))
@@ -194,8 +212,8 @@ def _sweep_case() -> Case:
     def phase(work: Path) -> str:
         return f"{len(units(work))} of 2 trials done"
 
-    return Case("aarb sweep", prepare, again, outputs, units, phase, bit_equal=False,
-                notes=["a killed trial is queued again (same parameters) and resumes from its checkpoint"])
+    return Case("aarb sweep", prepare, again, outputs, units, phase,
+                first_unit="runs/sweep-*/*/checkpoints/latest.json")
 
 
 def _reproduce_case() -> Case:
@@ -205,12 +223,12 @@ def _reproduce_case() -> Case:
 
     def outputs(work: Path) -> dict:
         document = json.loads((work / "reproduce" / "reproduction.json").read_text())
-        return {"rows": document["rows"], "checks": document.get("checks")}
+        return {"exact": [document["rows"], document.get("checks")], "shape": len(document["rows"])}
 
     def phase(work: Path) -> str:
         return "report" if (work / "reproduce" / "reproduction.md").exists() else "computing"
 
-    return Case("aarb reproduce", prepare, None, outputs, None, phase)
+    return Case("aarb reproduce", prepare, None, outputs, None, phase, first_unit="reproduce/.aarb.lock")
 
 
 CASES = {case.name: case for case in [
@@ -230,17 +248,23 @@ def reference(case: Case, work: Path) -> tuple[dict, float]:
     return case.outputs(work), time.perf_counter() - start
 
 
-def killed(case: Case, work: Path, kill_after_s: float) -> dict:
-    """Run, SIGKILL after ``kill_after_s``, run again until done; what happened."""
+def killed(case: Case, work: Path, kill_after_s: float | None = None) -> dict:
+    """Run, SIGKILL after ``kill_after_s`` (None: as soon as the case's first unit of work is written), run again
+    until done; what happened."""
     work.mkdir(parents=True, exist_ok=True)
     args = case.prepare(work)
+    start = time.perf_counter()
     process = aarb(args, work)
+    ended = False
+    if kill_after_s is None:
+        while process.poll() is None and not glob_any(work, case.first_unit):
+            time.sleep(0.02)
+        kill_after_s = time.perf_counter() - start
     try:
-        process.wait(timeout=kill_after_s)
+        process.wait(timeout=max(0.0, kill_after_s - (time.perf_counter() - start)))
         ended = True  # finished before the kill
     except subprocess.TimeoutExpired:
         os.kill(process.pid, signal.SIGKILL)
-        ended = False
     wait(process)
     point = "ended before the kill" if ended else case.phase(work)
     before = mtimes(case.units(work)) if case.units else {}
@@ -266,23 +290,32 @@ def matrix(names: list[str], seeds: int, root: Path, log=print) -> list[dict]:
         case = CASES[name]
         expected, wall_s = reference(case, root / f"{len(rows)}-ref")
         log(f"{name}: uninterrupted {wall_s:.1f} s")
-        for seed in range(seeds):
-            kill = random.Random(f"{name}/{seed}").uniform(0.05, 0.95) * wall_s
+        for seed in range(seeds + 1):  # the last: as the first unit of work is written
+            kill = random.Random(f"{name}/{seed}").uniform(0.05, 0.95) * wall_s if seed < seeds else None
             result = killed(case, root / f"{len(rows)}-{seed}", kill)
-            result.update(command=name, seed=seed, wall_s=round(wall_s, 1),
-                          equal=result.pop("outputs") == expected, bit_equal=case.bit_equal)
-            log(f"  seed {seed}: killed at {result['kill_s']} s ({result['point']}): resumed in "
-                f"{result['runs_after']} run(s), equal {result['equal']}, lost {result['lost']}")
+            result.update(command=name, seed=seed if kill is not None else "first unit", wall_s=round(wall_s, 1),
+                          outcome=outcome(expected, result.pop("outputs")))
+            log(f"  {'seed ' + str(seed) if kill is not None else 'first unit'}: killed at {result['kill_s']} s ({result['point']}): finished after "
+                f"{result['runs_after']} run(s); outputs {result['outcome']}; finished units redone {result['lost']}")
             rows.append(result)
     return rows
 
 
+def outcome(expected: dict, got: dict) -> str:
+    """How a resumed run's outputs compare with the uninterrupted run's."""
+    if got == expected:
+        return "bit-identical"
+    if got["shape"] == expected["shape"]:
+        return "same rows, other numbers (a training resumed from a checkpoint)"
+    return "DIFFERENT"
+
+
 def markdown(rows: list[dict]) -> str:
-    lines = ["| command | uninterrupted [s] | killed at [s] | kill point | finished after | outputs equal | "
+    lines = ["| command | uninterrupted [s] | killed at [s] | kill point | finished after | outputs | "
              "finished units redone |", "|---|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| {r['command']} | {r['wall_s']} | {r['kill_s']} | {r['point']} | {r['runs_after']} run(s) | "
-                     f"{'yes' if r['equal'] else 'no'} | {r['lost']} |")
+                     f"{r['outcome']} | {r['lost']} |")
     return "\n".join(lines)
 
 

@@ -1,6 +1,6 @@
-"""Each long command killed with SIGKILL at a seeded random moment, then run again: it finishes, redoes none of
-the units of work it had finished, and its outputs equal an uninterrupted run's (``tests/faults.py``; the README's
-matrix is ``python tests/faults.py --seeds 3``)."""
+"""Each long command killed with SIGKILL, then run again: it finishes, redoes none of the units of work it had
+finished, and its outputs equal an uninterrupted run's (``tests/faults.py``; the README's matrix, with random kill
+times too, is ``python tests/faults.py --seeds 3``)."""
 
 import pytest
 from faults import CASES, killed, reference
@@ -10,15 +10,14 @@ pytestmark = [pytest.mark.integration, pytest.mark.slow, pytest.mark.faults]
 
 @pytest.mark.parametrize("name", list(CASES))
 def test_a_killed_command_finishes_when_run_again_and_loses_nothing(tmp_path, name):
-    import random
-
+    """Killed as its first unit of work is written: a training resumes from that checkpoint (the same steps and
+    files; other numbers), everything else gives the uninterrupted run's outputs bit for bit."""
     case = CASES[name]
-    expected, wall_s = reference(case, tmp_path / "uninterrupted")
-    kill_s = random.Random(f"{name}/ci").uniform(0.05, 0.95) * wall_s
-    result = killed(case, tmp_path / "killed", kill_s)
+    expected, _ = reference(case, tmp_path / "uninterrupted")
+    result = killed(case, tmp_path / "killed", kill_after_s=None)
     assert result["lost"] == 0, result
-    if case.bit_equal or result["point"] in ("before the first checkpoint", "ended before the kill"):
-        assert result.pop("outputs") == expected, result
-    else:  # a training resumed from a checkpoint: the same steps and files, other numbers
-        assert {k: result["outputs"][k] for k in ("steps", "files") if k in expected} == \
-            {k: expected[k] for k in ("steps", "files") if k in expected}, result
+    got = result.pop("outputs")
+    assert got["shape"] == expected["shape"], result
+    resumed_training = name.startswith(("aarb train", "aarb bench", "aarb sweep"))
+    if not resumed_training:
+        assert got == expected, result
