@@ -295,7 +295,8 @@ def matrix(names: list[str], seeds: int, root: Path, log=print) -> list[dict]:
             result = killed(case, root / f"{len(rows)}-{seed}", kill)
             result.update(command=name, seed=seed if kill is not None else "first unit", wall_s=round(wall_s, 1),
                           outcome=outcome(expected, result.pop("outputs")))
-            log(f"  {'seed ' + str(seed) if kill is not None else 'first unit'}: killed at {result['kill_s']} s ({result['point']}): finished after "
+            which = f"seed {seed}" if kill is not None else "first unit"
+            log(f"  {which}: killed at {result['kill_s']} s ({result['point']}): finished after "
                 f"{result['runs_after']} run(s); outputs {result['outcome']}; finished units redone {result['lost']}")
             rows.append(result)
     return rows
