@@ -99,6 +99,20 @@ def _rows(path: Path) -> list:
     return json.loads(path.read_text())["rows"]
 
 
+def _weights(model_zip: Path) -> str:
+    """The sha256 of a stable-baselines3 model's policy weights (their values, in the state dict's order)."""
+    import io
+
+    import torch
+
+    with zipfile.ZipFile(model_zip) as archive:
+        state = torch.load(io.BytesIO(archive.read("policy.pth")), map_location="cpu", weights_only=True)
+    digest = hashlib.sha256()
+    for name, tensor in state.items():
+        digest.update(name.encode() + tensor.numpy().tobytes())
+    return digest.hexdigest()
+
+
 def _keys(rows: list) -> list:
     """What identifies each row (policy, cell, seeds, status), not its numbers."""
     return [[row[k] for k in ("policy", "scenario", "setup", "driver", "fidelity", "seed", "train_seed", "status")]
@@ -121,8 +135,7 @@ def _train_case(name: str, config: str, overrides: list[str]) -> Case:
         done = runs[0] if len(runs) == 1 else max(runs, key=lambda p: p.stat().st_mtime)
         files = sorted(str(p.relative_to(done)) for p in done.rglob("*") if p.is_file()
                        and not p.name.startswith(("events.", "train.log")) and "checkpoints" not in p.parts)
-        with zipfile.ZipFile(done / "final" / "model.zip") as model:
-            weights = hashlib.sha256(model.read("policy.pth")).hexdigest()
+        weights = _weights(done / "final" / "model.zip")
         return {"exact": weights, "shape": {"steps": json.loads((done / "summary.json").read_text())["steps"],
                                             "files": files}}
 

@@ -130,7 +130,8 @@ def test_no_class_of_ours_shadows_a_stable_baselines3_callback():
             if isinstance(node, ast.ClassDef)}
     theirs = {name for name in dir(sb3_callbacks) if isinstance(getattr(sb3_callbacks, name), type)}
     assert not ours & theirs, sorted(ours & theirs)
-    assert issubclass(ManifestCheckpointCallback, sb3_callbacks.CheckpointCallback)
+    # not SB3's CheckpointCallback: it saves inside a collection of experience, before the update that uses it
+    assert issubclass(ManifestCheckpointCallback, sb3_callbacks.BaseCallback)
 
 
 def test_no_face_exports_a_name_that_is_also_a_module_of_its_room():

@@ -193,3 +193,30 @@ def test_every_shipped_config_validates():
             continue
         config = load(path)
         assert config.total_timesteps > 0 and config.eval.scenarios
+
+
+@pytest.mark.integration
+@pytest.mark.slow
+def test_a_checkpoint_holds_the_update_of_the_experience_before_it(tmp_path):
+    """A checkpoint is taken after the update that used the steps before it: the 1024-step checkpoint of a longer
+    run is the model of a run that stopped at 1024 steps, so a run resumed from its last checkpoint skips no update
+    (SB3's CheckpointCallback saved before that update: this test failed with it)."""
+    import torch
+
+    from agents.io import checkpoint_file
+
+    tiny = [o for o in TINY_PPO if not o.startswith(("total_timesteps", "checkpoint_every_steps", "eval."))] + [
+        "eval.every_steps=100000", "eval.scenarios=[bump]", "eval.baselines=[passive]", "eval.figure_scenario=bump",
+        "eval.validation_episodes=2", "checkpoint_every_steps=1024", "seed=5"]
+
+    def weights(model_zip):
+        from stable_baselines3 import PPO
+
+        return {k: v.clone() for k, v in PPO.load(str(model_zip), device="cpu").policy.state_dict().items()}
+
+    short = train(load("configs/ppo_bump.yaml", tiny + ["total_timesteps=1024", f"output_dir={tmp_path / 'a'}"]))
+    long = train(load("configs/ppo_bump.yaml", tiny + ["total_timesteps=1536", f"output_dir={tmp_path / 'b'}"]))
+    expected = weights(short / "final" / "model.zip")
+    got = weights(checkpoint_file(long / "checkpoints", "", 1024, "zip"))
+    assert expected.keys() == got.keys()
+    assert all(torch.equal(expected[k], got[k]) for k in expected)

@@ -1,8 +1,8 @@
 """Training callbacks: checkpoints, checkpoint selection on the validation split, and TensorBoard dashboards.
 
-``ManifestCheckpointCallback`` is SB3's ``CheckpointCallback`` (every ``save_freq`` calls, model, replay buffer
-and VecNormalize statistics under SB3's file names) writing through ``agents.io``: each file atomically, the
-manifest last, so that a run killed mid-write resumes from the previous complete checkpoint.
+``ManifestCheckpointCallback``: a checkpoint (model, replay buffer and VecNormalize statistics under SB3's file names)
+where a collection of experience begins, written through ``agents.io``: each file atomically, the manifest last, so
+that a run killed mid-write resumes from the previous complete checkpoint, and a resumed run loses no update.
 
 ``EvaluationCallback``, every ``eval.every_steps`` env steps (and at the start and the end):
 
@@ -32,7 +32,7 @@ import time
 from pathlib import Path
 
 import numpy as np
-from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback
+from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.logger import Figure as LoggedFigure
 from stable_baselines3.common.logger import HParam, TensorBoardOutputFormat
 from stable_baselines3.common.vec_env import VecNormalize
@@ -44,9 +44,7 @@ from agents.config.experiment import ExperimentConfig
 from agents.controllers import baselines
 from agents.envspec import overrides, scenario_env
 from agents.io import (
-    CHECKPOINTS,
     HISTORY,
-    PREFIX,
     SELECTION,
     read_selection,
     save_checkpoint,
@@ -64,19 +62,26 @@ KPI_TAGS = ("peak_roll_deg", "rms_yaw_rate_error_degps", "peak_lateral_deviation
 EVAL_SEED = 10_000
 
 
-class ManifestCheckpointCallback(CheckpointCallback):
-    """SB3's ``CheckpointCallback`` for ``run_dir/checkpoints``, every ``every_steps`` env steps (rounded to
-    whole calls of ``num_envs`` steps), written by ``agents.io.save_checkpoint`` (atomic files, manifest last)."""
+class ManifestCheckpointCallback(BaseCallback):
+    """A checkpoint (``agents.io.save_checkpoint``: atomic files, manifest last) once every ``every_steps`` env steps,
+    taken where a collection of experience begins: after the update that used the previous one. A run resumed from it
+    loses no update (SB3's ``CheckpointCallback`` saves inside a collection, before its update: a run killed after
+    its last checkpoint and resumed skipped the final update)."""
 
-    def __init__(self, run_dir: Path, every_steps: int, num_envs: int):
-        super().__init__(save_freq=max(int(every_steps) // int(num_envs), 1),
-                         save_path=str(Path(run_dir) / CHECKPOINTS),
-                         name_prefix=PREFIX, save_replay_buffer=True, save_vecnormalize=True)
-        self.run_dir = Path(run_dir)
+    def __init__(self, run_dir: Path, every_steps: int):
+        super().__init__()
+        self.run_dir, self.every = Path(run_dir), max(int(every_steps), 1)
+        self.next_steps = self.every
+
+    def _on_training_start(self) -> None:
+        self.next_steps = (self.model.num_timesteps // self.every + 1) * self.every
+
+    def _on_rollout_start(self) -> None:
+        if self.model.num_timesteps >= self.next_steps:
+            save_checkpoint(self.model, self.run_dir)
+            self.next_steps = (self.model.num_timesteps // self.every + 1) * self.every
 
     def _on_step(self) -> bool:
-        if self.n_calls % self.save_freq == 0:
-            save_checkpoint(self.model, self.run_dir)
         return True
 
 

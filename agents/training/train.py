@@ -121,7 +121,7 @@ def _train(config: ExperimentConfig, run_dir: Path, resume: bool, progress_bar: 
     model.set_logger(configure(str(tensorboard_dir / "agent"), ["tensorboard"]))
     evaluation = EvaluationCallback(config, run_dir, log=log, reference_cache=reference_cache,
                                     on_evaluation=on_evaluation)
-    checkpoints = ManifestCheckpointCallback(run_dir, config.checkpoint_every_steps, config.num_envs)
+    checkpoints = ManifestCheckpointCallback(run_dir, config.checkpoint_every_steps)
     callbacks = CallbackList([checkpoints, evaluation] + ([CriticWarmup(config.critic_warmup_steps)]
                                                           if config.critic_warmup_steps else []))
     budget = config.total_timesteps + config.algo.finetune_steps
