@@ -128,9 +128,10 @@ def _start_ticks(pid: int) -> str | None:
         return None
 
 
-def process_record() -> dict:
-    """This process as another can recognise it later: host, pid and start time (a reused pid is another one)."""
-    pid = os.getpid()
+def process_record(pid: int | None = None) -> dict:
+    """A process of this host (default: this one) as another can recognise it later: host, pid and start time (a
+    reused pid is another process)."""
+    pid = os.getpid() if pid is None else int(pid)
     return {"host": socket.gethostname(), "pid": pid, "start": _start_ticks(pid)}
 
 
@@ -147,6 +148,13 @@ def process_alive(record: dict) -> bool:
     return start is None or _start_ticks(pid) == start
 
 
+def _age_s(path: Path) -> float:
+    try:
+        return time.time() - path.stat().st_mtime
+    except OSError:
+        return 0.0
+
+
 @contextlib.contextmanager
 def exclusive(folder: str | Path, what: str = ""):
     """Hold ``folder``'s lock file (``LOCK``) while the block writes the folder. Another live owner: DirectoryInUse
@@ -156,7 +164,7 @@ def exclusive(folder: str | Path, what: str = ""):
     folder.mkdir(parents=True, exist_ok=True)
     lock = folder / LOCK
     mine = {**process_record(), "command": what or " ".join(sys.argv[:3]), "since": time.strftime("%Y-%m-%d %H:%M:%S")}
-    for _ in range(3):
+    for _ in range(50):
         try:
             descriptor = os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
         except FileExistsError:
@@ -164,6 +172,9 @@ def exclusive(folder: str | Path, what: str = ""):
                 owner = json.loads(lock.read_text())
             except (OSError, ValueError):
                 owner = {}
+            if not owner and _age_s(lock) < 2.0:  # its owner is writing it this moment
+                time.sleep(0.1)
+                continue
             if owner.get("pid") == os.getpid() and owner.get("host") == mine["host"]:
                 yield lock  # this process holds it already (a benchmark's evaluation in its own directory)
                 return
@@ -175,7 +186,7 @@ def exclusive(folder: str | Path, what: str = ""):
                 raise DirectoryInUse(f"{folder} is being written by {owner.get('command', '?')!r} (pid "
                                      f"{owner.get('pid')}, since {owner.get('since')}); wait for it to finish, or "
                                      "write into another directory") from None
-            lock.unlink(missing_ok=True)  # stale: its owner is gone (or the file is unreadable)
+            lock.unlink(missing_ok=True)  # stale: its owner is gone (or the file was left unreadable)
             continue
         try:
             with os.fdopen(descriptor, "w") as handle:

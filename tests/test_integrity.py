@@ -62,8 +62,7 @@ def run_cli(capsys, *argv) -> tuple[int, str]:
 def test_a_live_owner_keeps_its_directory(tmp_path):
     other = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
     try:
-        record = {**agents_io.process_record(), "pid": other.pid, "start": agents_io._start_ticks(other.pid),
-                  "command": "aarb eval", "since": "then"}
+        record = {**agents_io.process_record(other.pid), "command": "aarb eval", "since": "then"}
         (tmp_path / LOCK).write_text(json.dumps(record))
         with pytest.raises(DirectoryInUse, match=rf"{tmp_path} is being written by 'aarb eval' \(pid {other.pid}"):
             with exclusive(tmp_path):
@@ -84,6 +83,27 @@ def test_a_reused_pid_is_another_process(tmp_path):
         pass
 
 
+def test_a_lock_being_written_is_not_taken_and_an_old_unreadable_one_is(tmp_path):
+    """A lock created this moment by another command, its record not yet written, is waited for, not stolen."""
+    import threading
+
+    other = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
+    try:
+        (tmp_path / LOCK).write_text("")
+        record = json.dumps({**agents_io.process_record(other.pid), "command": "aarb bench"})
+        threading.Timer(0.5, lambda: (tmp_path / LOCK).write_text(record)).start()
+        with pytest.raises(DirectoryInUse, match="is being written by 'aarb bench'"):
+            with exclusive(tmp_path):
+                pass
+    finally:
+        other.kill()
+        other.wait()
+    (tmp_path / LOCK).write_text("")
+    os.utime(tmp_path / LOCK, (0, 0))  # unreadable and left long ago: stale
+    with exclusive(tmp_path):
+        pass
+
+
 def test_a_lock_of_another_host_is_refused_naming_it(tmp_path):
     (tmp_path / LOCK).write_text(json.dumps({"host": socket.gethostname() + "-other", "pid": 1, "command": "x"}))
     with pytest.raises(DirectoryInUse, match=f"on host {socket.gethostname()}-other.*delete {tmp_path / LOCK}"):
@@ -95,8 +115,7 @@ def test_a_second_eval_into_a_directory_in_use_is_refused(tmp_path, capsys):
     other = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
     try:
         tmp_path.mkdir(exist_ok=True)
-        (tmp_path / LOCK).write_text(json.dumps({**agents_io.process_record(), "pid": other.pid,
-                                                 "start": agents_io._start_ticks(other.pid), "command": "aarb bench"}))
+        (tmp_path / LOCK).write_text(json.dumps({**agents_io.process_record(other.pid), "command": "aarb bench"}))
         status, out = run_cli(capsys, *EVAL, "--policies", "passive", "--out-dir", str(tmp_path))
     finally:
         other.kill()
