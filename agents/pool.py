@@ -1,10 +1,27 @@
 """Independent tasks in worker processes, the one process pool of aarb-gym: spawned (no fork of a process that may
-hold torch or BLAS threads), results in task order, so the numbers never depend on the number of workers."""
+hold torch or BLAS threads), results in task order, so the numbers never depend on the number of workers. A worker
+dies with the process that started it (Linux: ``PR_SET_PDEATHSIG``): a command killed with SIGKILL leaves no worker
+behind to go on writing the directory it held (they did: orphans idle or still training, holding a run's lock)."""
 
 from __future__ import annotations
 
+import ctypes
+import ctypes.util
 import multiprocessing
+import signal
+import sys
 from concurrent.futures import ProcessPoolExecutor, as_completed
+
+PR_SET_PDEATHSIG = 1
+"""prctl(2): the signal a process gets when the thread that created it ends."""
+
+
+def die_with_parent() -> None:
+    """Ask the kernel to SIGKILL this process when its parent ends (Linux; elsewhere nothing)."""
+    if not sys.platform.startswith("linux"):
+        return
+    libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6", use_errno=True)
+    libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
 
 
 def spawn_map(fn, tasks: list, workers: int = 1, on_done=None, isolated: bool = False) -> list:
@@ -22,7 +39,8 @@ def spawn_map(fn, tasks: list, workers: int = 1, on_done=None, isolated: bool = 
         return results
     if not tasks:
         return results
-    with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn")) as pool:
+    with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
+                             initializer=die_with_parent) as pool:
         futures = {pool.submit(fn, task): i for i, task in enumerate(tasks)}
         for future in as_completed(futures):
             i = futures[future]

@@ -146,8 +146,10 @@ def _train_case(name: str, config: str, overrides: list[str]) -> Case:
         steps = json.loads(run.read_text())["steps"]
         return "after the last checkpoint" if _one(work / "runs", "*/summary.json") else f"after checkpoint {steps}"
 
-    return Case(name, prepare, again, outputs, phase=phase,
-                first_unit="runs/*/checkpoints/latest.json")
+    def units(work: Path) -> list:
+        return sorted((work / "runs").glob("*/checkpoints/model_*_steps.zip"))
+
+    return Case(name, prepare, again, outputs, units, phase, first_unit="runs/*/checkpoints/latest.json")
 
 
 def _eval_case() -> Case:
@@ -220,13 +222,13 @@ def _sweep_case() -> Case:
         return {"exact": out.count("COMPLETE"), "shape": out.count("COMPLETE")}
 
     def units(work: Path) -> list:
-        return sorted(work.glob("runs/sweep-*/*/summary.json"))
+        return sorted(work.glob("runs/sweep-*/trial-*/seed-*/summary.json"))
 
     def phase(work: Path) -> str:
         return f"{len(units(work))} of 2 trials done"
 
     return Case("aarb sweep", prepare, again, outputs, units, phase,
-                first_unit="runs/sweep-*/*/checkpoints/latest.json")
+                first_unit="runs/sweep-*/trial-*/seed-*/checkpoints/latest.json")
 
 
 def _reproduce_case() -> Case:
@@ -325,11 +327,26 @@ def outcome(expected: dict, got: dict) -> str:
 
 
 def markdown(rows: list[dict]) -> str:
-    lines = ["| command | uninterrupted [s] | killed at [s] | kill point | finished after | outputs | "
-             "finished units redone |", "|---|---|---|---|---|---|---|"]
+    """The matrix: one row per kill."""
+    lines = ["| command | uninterrupted [s] | kill | killed at [s] | kill point | outputs | finished units redone |",
+             "|---|---|---|---|---|---|---|"]
     for r in rows:
-        lines.append(f"| {r['command']} | {r['wall_s']} | {r['kill_s']} | {r['point']} | {r['runs_after']} run(s) | "
-                     f"{r['outcome']} | {r['lost']} |")
+        kill = f"random, seed {r['seed']}" if isinstance(r["seed"], int) else "as the first unit is written"
+        lines.append(f"| {r['command']} | {r['wall_s']} | {kill} | {r['kill_s']} | {r['point']} | {r['outcome']} | "
+                     f"{r['lost']} |")
+    return "\n".join(lines)
+
+
+def summary(rows: list[dict]) -> str:
+    """The matrix per command: kills, where they fell, how the outputs compared, units redone."""
+    lines = ["| command | kills | kill points | outputs bit-identical | other numbers (training resumed) | "
+             "finished units redone |", "|---|---|---|---|---|---|"]
+    for name in dict.fromkeys(r["command"] for r in rows):
+        mine = [r for r in rows if r["command"] == name]
+        points = "; ".join(dict.fromkeys(r["point"] for r in mine))
+        same = sum(r["outcome"] == "bit-identical" for r in mine)
+        other = sum(r["outcome"].startswith("same rows") for r in mine)
+        lines.append(f"| {name} | {len(mine)} | {points} | {same} | {other} | {sum(r['lost'] for r in mine)} |")
     return "\n".join(lines)
 
 
@@ -340,9 +357,13 @@ if __name__ == "__main__":
     parser.add_argument("--seeds", type=int, default=3)
     parser.add_argument("--only", nargs="+", choices=sorted(CASES), default=list(CASES))
     parser.add_argument("--json", help="write the rows here")
+    parser.add_argument("--from-json", nargs="+", metavar="JSON", help="print the tables of earlier runs' rows")
     options = parser.parse_args()
-    with tempfile.TemporaryDirectory() as folder:
-        found = matrix(options.only, options.seeds, Path(folder))
-    print(markdown(found))
+    if options.from_json:
+        found = [row for path in options.from_json for row in json.loads(Path(path).read_text())]
+    else:
+        with tempfile.TemporaryDirectory() as folder:
+            found = matrix(options.only, options.seeds, Path(folder))
+    print(summary(found), markdown(found), sep="\n\n")
     if options.json:
         Path(options.json).write_text(json.dumps(found, indent=1))

@@ -259,3 +259,30 @@ def test_a_corrupt_checkpoint_is_never_resumed_from(tmp_path):
     text = finish(["train", "--resume", str(run)], tmp_path)
     assert "do not match their checksums" in text and "again from step 0" in text, text
     assert read_checkpoint(run).steps == 1024 and json.loads((run / "summary.json").read_text())["steps"] == 1024
+
+
+@pytest.mark.slow
+@pytest.mark.integration
+def test_a_killed_command_leaves_no_worker_behind(tmp_path):
+    """`aarb eval --workers 2` killed with SIGKILL while its pool runs: its workers end with it."""
+    import signal
+    import time
+
+    command = [sys.executable, "-m", "agents.cli", *EVAL[:-2], "--workers", "2", "--scenarios", "bump", "bank",
+               "--policies", "passive", "lqr", "--out-dir", str(tmp_path / "e")]
+    process = subprocess.Popen(command, cwd=REPO, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    children_file = Path(f"/proc/{process.pid}/task/{process.pid}/children")
+    workers: list[int] = []
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and process.poll() is None and len(workers) < 2:
+        workers = [int(p) for p in children_file.read_text().split()] if children_file.exists() else []
+        time.sleep(0.05)
+    assert len(workers) >= 2, "the pool did not start"
+    os.kill(process.pid, signal.SIGKILL)
+    process.wait()
+    deadline = time.monotonic() + 10
+    while time.monotonic() < deadline and any(Path(f"/proc/{pid}").exists() for pid in workers):
+        time.sleep(0.1)
+    alive = [pid for pid in workers if Path(f"/proc/{pid}").exists()
+             and Path(f"/proc/{pid}/stat").read_text().split()[2] != "Z"]
+    assert not alive, f"workers {alive} outlived their killed parent"
