@@ -31,6 +31,8 @@ from pathlib import Path
 
 from distributed import REPO_ROOT, write_benchmark, write_sweep_files
 
+from agents.io import SEAL
+
 TINY_TRAIN = ["--set=total_timesteps=2048", "--set=num_envs=8", "--set=algo.n_steps=64", "--set=algo.batch_size=256",
               "--set=algo.n_epochs=2", "--set=checkpoint_every_steps=512", "--set=eval.every_steps=1024",
               "--set=eval.scenarios=[bump]", "--set=eval.baselines=[passive]", "--set=eval.figure_scenario=bump",
@@ -99,6 +101,11 @@ def _rows(path: Path) -> list:
     return json.loads(path.read_text())["rows"]
 
 
+def _sealed(folder: Path) -> list:
+    """The cells of an evaluation that are finished: their checksum written after them (``agents.io.SEAL``)."""
+    return sorted(p for p in folder.glob("*.pkl") if p.with_name(p.name + SEAL).is_file())
+
+
 def _weights(model_zip: Path) -> str:
     """The sha256 of a stable-baselines3 model's policy weights (their values, in the state dict's order)."""
     import io
@@ -162,13 +169,13 @@ def _eval_case() -> Case:
         return {"exact": [(out / "results.csv").read_text(), rows], "shape": _keys(rows)}
 
     def units(work: Path) -> list:
-        return sorted((work / "eval" / "cells").glob("*.pkl"))
+        return _sealed(work / "eval" / "cells")
 
     def phase(work: Path) -> str:
         cells = len(units(work))
         return "report" if cells == 8 else f"{cells} of 8 cells"
 
-    return Case("aarb eval", prepare, None, outputs, units, phase, first_unit="eval/cells/*.pkl")
+    return Case("aarb eval", prepare, None, outputs, units, phase, first_unit="eval/cells/*.pkl.sha256")
 
 
 def _bench_case() -> Case:
@@ -189,7 +196,7 @@ def _bench_case() -> Case:
         bench = _one(work / "runs", "bench-*")
         if bench is None:
             return []
-        return sorted([*bench.glob("train/*/summary.json"), *bench.glob("tuning.json"), *bench.glob("cells/*.pkl")])
+        return sorted([*bench.glob("train/*/summary.json"), *bench.glob("tuning.json"), *_sealed(bench / "cells")])
 
     def phase(work: Path) -> str:
         bench = _one(work / "runs", "bench-*")
@@ -200,7 +207,7 @@ def _bench_case() -> Case:
             return f"training ({trained} of 2 done)"
         if not (bench / "tuning.json").is_file():
             return "tuning"
-        cells = len(list(bench.glob("cells/*.pkl")))
+        cells = len(_sealed(bench / "cells"))
         return f"cells ({cells} of 2)" if cells < 2 else "report"
 
     return Case("aarb bench", prepare, again, outputs, units, phase,

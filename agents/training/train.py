@@ -154,7 +154,8 @@ def _train(config: ExperimentConfig, run_dir: Path, resume: bool, progress_bar: 
         for s, handler in previous.items():
             signal.signal(s, handler)
     elapsed = time.perf_counter() - start
-    save_checkpoint(model, run_dir)
+    if _checkpoint_steps(run_dir) != model.num_timesteps:  # a run resumed at its end has it already
+        save_checkpoint(model, run_dir)
     save_model(model, run_dir / "final" / "model.zip")
     normalizer = model.get_vec_normalize_env()
     if normalizer is not None:
@@ -170,6 +171,14 @@ def _train(config: ExperimentConfig, run_dir: Path, resume: bool, progress_bar: 
     log(f"done: {summary['steps']} steps in {elapsed:.1f} s ({summary['env_steps_per_s']:.0f} env-steps/s); "
         f"best validation IQM {evaluation.best_score:.3f} (normalised score: 0 passive, 1 floor); run {run_dir}")
     return run_dir
+
+
+def _checkpoint_steps(run_dir: Path) -> int | None:
+    """The step of the run's newest complete checkpoint (None without one)."""
+    try:
+        return read_checkpoint(run_dir).steps
+    except (FileNotFoundError, ValueError):
+        return None
 
 
 def start_afresh(run_dir: Path) -> None:
