@@ -254,3 +254,35 @@ def test_hands_off_lane_is_the_passive_path_under_the_hand_torque(fidelity):
     assert turned > 1e-4 and np.abs(heading).max() < 1e-3 * turned  # within the substeps' interpolation
     # to rounding: the helper steps its cars in a batch of another size, whose matrix products round differently
     np.testing.assert_allclose(sim.passive_yaw_rate(0), simulated, rtol=0, atol=1e-11 * np.abs(simulated).max())
+
+
+@pytest.mark.parametrize("fidelity", ("design", "nonlinear"))
+def test_a_kept_hands_off_lane_does_not_keep_its_car_model_alive(fidelity):
+    """The lanes are kept by what the car model is built from: once the model cache drops a randomised car's model,
+    its matrices are freed (the soak's resident memory grew while the linear lanes held every dropped model), and
+    the same vehicle built again finds its lane without simulating it again."""
+    import gc
+    import weakref
+
+    from aarb_env.physics import simulator as simulator_module
+    from aarb_env.physics.car_model import car_model
+    from aarb_env.physics.scenarios import HandTorque
+    scenario = Scenario("corner", hand_torque=HandTorque(torque_nm=-0.7), duration_s=1.0)
+    own = preset().with_changes(mass_kg=preset().mass_kg * 1.0123)  # a vehicle of this test's own
+    sim = Simulator(preset(), fidelity=fidelity, driver="hands_off")
+    sim.reset(scenario, vehicles=[own], drivers=[sim.driver])
+    lane = sim.passive_yaw_rate(0)
+    model = weakref.ref(sim.model(0))
+    sim.reset(scenario, vehicles=[preset()], drivers=[sim.driver])  # the car leaves the model behind
+    car_model.cache_clear()
+    gc.collect()
+    assert model() is None
+    simulated = []
+    original = Simulator._simulate_passive
+    spy = lambda self, paths: simulated.append(paths) or original(self, paths)
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(Simulator, "_simulate_passive", spy)
+        sim.reset(scenario, vehicles=[own], drivers=[sim.driver])
+    assert simulated == [] and np.array_equal(sim.passive_yaw_rate(0), lane)
+    if fidelity != "nonlinear":
+        assert len(simulator_module._UNIT_LANES) > 0

@@ -49,8 +49,10 @@ PASSIVE_PATHS = 256
 """Hands-off lanes of the nonlinear fidelity kept per simulator (one per hand-torque profile and length)."""
 
 UNIT_LANES_KEPT = 4096
-"""Hands-off lanes of the linear fidelities kept for 1 N m, by (car model, torque profile, length), shared by
-every simulator: a randomised car's normaliser and its own episode compute it once."""
+"""Hands-off lanes of the linear fidelities kept for 1 N m, by (what the car model is built from, torque profile,
+length), shared by every simulator: a randomised car's normaliser and its own episode compute it once. The key
+holds the model's parameters, not the model: a lane kept does not keep alive the matrices of a model that the model
+cache (``car_model.MODELS_KEPT``) has dropped."""
 _UNIT_LANES: dict = {}
 
 
@@ -319,18 +321,24 @@ class Simulator:
         linear = self.stepper.linear
         cache = _UNIT_LANES if linear else self._passive_paths
         kept = UNIT_LANES_KEPT if linear else PASSIVE_PATHS
-        keys = {}
+        keys, model_of = {}, {}
         for i in wanted:
             torque = scenarios[i].hand_torque
-            keys[i] = (models[i], replace(torque, torque_nm=1.0) if linear else torque, steps[i])
+            keys[i] = (self._model_key(models[i]), replace(torque, torque_nm=1.0) if linear else torque, steps[i])
+            model_of[keys[i]] = models[i]
         missing = list(dict.fromkeys(key for key in keys.values() if key not in cache))
         if missing:
-            cache.update(zip(missing, self._simulate_passive(missing)))
+            cache.update(zip(missing, self._simulate_passive([(model_of[key], *key[1:]) for key in missing])))
             while len(cache) > kept:
                 cache.pop(next(iter(cache)))
         for i, key in keys.items():
             out[i] = scenarios[i].hand_torque.torque_nm * cache[key] if linear else cache[key]
         return out
+
+    def _model_key(self, model: CarModel) -> tuple:
+        """What a car model is built from (``car_model``'s arguments), as a cache key: equal for a model built
+        again after the model cache dropped it, and not keeping the model (its matrices) alive."""
+        return model.params, model.driver, model.fidelity, self.dt, self.substeps, self.integrator
 
     def _simulate_passive(self, paths: list[tuple]) -> list[np.ndarray]:
         """Yaw rate [rad/s] per control step of the passive car hands off, for each (model, hand-torque
@@ -375,7 +383,8 @@ class Simulator:
 
     def _load_episode(self, car: int, scenario: Scenario, n_steps: int, passive_yaw_rate: np.ndarray | None) -> None:
         model = self.model(car)
-        key = (model, scenario, n_steps, None if passive_yaw_rate is None else passive_yaw_rate.tobytes())
+        key = (self._model_key(model), scenario, n_steps,
+               None if passive_yaw_rate is None else passive_yaw_rate.tobytes())
         inputs = self._episode_inputs.pop(key, None)
         if inputs is None:
             inputs = self._exogenous_inputs(model, scenario, n_steps, passive_yaw_rate)
