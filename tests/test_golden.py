@@ -12,7 +12,8 @@ and how it ended. Regenerate them (after a deliberate change of the physics, say
 Tolerance (``TOLERANCE``): each column within 1e-8 of its largest magnitude over the episode. The compiled step and
 the numpy reference (``backend="numpy"``: another order of the sums, no fused multiply-adds) differ by at most
 1.4e-13 of that on these episodes, the kind of difference another CPU, BLAS or libm makes; a 0.1 % change of the
-front cornering stiffness moves them by 6e-4 or more. Both are tested here. The episode's length and end are exact.
+front cornering stiffness moves every episode by 3e-4 or more (a change of one part in a million by 4e-7). Both are
+tested here. The episode's length and how it ended must be equal.
 """
 
 from __future__ import annotations
