@@ -1,7 +1,7 @@
 """Soak: long batched runs of every fidelity x driver mode on randomised fleets at the ends of every randomisation
 range, under hostile actions, checked at every step.
 
-    python benchmarks/soak.py [--quick] [--steps S] [--num-envs N] [--json PATH]
+    python benchmarks/soak.py [--quick] [--steps S] [--num-envs N] [--fidelities F,..] [--drivers D,..] [--json PATH]
 
 Per fidelity (design, full, nonlinear) x driver mode (``aarb_env.physics.driver.DRIVER_MODES``), ``AARB/Mixed-v2``
 (each episode one of the scenario kinds with random parameters, rewards normalised by the passive car's cost) in
@@ -31,8 +31,8 @@ Resident memory (VmRSS) is sampled after the warm-up and after each action kind;
 from the warm-up's end to the cell's end. The warm-up drives the corner fleet on uniform draws of the same ranges
 (and the nominal fleet), until as many new car models have been built as the model cache keeps
 (``aarb_env.physics.car_model.MODELS_KEPT``): the bounded cache is then full, and what grows later is not the
-cache filling. ``--quick`` (10^5 steps per cell, a short warm-up) is a smoke run: its memory figures are printed,
-not judged.
+cache filling. ``--quick`` (2e4 steps per cell on 64 + 4 cars, a short warm-up; under a minute) is a smoke run: its
+memory figures are printed, not judged.
 
 Every thread pool is capped at one thread (``bench_common``).
 """
@@ -62,8 +62,9 @@ FIDELITIES = ("design", "full", "nonlinear")
 ACTIONS = ("random", "bang_bang", "chattering", "beyond_box")
 FULL_STEPS = 10_000_000
 """Env steps per fidelity x driver mode after the warm-up (both fleets, every action kind)."""
-QUICK_STEPS = 100_000
-QUICK_NUM_ENVS = 128
+QUICK_STEPS = 20_000
+"""Env steps per fidelity x driver mode when quick (1.2e5 in all)."""
+QUICK_NUM_ENVS = 64
 """The corner fleet's cars when quick."""
 QUICK_WARM_UP = 20
 """Warm-up steps when quick."""
@@ -318,14 +319,16 @@ def main() -> None:
                                                   f"{FULL_STEPS:,}, quick {QUICK_STEPS:,})")
     parser.add_argument("--num-envs", type=int, help=f"cars of the corner fleet (default 1024, quick {QUICK_NUM_ENVS})")
     parser.add_argument("--fidelities", default=",".join(FIDELITIES), help="comma-separated (default all)")
+    parser.add_argument("--drivers", default=",".join(DRIVER_MODES), help="comma-separated (default all)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--json", metavar="PATH", help="also write the figures to PATH (atomically)")
     args = parser.parse_args()
     steps = args.steps or (QUICK_STEPS if args.quick else FULL_STEPS)
     num_envs = args.num_envs or (QUICK_NUM_ENVS if args.quick else 1024)
-    fidelities = args.fidelities.split(",")
-    if steps < 1 or num_envs < 1 or not set(fidelities) <= set(FIDELITIES):
-        parser.error(f"--steps and --num-envs must be >= 1, --fidelities among {FIDELITIES}")
+    fidelities, drivers = args.fidelities.split(","), args.drivers.split(",")
+    if steps < 1 or num_envs < 1 or not set(fidelities) <= set(FIDELITIES) or not set(drivers) <= set(DRIVER_MODES):
+        parser.error(f"--steps and --num-envs must be >= 1, --fidelities among {FIDELITIES}, --drivers among "
+                     f"{DRIVER_MODES}")
     started = time.perf_counter()
     with single_thread():
         result = {"benchmark": "soak", "args": vars(args), "steps_per_cell": steps, "machine": header("soak")}
@@ -336,7 +339,7 @@ def main() -> None:
               f"{'terminated':>9} {'diverg':>6} {'truncated':>9} {'fail':>6} {'steps/s':>10} {'RSS MB':>8}")
         cells = []
         for fidelity in fidelities:
-            for driver in DRIVER_MODES:
+            for driver in drivers:
                 cell = run_cell(fidelity, driver, steps, num_envs, args.quick, args.seed)
                 print_cell(cell, args.quick)
                 cells.append(cell)
