@@ -1,7 +1,8 @@
 """Soak: long batched runs of every fidelity x driver mode on randomised fleets at the ends of every randomisation
 range, under hostile actions, checked at every step.
 
-    python benchmarks/soak.py [--quick] [--steps S] [--num-envs N] [--fidelities F,..] [--drivers D,..] [--json PATH]
+    python benchmarks/soak.py [--quick] [--steps S] [--num-envs N] [--fidelities F,..] [--drivers D,..] \
+[--integrator rk4] [--json PATH]
 
 Per fidelity (design, full, nonlinear) x driver mode (``aarb_env.physics.driver.DRIVER_MODES``), ``AARB/Mixed-v2``
 (each episode one of the scenario kinds with random parameters, rewards normalised by the passive car's cost) in
@@ -34,7 +35,9 @@ from the warm-up's end to the cell's end. The warm-up drives the corner fleet on
 cache filling. ``--quick`` (2e4 steps per cell on 64 + 4 cars, a short warm-up; under a minute) is a smoke run: its
 memory figures are printed, not judged.
 
-Every thread pool is capped at one thread (``bench_common``).
+``--integrator rk4`` drives the nonlinear fidelity by RK4 at 1 ms, which diverges once a hands-off steering wheel
+spins fast with a low rack friction (``docs/physics/limitations.md``): the divergences the default integrator does
+not make, to see them caught. Every thread pool is capped at one thread (``bench_common``).
 """
 
 from __future__ import annotations
@@ -56,6 +59,7 @@ from aarb_env.episode.randomization import KEYS, Distribution
 from aarb_env.physics.car_model import MODELS_KEPT, car_model
 from aarb_env.physics.driver import DRIVER_MODES
 from aarb_env.physics.simulator import DIVERGENCE_BOUND
+from aarb_env.physics.steppers import INTEGRATORS
 
 ENV_ID = "AARB/Mixed-v2"
 FIDELITIES = ("design", "full", "nonlinear")
@@ -205,10 +209,14 @@ class Fleet:
         self.done = ended
 
 
-def make_fleets(fidelity: str, driver: str, num_envs: int, seed: int) -> tuple[Fleet, Fleet]:
-    """The corner fleet (randomised over every range, drawing uniformly until ``to_corners``) and the nominal one."""
+def make_fleets(fidelity: str, driver: str, num_envs: int, seed: int,
+                integrator: str = "exponential") -> tuple[Fleet, Fleet]:
+    """The corner fleet (randomised over every range, drawing uniformly until ``to_corners``) and the nominal one
+    (``integrator``: the nonlinear fidelity's)."""
     kwargs = dict(num_envs=num_envs, vectorization_mode="vector_entry_point", fidelity=fidelity, driver=driver,
                   info_signals=False)
+    if fidelity == "nonlinear":
+        kwargs["integrator"] = integrator
     ranges = {key: list(values) for key, values in RANGES.items()}
     corners = Fleet("corner fleet", gym.make_vec(ENV_ID, randomize=ranges, **kwargs), seed)
     kwargs["num_envs"] = max(1, num_envs // NOMINAL_SHARE)
@@ -242,11 +250,12 @@ def check_bad_actions(fleet: Fleet) -> bool:
     return ok
 
 
-def run_cell(fidelity: str, driver: str, steps: int, num_envs: int, quick: bool, seed: int) -> dict:
+def run_cell(fidelity: str, driver: str, steps: int, num_envs: int, quick: bool, seed: int,
+             integrator: str = "exponential") -> dict:
     """One fidelity x driver mode: warm-up, then every action kind on both fleets; its counts and memory."""
     started = time.perf_counter()
     misses = car_model.cache_info().misses
-    corners, nominal = make_fleets(fidelity, driver, num_envs, seed)
+    corners, nominal = make_fleets(fidelity, driver, num_envs, seed, integrator)
     fleets = (corners, nominal)
     for fleet in fleets:
         fleet.reset()
@@ -320,6 +329,9 @@ def main() -> None:
     parser.add_argument("--num-envs", type=int, help=f"cars of the corner fleet (default 1024, quick {QUICK_NUM_ENVS})")
     parser.add_argument("--fidelities", default=",".join(FIDELITIES), help="comma-separated (default all)")
     parser.add_argument("--drivers", default=",".join(DRIVER_MODES), help="comma-separated (default all)")
+    parser.add_argument("--integrator", default="exponential", choices=INTEGRATORS,
+                        help="the nonlinear fidelity's integrator (default exponential; rk4 diverges at high steering "
+                             "rates with a low rack friction, which the soak then sees caught)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--json", metavar="PATH", help="also write the figures to PATH (atomically)")
     args = parser.parse_args()
@@ -340,7 +352,7 @@ def main() -> None:
         cells = []
         for fidelity in fidelities:
             for driver in drivers:
-                cell = run_cell(fidelity, driver, steps, num_envs, args.quick, args.seed)
+                cell = run_cell(fidelity, driver, steps, num_envs, args.quick, args.seed, args.integrator)
                 print_cell(cell, args.quick)
                 cells.append(cell)
                 if args.json:  # each cell as it ends: a long run's figures survive its interruption
