@@ -129,6 +129,19 @@ def test_a_worker_takes_only_queued_slots_and_a_dead_workers_trial_is_queued_aga
         studies.claim(surplus)
 
 
+def test_a_trial_whose_worker_died_before_recording_itself_is_queued_again(tmp_path, monkeypatch):
+    """Killed between taking its trial and claiming it: the trial runs with no worker record; after UNRECORDED_S it
+    is failed and queued again (found by the fault matrix: the next worker waited for it for ever)."""
+    storage = studies.open_storage(f"journal:{tmp_path / 's.journal'}")
+    study, _ = studies.open_study(storage, "s", {"kind": "test"})
+    studies.queue_slots(study, 1)
+    study.ask()  # RUNNING, unclaimed
+    assert studies.retry_dead(study, log=lambda line: None) == 0  # it may be recording itself this moment
+    monkeypatch.setattr(studies, "UNRECORDED_S", 0.0)
+    assert studies.retry_dead(study, log=lambda line: None) == 1
+    assert [t.state.name for t in study.get_trials()] == ["FAIL", "WAITING"]
+
+
 @pytest.mark.slow
 @pytest.mark.integration
 @pytest.mark.long

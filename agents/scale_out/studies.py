@@ -19,6 +19,7 @@ trials retried.
 
 from __future__ import annotations
 
+import datetime
 import os
 import re
 import socket
@@ -38,6 +39,9 @@ WORKER = "worker"
 ORIGIN = "origin"
 """User attribute: the number of the trial first run with these parameters (a retried trial keeps it)."""
 MAX_RETRY = 3
+UNRECORDED_S = 60.0
+"""A running trial whose worker has not recorded itself after this long [s] lost its worker (a worker records itself
+the moment it takes a trial)."""
 HEARTBEAT_S = 60
 POLL_S = 2.0
 
@@ -240,7 +244,12 @@ def retry_dead(study, log=print) -> int:
     host, count = socket.gethostname(), 0
     for trial in _states(study, "RUNNING"):
         record = trial.user_attrs.get(WORKER)
-        if not record or record.get("host") != host or record.get("trial") != trial.number or process_alive(record):
+        if not record:  # its worker was killed between taking the trial and recording itself
+            started = trial.datetime_start
+            if started is None or (datetime.datetime.now() - started).total_seconds() < UNRECORDED_S:
+                continue
+            record = {"pid": "?"}
+        elif record.get("host") != host or record.get("trial") != trial.number or process_alive(record):
             continue
         try:
             study.tell(trial.number, state=TrialState.FAIL)
