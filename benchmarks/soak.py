@@ -94,6 +94,15 @@ class Corner(Distribution):
         return float(low if rng.random() < 0.5 else high)
 
 
+def cache_sizes() -> dict:
+    """The bounded caches' fill: car models (``car_model``, at most MODELS_KEPT) and hands-off lanes (the
+    simulator's, at most UNIT_LANES_KEPT, with their arrays' size [MB]): RSS grows as they fill, by design."""
+    from aarb_env.physics.simulator import unit_lanes_kept
+
+    lanes, size = unit_lanes_kept()
+    return {"models": car_model.cache_info().currsize, "lanes": lanes, "lanes_mb": round(size / 2**20, 1)}
+
+
 def rss_mb() -> float:
     """This process's resident set size [MB] (VmRSS of /proc/self/status)."""
     with open("/proc/self/status") as handle:
@@ -276,7 +285,7 @@ def run_cell(fidelity: str, driver: str, steps: int, num_envs: int, quick: bool,
         if (quick and warm_steps >= QUICK_WARM_UP) or (not quick and built >= MODELS_KEPT and warm_steps >= 100):
             break
     to_corners(corners)
-    rss_start = rss_mb()
+    rss_start, caches_start = rss_mb(), cache_sizes()
     per_kind = max(1, -(-steps // (len(ACTIONS) * (corners.n + nominal.n))))  # ceil: at least `steps` in all
     rows, samples, total = [], [rss_start], Counts()
     step = warm_steps
@@ -301,6 +310,7 @@ def run_cell(fidelity: str, driver: str, steps: int, num_envs: int, quick: bool,
             "warm_up": {**vars(warm), "steps_per_car": warm_steps, "models_built": built}, "rows": rows,
             "total": vars(total), "env_steps_per_s": total.steps / total.seconds,
             "rss_mb": {"start": rss_start, "end": rss_end, "samples": samples, "growth": growth},
+            "caches": {"start": caches_start, "end": cache_sizes()},
             "memory_ok": memory_ok, "bad_actions_ok": bad_actions_ok,
             "failures": corners.failures + nominal.failures, "wall_time_s": time.perf_counter() - started}
 
@@ -317,7 +327,9 @@ def print_cell(cell: dict, quick: bool) -> None:
           f"{total['terminations']:9,d} {total['divergences']:6,d} {total['truncations']:9,d} {total['failures']:6,d} "
           f"{cell['env_steps_per_s']:10,.0f}   RSS {rss['start']:.0f} -> {rss['end']:.0f} MB "
           f"({100 * rss['growth']:+.2f} %, {verdict}); warm-up {cell['warm_up']['steps']:,d} env steps, "
-          f"{cell['warm_up']['models_built']} models built; {cell['wall_time_s']:.0f} s", flush=True)
+          f"{cell['warm_up']['models_built']} models built; {cell['wall_time_s']:.0f} s; caches (models, lanes, "
+          f"lanes MB) {tuple(cell['caches']['start'].values())} -> {tuple(cell['caches']['end'].values())}",
+          flush=True)
 
 
 def main() -> None:

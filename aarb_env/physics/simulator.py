@@ -56,6 +56,12 @@ cache (``car_model.MODELS_KEPT``) has dropped."""
 _UNIT_LANES: dict = {}
 
 
+def unit_lanes_kept() -> tuple[int, int]:
+    """(lanes, bytes) the hands-off lanes' cache holds now (at most UNIT_LANES_KEPT lanes): what a long run's
+    memory grows by as it fills."""
+    return len(_UNIT_LANES), sum(np.asarray(lane).nbytes for lane in _UNIT_LANES.values())
+
+
 EPISODE_INPUTS = 32
 """Episodes whose exogenous inputs a simulator keeps (a scenario driven again loads at once: the thesis's
 scenarios in evaluation; ``mixed`` draws a new one every time)."""
