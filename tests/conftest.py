@@ -6,7 +6,15 @@ import os
 from pathlib import Path
 
 import pytest
-from mutation import clear_caches, collecting_statistics, forking_for_mutmut, mutating, warm_kernels
+from mutation import (
+    clear_caches,
+    collecting_statistics,
+    forking_for_mutmut,
+    keeps_designs,
+    mutating,
+    warm_designs,
+    warm_kernels,
+)
 from threadpoolctl import threadpool_limits
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
@@ -15,7 +23,7 @@ REPO_ROOT = Path(__file__).resolve().parents[1]
 def pytest_sessionstart(session) -> None:
     os.chdir(REPO_ROOT)
     if mutating():
-        clear_caches()
+        clear_caches(designs=not keeps_designs())
 
 
 @pytest.fixture(scope="session", autouse=True)
@@ -33,6 +41,7 @@ def _one_thread():
 def pytest_collection_finish(session) -> None:
     if forking_for_mutmut(session.config):
         warm_kernels()
+        warm_designs()
 
 
 @pytest.fixture(autouse=True)

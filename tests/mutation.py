@@ -9,7 +9,11 @@ once (``tests/conftest.py``), then shares them: what its tests cache was built w
 
 mutmut forks each mutant's run from a process that has collected the tests (``pytest --collect-only``). There
 the compiled kernels (``aarb_env.kernel.linear``, not mutated) are loaded once (``warm_kernels``), so that no mutant's
-run loads them from numba's disk cache again (0.7 s for the linear fidelities, 1.5 s for the nonlinear one).
+run loads them from numba's disk cache again (0.7 s for the linear fidelities, 1.5 s for the nonlinear one), and the
+H-infinity designs of the unit tier's plants are synthesised once, unmutated (``warm_designs``). They are kept by
+the generalised plant's matrices (``baselines.hinf._DESIGNS``): a mutant that changes P (the weights, the design
+model, the physics) misses them and synthesises its own P; a mutant of the synthesis itself
+(``SYNTHESIS_FUNCTIONS``, what runs between the key and the design) starts with none.
 """
 
 import os
@@ -39,6 +43,34 @@ def warm_kernels() -> None:
     clear_caches()
 
 
+SYNTHESIS_FUNCTIONS = ("_designed", "synthesise", "sb10ad_controller", "minimal_gamma", "robustness_checks")
+"""The functions of ``baselines.hinf`` that make a design from its key, P's matrices
+(``tests/test_hinf.py::test_the_synthesis_runs_no_other_project_function`` checks the list)."""
+
+
+def warm_designs() -> None:
+    """Synthesise the H-infinity designs of ``tests/test_hinf.py``'s tunings and of the bump env's default."""
+    import gymnasium as gym
+    from test_hinf import TUNINGS
+
+    import aarb_env  # noqa: F401  (registers the env IDs)
+    from aarb_env.envs.env import AARBEnv
+    from baselines.hinf import HInf
+
+    for driver, setup, weighting in TUNINGS:
+        HInf(gym.make("AARB/Bank-v2", driver=driver, setup=setup), weighting=weighting)
+    env = AARBEnv(scenario="bump", driver="in_loop", setup="setup1", preview_s=1.0)
+    for scale in (1.0, 0.5):
+        HInf(env, performance_weight_scale=scale)
+    clear_caches(designs=False)
+
+
+def keeps_designs() -> bool:
+    """Whether a mutant's run may share the designs synthesised without it (the mutant is not in the synthesis)."""
+    name = os.environ.get("MUTANT_UNDER_TEST", "")
+    return not any(name.startswith(f"baselines.hinf.x_{f}__mutmut_") for f in SYNTHESIS_FUNCTIONS)
+
+
 def collecting_statistics() -> bool:
     """Whether this is mutmut's statistics run (which tests call which function)."""
     return os.environ.get("MUTANT_UNDER_TEST") == "stats"
@@ -49,15 +81,17 @@ def shared_scope(fixture_name: str, config) -> str:
     return "function" if collecting_statistics() else "module"
 
 
-def clear_caches() -> None:
-    """Empty the process's caches of car models, designs, lanes and scenarios, and the test modules' ``_CACHE``."""
+def clear_caches(designs: bool = True) -> None:
+    """Empty the process's caches of car models, lanes and scenarios, the test modules' ``_CACHE`` and (with
+    ``designs``) the H-infinity designs."""
     from aarb_env.physics import car_model, simulator
     from agents.protocol import splits
     from baselines import hinf
 
     car_model.car_model.cache_clear()
     simulator._UNIT_LANES.clear()
-    hinf._DESIGNS.clear()
+    if designs:
+        hinf._DESIGNS.clear()
     splits._CACHE.clear()
     for name, module in list(sys.modules.items()):
         if name.startswith("test_") and isinstance(getattr(module, "_CACHE", None), dict):

@@ -1,11 +1,15 @@
 """The robust H-infinity baseline: synthesis on the thesis's weights, the NS/NP/RS/RP checks, closed-loop
 stability (continuous and sampled), the discrete controller in the env, and its errors."""
 
+import sys
+from pathlib import Path
+
 import control
 import gymnasium as gym
 import numpy as np
 import pytest
 import slycot
+from mutation import SYNTHESIS_FUNCTIONS, mutating
 
 import aarb_env  # noqa: F401  (registers the env IDs)
 from aarb_env.episode.config import OBSERVATION_SCALES
@@ -15,6 +19,9 @@ from baselines import hinf
 from baselines.base import design_model
 from baselines.hinf import HInf
 from baselines.passive import Passive
+
+REPO_ROOT = Path(__file__).resolve().parents[1]
+PACKAGES = ("aarb_env", "agents", "baselines")
 
 TUNINGS = [("in_loop", "setup1", "yaw_rate"), ("in_loop", "setup1", "roll"), ("in_loop", "setup2", "yaw_rate"),
            ("in_loop", "setup2", "roll"), ("hands_off", "setup1", "yaw_rate"), ("hands_off", "setup2", "yaw_rate")]
@@ -88,6 +95,9 @@ def test_synthesis_succeeds_with_the_thesis_weights(driver, setup, weighting):
     env, policy = _policy(driver, setup, weighting)
     state, k, a = hinf.THESIS_WP[(driver, setup, weighting)]
     assert (policy.weighted_state, policy.performance_weight) == (state, (k, a))
+    # its P is eq. 3.11's on these weights (test_generalised_plant_is_eq_3_11_built_from_the_reduced_model)
+    P = hinf.generalised_plant(Passive(env), state, k, a)
+    assert all(np.array_equal(getattr(policy.P, m), getattr(P, m)) for m in "ABCD")
     assert np.isfinite(policy.gamma) and policy.gamma > 0
     # the controller is the central one at GAMMA_MARGIN * gamma_min, and it keeps that bound
     assert policy.gamma_min <= policy.gamma <= hinf.GAMMA_MARGIN * policy.gamma_min * (1 + 1e-3)
@@ -147,6 +157,32 @@ def test_n11_is_the_weighted_input_complementary_sensitivity():
     peak = hinf.W_IM * np.max(np.abs(t_i))
     assert peak <= policy.checks["N11"] * (1 + 1e-3)
     assert peak >= 0.98 * policy.checks["N11"]
+
+
+@pytest.mark.skipif(mutating(), reason="mutmut's trampolines are calls of the project's functions too")
+def test_the_synthesis_runs_no_other_project_function():
+    """What makes a design from P's matrices (the key of ``hinf._DESIGNS``) calls no function of the project but
+    ``SYNTHESIS_FUNCTIONS``: a mutant of any other leaves a design of the same P unchanged, so a mutant's run may
+    share the designs synthesised before it (``tests/mutation.py``)."""
+    _, policy = _policy("hands_off", "setup2", "yaw_rate")
+    called = set()
+
+    def profile(frame, event, arg):
+        path = Path(frame.f_code.co_filename)
+        if event == "call" and path.is_relative_to(REPO_ROOT) and path.relative_to(REPO_ROOT).parts[0] in PACKAGES:
+            called.add(f"{frame.f_globals['__name__']}.{frame.f_code.co_qualname.split('.')[0]}")  # with its locals
+
+    saved = dict(hinf._DESIGNS)
+    hinf._DESIGNS.clear()
+    sys.setprofile(profile)
+    try:
+        design = hinf._designed(policy.P)
+    finally:
+        sys.setprofile(None)
+        hinf._DESIGNS.update(saved)
+    assert design[1] == policy.gamma_min and design[3] == policy.checks
+    assert "baselines.hinf.synthesise" in called
+    assert called <= {f"baselines.hinf.{name}" for name in SYNTHESIS_FUNCTIONS}
 
 
 def test_makeweight_meets_its_three_gains():
@@ -304,15 +340,16 @@ def test_generalised_plant_is_eq_3_11_built_from_the_reduced_model(driver, setup
     each wheel's road height with its rate s h and the cross slope's gravity (the Jacobian of
     roads.lateral_gravity by central differences), low-passed; the front steer; the yaw-rate reference; the
     noise; W_u on the perturbed input and W_p on the states' errors."""
-    _, policy = _policy(driver, setup, weighting)
-    P, p, t_max = policy.P, policy.params, policy.max_torque_nm
+    env = gym.make("AARB/Bank-v2", driver=driver, setup=setup)
+    designer = Passive(env)  # P needs the env's design spec only: no synthesis
+    state, k, a = hinf.THESIS_WP[(driver, setup, weighting)]
+    P, p, t_max = hinf.generalised_plant(designer, state, k, a), designer.params, designer.max_torque_nm
     model = reduced_model(p, p.speed_mps)
     col = list(model.input_labels).index
     scales = np.array([OBSERVATION_SCALES[n] for n in hinf.REDUCED_STATES])
     eps = 1e-6
     gravity = [(roads.lateral_gravity(eps * np.eye(4)[i][None], p.track_m)[0]
                 - roads.lateral_gravity(-eps * np.eye(4)[i][None], p.track_m)[0]) / (2 * eps) for i in range(4)]
-    state, k, a = hinf.THESIS_WP[(driver, setup, weighting)]
     j = hinf.REDUCED_STATES.index(state)
     n_w = 2 + 4 + 1 + 8
     for w in (0.3, 3.0, 30.0):
