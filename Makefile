@@ -53,8 +53,9 @@ test-postgres: $(STAMP)
 	bash -c 'source .ci/postgres.sh && trap postgres_stop EXIT && postgres_start && \
 		AARB_REQUIRE_POSTGRES=1 $(BIN)/python -m pytest tests/test_distributed_postgres.py'
 
-# Mutation testing of the physics and the controllers (mutmut; scope in pyproject.toml [tool.mutmut], test isolation in
-# tests/mutation.py): 6791 mutants, well over 5 hours on 2 cores; the score, with the equivalent mutants of
+# Mutation testing of the physics, the controllers and the evaluation protocol's verdict (mutmut; scope in
+# pyproject.toml [tool.mutmut], test isolation in tests/mutation.py): 8980 mutants, well over 5 hours on 2 cores
+# (H-infinity's 732 took 23 minutes, the protocol's 1953 30); the score, with the equivalent mutants of
 # tools/equivalent_mutants.txt left out, and the survivors with their reasons in mutants/survivors.txt. Not part of
 # `make test`.
 mutate: $(STAMP)
