@@ -8,6 +8,7 @@ import pytest
 
 from aarb_env.episode.config import make_config
 from agents.evaluation import tuning
+from agents.io import SEAL, read_sealed, write_sealed
 from agents.protocol import validation
 from agents.protocol.aggregates import iqm
 from agents.protocol.splits import Split
@@ -60,12 +61,12 @@ def test_the_episode_env_is_the_env_on_mixed_with_raw_costs():
 def test_a_split_with_no_scored_episode_is_refused(tmp_path):
     split = Split("validation", 2)
     refs = {"passive": np.array([1.0, 1.2]), "clairvoyant": np.array([1.0, 1.0])}
-    (tmp_path / f"{reference_key(ENV, split)}.pkl").write_bytes(pickle.dumps(refs))
+    write_sealed(tmp_path / f"{reference_key(ENV, split)}.pkl", pickle.dumps(refs))
     with pytest.raises(ValueError, match=r"no episode of the validation split \(2 episodes\) has a passive cost "
                                          r">= 1.3 x the floor"):
         ValidationSet.build(ENV, split, tmp_path)
     refs["passive"][1] = 1.3
-    (tmp_path / f"{reference_key(ENV, split)}.pkl").write_bytes(pickle.dumps(refs))
+    write_sealed(tmp_path / f"{reference_key(ENV, split)}.pkl", pickle.dumps(refs))
     built = ValidationSet.build(ENV, split, tmp_path)
     np.testing.assert_array_equal(built.valid, [False, True])
     assert built.split == split and built.env == ENV
@@ -83,15 +84,20 @@ def test_references_come_from_the_cache_and_are_written_there(tmp_path, monkeypa
     first = load_references(ENV, split, tmp_path)
     assert calls == [(ENV, split, None)]
     path = tmp_path / f"{reference_key(ENV, split)}.pkl"
-    assert [p.name for p in tmp_path.iterdir()] == [path.name]
+    assert sorted(p.name for p in tmp_path.iterdir()) == [path.name, path.name + SEAL]
     np.testing.assert_array_equal(pickle.loads(path.read_bytes())["passive"], [2.0, 3.0, 4.0])
     again = load_references(ENV, split, tmp_path)
     assert len(calls) == 1 and np.array_equal(again["passive"], first["passive"])
     path.write_bytes(b"not a pickle")  # a corrupt entry is computed again
     load_references(ENV, split, tmp_path)
     assert len(calls) == 2 and pickle.loads(path.read_bytes())["clairvoyant"].tolist() == [1.0, 1.0, 1.0]
+    data = bytearray(path.read_bytes())
+    data[-30] ^= 1  # an edited one too (its checksum)
+    path.write_bytes(bytes(data))
+    load_references(ENV, split, tmp_path)
+    assert len(calls) == 3 and read_sealed(path) is not None
     load_references(ENV, split)  # no cache directory: computed every time
-    assert len(calls) == 3
+    assert len(calls) == 4
 
 
 def test_the_reference_key_names_the_episode_env_and_the_split():
@@ -209,3 +215,26 @@ def test_every_group_is_tuned_on_the_tuning_fidelity_and_its_best_value_kept(mon
         "hinf": {"hands_off/setup1": {"performance_weight_scale": 0.3 * 4},
                  "hands_off/setup2": {"performance_weight_scale": 12.0}}}
     assert tuning.tuning_env(envs["hands_off/setup2"]) == make_config(setup="setup2", fidelity="full")
+
+
+@pytest.mark.slow
+def test_an_episode_costed_alone_keeps_its_seed(monkeypatch):
+    """Nonlinear references are computed one episode per task: episode k keeps its seed SEED + k, as when the split
+    is costed whole (the chunk's first seed, SEED + 0, gave another sensor noise to a policy that reads it)."""
+    from dataclasses import replace
+
+    from baselines import make
+
+    env = replace(ENV, scenario="mixed", sensor_noise=0.05)
+    scenarios = Split("validation", 3).scenarios()
+    whole = validation.penalised_costs(env, lambda venv: make("lqr", venv), scenarios)
+    for k in (1, 2):
+        alone = validation.penalised_costs(env, lambda venv: make("lqr", venv), [scenarios[k]], episodes=[k])
+        assert alone[0] == whole[k]
+        first_seed = validation.penalised_costs(env, lambda venv: make("lqr", venv), [scenarios[k]])
+        assert first_seed[0] != whole[k]  # the seed matters: the check above can fail
+    seen = []
+    monkeypatch.setattr(validation, "penalised_costs", lambda e, p, s, episodes=None: seen.append(list(episodes))
+                        or np.ones(len(s)))
+    validation.reference_costs(env, Split("validation", 3), indices=[2])
+    assert seen == [[2], [2]]

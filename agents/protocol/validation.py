@@ -42,16 +42,19 @@ def episode_env(env: EnvConfig) -> EnvConfig:
     return dataclasses.replace(env, scenario="mixed", normalize=False, info_signals=True)
 
 
-def penalised_costs(env: EnvConfig, make_policy, scenarios: list) -> np.ndarray:
-    """The penalised cost of each scenario under ``make_policy(venv)``, all cars side by side."""
+def penalised_costs(env: EnvConfig, make_policy, scenarios: list, episodes=None) -> np.ndarray:
+    """The penalised cost of each scenario under ``make_policy(venv)``, all cars side by side; ``episodes``: the
+    split's numbers of the scenarios (default 0, 1, ...), episode k reset with seed SEED + k."""
+    episodes = range(len(scenarios)) if episodes is None else episodes
     venv = AARBVectorEnv(num_envs=len(scenarios), **env_kwargs(episode_env(env)))
-    kpis = run_episodes(venv, make_policy(venv), [SEED + k for k in range(len(scenarios))], scenarios=scenarios)
+    kpis = run_episodes(venv, make_policy(venv), [SEED + k for k in episodes], scenarios=scenarios)
     return np.array([k["penalised_cost"] for k in kpis], dtype=float)
 
 
 def reference_key(env: EnvConfig, split: Split) -> str:
     """What the references depend on: the episode env and the split's episodes."""
-    text = json.dumps({"env": env_mapping(episode_env(env)), "split": split.sha256, "seed": SEED}, sort_keys=True)
+    text = json.dumps({"env": env_mapping(episode_env(env)), "split": split.sha256, "seed": SEED,
+                       "episode_seeds": "SEED + k"}, sort_keys=True)  # 0.4: a chunk's episode k, not its 0th
     return hashlib.sha256(text.encode()).hexdigest()[:20]
 
 
@@ -60,7 +63,8 @@ def reference_costs(env: EnvConfig, split: Split, indices=None) -> dict[str, np.
     scenarios = split.scenarios()
     indices = range(len(scenarios)) if indices is None else indices
     chosen = [scenarios[k] for k in indices]
-    return {name: penalised_costs(env, lambda venv, n=name: baselines.make(n, venv), chosen) for name in REFERENCES}
+    return {name: penalised_costs(env, lambda venv, n=name: baselines.make(n, venv), chosen, indices)
+            for name in REFERENCES}
 
 
 def load_references(env: EnvConfig, split: Split, cache_dir: str | Path | None = None) -> dict[str, np.ndarray]:
