@@ -30,10 +30,12 @@ among them), episodes, terminations, divergences, truncations.
 
 Resident memory (VmRSS) is sampled after the warm-up and after each action kind; it must grow by less than 5 %
 from the warm-up's end to the cell's end. The warm-up drives the corner fleet on uniform draws of the same ranges
-(and the nominal fleet), until as many new car models have been built as the model cache keeps
-(``aarb_env.physics.car_model.MODELS_KEPT``): the bounded cache is then full, and what grows later is not the
-cache filling. ``--quick`` (2e4 steps per cell on 64 + 4 cars, a short warm-up; under a minute) is a smoke run: its
-memory figures are printed, not judged.
+(and the nominal fleet), every action kind in turn, until as many new car models have been built as the model cache
+keeps (``aarb_env.physics.car_model.MODELS_KEPT``): the bounded caches are then full or nearly, and what grows later
+is not a cache filling. (With bang-bang actions alone in the warm-up, design hands off grew by 7.6 % over the first
+two action kinds and then stayed flat to 0.0004 %: the hands-off lanes and the episodes of the other kinds filling.)
+The fill of the car-model and hands-off lane caches is printed at both ends. ``--quick`` (2e4 steps per cell on
+64 + 4 cars, a short warm-up; under a minute) is a smoke run: its memory figures are printed, not judged.
 
 ``--integrator rk4`` drives the nonlinear fidelity by RK4 at 1 ms, which diverges once a hands-off steering wheel
 spins fast with a low rack friction (``docs/physics/limitations.md``): the divergences the default integrator does
@@ -78,6 +80,8 @@ BANG_BANG_MEAN_S = 0.25
 """Mean interval between a bang-bang car's switches [s]."""
 BEYOND = 10.0
 """The beyond-the-box actions' bound (the box is [-1, 1])."""
+WARM_UP_TURN = 200
+"""Control steps each action kind drives the fleets in the warm-up, in turn (at least one turn each)."""
 MEMORY_GROWTH_LIMIT = 0.05
 """Largest allowed RSS growth from the warm-up's end to the cell's end [-]."""
 FAILURES_SHOWN = 10
@@ -272,17 +276,20 @@ def run_cell(fidelity: str, driver: str, steps: int, num_envs: int, quick: bool,
     rng = np.random.default_rng(seed)
     bad_actions_ok = check_bad_actions(corners)
     corners.reset()
-    # warm-up: uniform draws, bang-bang (short episodes: many new cars), until as many car models have been built
-    # since the cell began as the model cache keeps (a fixed few steps when quick)
+    # warm-up: uniform draws, every action kind in turn (WARM_UP_TURN steps each: each kind ends episodes in its own
+    # way, and the bounded caches fill with each), until as many car models have been built since the cell began as
+    # the model cache keeps and every kind has had its turn (a fixed few steps when quick)
     warm = Counts()
-    actions = [Actions("bang_bang", fleet.n, dt, rng) for fleet in fleets]
+    kinds = [[Actions(kind, fleet.n, dt, rng) for fleet in fleets] for kind in ACTIONS]
     warm_steps = 0
     while True:
+        actions = kinds[(warm_steps // WARM_UP_TURN) % len(kinds)]
         for fleet, act in zip(fleets, actions):
             fleet.step(act(), warm_steps, warm)
         warm_steps += 1
         built = car_model.cache_info().misses - misses
-        if (quick and warm_steps >= QUICK_WARM_UP) or (not quick and built >= MODELS_KEPT and warm_steps >= 100):
+        if (quick and warm_steps >= QUICK_WARM_UP) or (not quick and built >= MODELS_KEPT
+                                                        and warm_steps >= WARM_UP_TURN * len(kinds)):
             break
     to_corners(corners)
     rss_start, caches_start = rss_mb(), cache_sizes()
