@@ -96,4 +96,5 @@ nav:
       - reference/cli.md
       - reference/api.md
       - changelog.md
+  - Reliability: reliability.md
   - Development: development.md
