@@ -23,13 +23,12 @@ import os
 import random
 import signal
 import subprocess
-import sys
 import time
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
-from distributed import REPO_ROOT, write_benchmark, write_sweep_files
+from distributed import aarb, output, write_benchmark, write_sweep_files
 
 from agents.io import SEAL
 
@@ -49,24 +48,10 @@ EVAL = ["eval", "--scenarios", "bump", "bank", "--setups", "setup1", "--drivers"
         "lqi", "clairvoyant"]
 
 
-def aarb(args: list[str], cwd: Path) -> subprocess.Popen:
-    env = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "PYTHONPATH": str(REPO_ROOT)}
-    log = open(cwd / f"log-{time.monotonic_ns()}.txt", "w")
-    process = subprocess.Popen([sys.executable, "-m", "agents.cli", *args], cwd=cwd, env=env, stdout=log,
-                               stderr=subprocess.STDOUT)
-    process.log = log
-    return process
-
-
-def wait(process: subprocess.Popen, timeout: float = 900) -> str:
-    process.wait(timeout=timeout)
-    process.log.close()
-    return Path(process.log.name).read_text()
-
-
 def finish(args: list[str], cwd: Path) -> str:
-    process = aarb(args, cwd)
-    text = wait(process)
+    """The output of ``aarb ARGS`` run in ``cwd``, which must succeed."""
+    process = aarb(*args, cwd=cwd)
+    text = output(process, timeout=900)
     assert process.returncode == 0, f"aarb {' '.join(args)} failed:\n{text[-3000:]}"
     return text
 
@@ -276,7 +261,7 @@ def killed(case: Case, work: Path, kill_after_s: float | None = None) -> dict:
     work.mkdir(parents=True, exist_ok=True)
     args = case.prepare(work)
     start = time.perf_counter()
-    process = aarb(args, work)
+    process = aarb(*args, cwd=work)
     ended = False
     if kill_after_s is None:
         while process.poll() is None and not glob_any(work, case.first_unit):
@@ -287,14 +272,14 @@ def killed(case: Case, work: Path, kill_after_s: float | None = None) -> dict:
         ended = True  # finished before the kill
     except subprocess.TimeoutExpired:
         os.kill(process.pid, signal.SIGKILL)
-    wait(process)
+    output(process, timeout=900)
     point = "ended before the kill" if ended else case.phase(work)
     before = mtimes(case.units(work)) if case.units else {}
     runs, text = 0, ""
     while runs < 3:  # a kill in the set-up can leave nothing to resume: the command is given again
         runs += 1
-        process = aarb(case.again(work, args) if case.again else args, work)
-        text = wait(process)
+        process = aarb(*(case.again(work, args) if case.again else args), cwd=work)
+        text = output(process, timeout=900)
         if process.returncode == 0:
             break
     else:

@@ -7,8 +7,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from cli_runs import run_cli
 
-from agents.cli import main
 from agents.scale_out.studies import check_url, redact, scrub, secrets
 
 REPO = Path(__file__).resolve().parents[1]
@@ -18,16 +18,6 @@ PASSWORDS = {
     "postgresql://u:hunter2@127.0.0.1:1/db?sslmode=disable": "hunter2",
     "postgresql://u:p%40ss@127.0.0.1:1/db?sslpassword=zz9": "zz9",
 }
-
-
-def run_cli(capsys, *argv) -> tuple[int, str]:
-    """(exit status, stdout + stderr) of ``aarb ARGV`` in this process (argparse's exits included)."""
-    try:
-        status = main(list(argv))
-    except SystemExit as exit_:
-        status = exit_.code
-    out = capsys.readouterr()
-    return status, out.out + out.err
 
 
 @pytest.mark.parametrize("url, password", PASSWORDS.items())

@@ -13,9 +13,10 @@ import sys
 from pathlib import Path
 
 import pytest
+from cli_runs import run_cli
+from test_agents_io import FakeModel
 
 from agents import io as agents_io
-from agents.cli import main
 from agents.io import (
     LOCK,
     CorruptCheckpoint,
@@ -30,31 +31,6 @@ from agents.io import (
 REPO = Path(__file__).resolve().parents[1]
 EVAL = ["eval", "--scenarios", "bump", "--setups", "setup1", "--drivers", "hands_off", "--fidelities", "design",
         "--seeds", "1", "--heldout", "0", "--workers", "1"]
-
-
-class FakeModel:
-    """What save_checkpoint uses of a stable-baselines3 model."""
-
-    def __init__(self, steps: int):
-        self.num_timesteps, self.replay_buffer = steps, object()
-
-    def save(self, handle) -> None:
-        handle.write(f"model at {self.num_timesteps}".encode())
-
-    def save_replay_buffer(self, handle) -> None:
-        handle.write(f"buffer at {self.num_timesteps}".encode())
-
-    def get_vec_normalize_env(self):
-        return None
-
-
-def run_cli(capsys, *argv) -> tuple[int, str]:
-    try:
-        status = main(list(argv))
-    except SystemExit as exit_:
-        status = exit_.code
-    out = capsys.readouterr()
-    return status, out.out + out.err
 
 
 # --- one command per directory --------------------------------------------------------------------------------

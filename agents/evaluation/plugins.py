@@ -14,13 +14,11 @@ name with where it comes from.
 
 from __future__ import annotations
 
-import hashlib
 import importlib
 import inspect
 from dataclasses import dataclass
 from functools import lru_cache
 from importlib import metadata
-from pathlib import Path
 
 import numpy as np
 
@@ -180,11 +178,3 @@ def distribution_of(target: str) -> tuple[str | None, str | None]:
     if not dists:
         return None, None
     return dists[0], metadata.version(dists[0])
-
-
-def sha256_file(path: str | Path) -> str:
-    digest = hashlib.sha256()
-    with open(path, "rb") as handle:
-        for block in iter(lambda: handle.read(1 << 20), b""):
-            digest.update(block)
-    return digest.hexdigest()

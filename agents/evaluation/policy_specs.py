@@ -25,6 +25,7 @@ import aarb_env
 from agents.controllers import baselines
 from agents.evaluation import plugins
 from agents.evaluation.model_runs import AgentRun, parse_runs, training_config, training_env
+from agents.io import sha256_file
 
 IMPORT_PATH = re.compile(r"^[A-Za-z_]\w*(\.[A-Za-z_]\w*)*:[A-Za-z_]\w*(\.[A-Za-z_]\w*)*$")
 """``package.module:Factory`` (the attribute may be dotted: ``module:Class.method``)."""
@@ -73,7 +74,7 @@ class PolicySpec:
         if self.is_agent:
             from agents.training.policy import model_files
 
-            files = [{"file": f.name, "sha256": plugins.sha256_file(f)}
+            files = [{"file": f.name, "sha256": sha256_file(f)}
                      for run in self.runs for f in model_files(run.path, run.vecnormalize)]
             return {"kind": "model", "algorithms": sorted({run.algorithm or "?" for run in self.runs}), "files": files,
                     "train_seeds": [run.seed for run in self.runs]}
