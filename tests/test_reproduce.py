@@ -235,10 +235,11 @@ def test_every_row_quotes_its_thesis_line(run):
 def test_bad_input_gives_a_clear_error(tmp_path, capsys):
     blocker = tmp_path / "a_file"
     blocker.write_text("x")
-    assert cli.main(["reproduce", "--out-dir", str(blocker)]) == 2
-    assert "exists and is not a directory" in capsys.readouterr().err
-    assert cli.main(["reproduce", "--out-dir", str(blocker / "sub")]) == 2
-    assert "is not writable" in capsys.readouterr().err
+    cases = ((blocker, "is not a directory;"), (blocker / "sub", f"(its parent {str(blocker)!r} is a file)"))
+    for out_dir, message in cases:
+        with pytest.raises(SystemExit) as exit_:  # refused as the arguments are parsed
+            cli.main(["reproduce", "--out-dir", str(out_dir)])
+        assert exit_.value.code == 2 and message in capsys.readouterr().err
     assert cli.main(["reproduce", "--out-dir", str(tmp_path / "x"), "--cases", "5.9"]) == 2
     assert "unknown case(s) ['5.9']" in capsys.readouterr().err
     assert cli.main(["reproduce", "--out-dir", str(tmp_path / "x"), "--fidelity", "exact"]) == 2
