@@ -31,9 +31,9 @@ docs: $(STAMP)
 docs-serve: $(STAMP)
 	$(DOCS_ENV) $(BIN)/mkdocs serve
 
-# Every test but the long end-to-end runs: about 4.5 minutes on 2 cores, 7 with the PostgreSQL tests (CI runs them,
-# .ci/run starting the server; without one they skip). CI as a whole, from a fresh clone's set-up to the tests'
-# summary with the wheel check beside them, about 9 minutes.
+# Every test but the long end-to-end runs: about 10 minutes on 2 cores as CI runs it (with the PostgreSQL tests,
+# .ci/run starting the server, and the wheel check beside it; without a server they skip), about 4 minutes of it the
+# fault-injection tests. CI as a whole, from a fresh clone's set-up to the tests' summary: about 11 minutes.
 test: $(STAMP)
 	$(BIN)/python -m pytest -m "not long" --cov=aarb_env --cov=baselines --cov=agents --cov-branch --cov-report=
 	@$(BIN)/python tools/coverage_line.py
@@ -48,7 +48,7 @@ test-long: $(STAMP)
 test-fast: $(STAMP)
 	$(BIN)/python -m pytest -m "not slow and not integration"
 
-# The fault-injection tests alone (each long command killed and run again; part of make test): about 5 minutes.
+# The fault-injection tests alone (each long command killed and run again; part of make test): about 4 minutes (224 s).
 test-faults: $(STAMP)
 	$(BIN)/python -m pytest -m faults
 
