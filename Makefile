@@ -7,7 +7,7 @@ TORCH_SPEC ?= torch==2.13.0
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: venv lint docs docs-serve test test-long test-fast test-faults test-postgres mutate wheel-check bench bench-quick clean
+.PHONY: venv lint docs docs-serve test test-long test-fast test-faults test-postgres test-ray mutate wheel-check bench bench-quick clean
 
 venv: $(STAMP)
 
@@ -31,8 +31,8 @@ docs: $(STAMP)
 docs-serve: $(STAMP)
 	$(DOCS_ENV) $(BIN)/mkdocs serve
 
-# Every test but the long end-to-end runs: about 10 minutes on 2 cores as CI runs it (with the PostgreSQL tests,
-# .ci/run starting the server, and the wheel check beside it; without a server they skip), about 4 minutes of it the
+# Every test but the long end-to-end runs: about 10 minutes on 2 cores as CI runs it (with the PostgreSQL and Ray
+# tests, .ci/tests starting the server and the cluster, and the wheel check beside it; without them they skip), about 4 minutes of it the
 # fault-injection tests. CI as a whole, from a fresh clone's set-up to the tests' summary: about 11 minutes.
 test: $(STAMP)
 	$(BIN)/python -m pytest -m "not long" --cov=aarb_env --cov=baselines --cov=agents --cov-branch --cov-report=
@@ -56,6 +56,11 @@ test-faults: $(STAMP)
 test-postgres: $(STAMP)
 	bash -c 'source .ci/postgres.sh && trap postgres_stop EXIT && postgres_start && \
 		AARB_REQUIRE_POSTGRES=1 $(BIN)/python -m pytest tests/test_distributed_postgres.py'
+
+# The benchmark on a throw-away two-node Ray cluster on this machine (as CI runs it; one test kills a node).
+test-ray: $(STAMP)
+	bash -c 'source .ci/ray.sh && trap ray_stop EXIT && ray_start && \
+		AARB_REQUIRE_RAY=1 $(BIN)/python -m pytest tests/test_ray.py'
 
 # Mutation testing of the physics, the controllers and the evaluation protocol's verdict (mutmut; scope in
 # pyproject.toml [tool.mutmut], test isolation in tests/mutation.py): 8980 mutants, well over 5 hours on 2 cores

@@ -1,5 +1,6 @@
-# A throw-away PostgreSQL server for the tests that need one (sourced by .ci/run):
-#   postgres_start  installs Debian's PostgreSQL when it is missing, creates a cluster in a temporary folder on a
+# A throw-away PostgreSQL server for the tests that need one (sourced by .ci/run and .ci/tests):
+#   postgres_install  installs Debian's PostgreSQL when it is missing (it needs the network: before .ci/tests);
+#   postgres_start  installs it when missing, creates a cluster in a temporary folder on a
 #                   free local port, starts it and exports AARB_TEST_POSTGRES (the URL the tests use);
 #   postgres_stop   stops the server and deletes the cluster (.ci/run traps it on exit, failure included).
 PG_DIR=""
@@ -10,13 +11,16 @@ postgres_find() {
     [ -n "$PG_BIN" ] && [ -x "$PG_BIN/initdb" ]
 }
 
+postgres_install() {
+    postgres_find && return 0
+    echo "PostgreSQL is missing: installing Debian's package"
+    if [ "$(id -u)" = 0 ]; then SUDO=""; else SUDO="sudo"; fi
+    $SUDO apt-get update -qq && $SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq postgresql >/dev/null
+    postgres_find || { echo "no PostgreSQL after installing it"; return 1; }
+}
+
 postgres_start() {
-    if ! postgres_find; then
-        echo "PostgreSQL is missing: installing Debian's package"
-        if [ "$(id -u)" = 0 ]; then SUDO=""; else SUDO="sudo"; fi
-        $SUDO apt-get update -qq && $SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq postgresql >/dev/null
-        postgres_find || { echo "no PostgreSQL after installing it"; return 1; }
-    fi
+    postgres_install
     PG_DIR=$(mktemp -d /tmp/aarb-pg.XXXXXX)
     local port run_as=()
     port=$(python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')

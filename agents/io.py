@@ -17,6 +17,7 @@ import json
 import os
 import socket
 import sys
+import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -120,12 +121,18 @@ class DirectoryInUse(ValueError):
     """A second command asked to write a directory that another command is writing."""
 
 
-def _start_ticks(pid: int) -> str | None:
-    """The process's start time in clock ticks since boot (Linux /proc; None elsewhere or when gone)."""
+def _stat(pid: int) -> list[str] | None:
+    """The fields of /proc/<pid>/stat after the command name (state first; Linux; None elsewhere or when gone)."""
     try:
-        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[19]
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
     except (OSError, IndexError):
         return None
+
+
+def _start_ticks(pid: int) -> str | None:
+    """The process's start time in clock ticks since boot (Linux /proc; None elsewhere or when gone)."""
+    fields = _stat(pid)
+    return fields[19] if fields and len(fields) > 19 else None
 
 
 def process_record(pid: int | None = None) -> dict:
@@ -144,6 +151,9 @@ def process_alive(record: dict) -> bool:
         return False
     except PermissionError:
         return True
+    fields = _stat(pid)
+    if fields and fields[0] in ("Z", "X"):  # killed, not yet reaped by its parent (or by an init that never reaps)
+        return False
     start = record.get("start")
     return start is None or _start_ticks(pid) == start
 
@@ -155,11 +165,38 @@ def _age_s(path: Path) -> float:
         return 0.0
 
 
+LOCK_BEAT_S = 10.0
+"""How often a lock's owner refreshes its file's modification time (its heartbeat), s."""
+LOCK_STALE_S = 60.0
+"""A lock of another host whose heartbeat is older than this is stale (its owner's node was lost), s. Assumes the
+hosts' clocks agree to well within it (NTP)."""
+
+
+@contextlib.contextmanager
+def _heartbeat(lock: Path):
+    """Refresh ``lock``'s modification time every ``LOCK_BEAT_S`` while the block runs (a daemon thread)."""
+    stop = threading.Event()
+
+    def beat():
+        while not stop.wait(LOCK_BEAT_S):
+            with contextlib.suppress(OSError):
+                os.utime(lock)
+
+    thread = threading.Thread(target=beat, name=f"heartbeat {lock}", daemon=True)
+    thread.start()
+    try:
+        yield
+    finally:
+        stop.set()
+        thread.join()
+
+
 @contextlib.contextmanager
 def exclusive(folder: str | Path, what: str = ""):
     """Hold ``folder``'s lock file (``LOCK``) while the block writes the folder. Another live owner: DirectoryInUse
     naming it. A lock left by a process that is gone (killed with SIGKILL, say) is stale: it is taken over. A lock
-    of another host cannot be checked: refused, with the file to delete when that command is known to be over."""
+    of another host, whose process cannot be checked, is live while its owner's heartbeat beats (``LOCK_BEAT_S``)
+    and stale once it has been silent for ``LOCK_STALE_S`` (that host, or its node of a cluster, was lost)."""
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     lock = folder / LOCK
@@ -178,11 +215,11 @@ def exclusive(folder: str | Path, what: str = ""):
             if owner.get("pid") == os.getpid() and owner.get("host") == mine["host"]:
                 yield lock  # this process holds it already (a benchmark's evaluation in its own directory)
                 return
-            if owner and owner.get("host") != mine["host"]:
+            if owner and owner.get("host") != mine["host"] and _age_s(lock) < LOCK_STALE_S:
                 raise DirectoryInUse(f"{folder} is being written by {owner.get('command', '?')!r} (pid "
                                      f"{owner.get('pid')} on host {owner.get('host')}, since {owner.get('since')});"
-                                     f" when that command is over, delete {lock}") from None
-            if owner and process_alive(owner):
+                                     " wait for it to finish, or write into another directory") from None
+            if owner and owner.get("host") == mine["host"] and process_alive(owner):
                 raise DirectoryInUse(f"{folder} is being written by {owner.get('command', '?')!r} (pid "
                                      f"{owner.get('pid')}, since {owner.get('since')}); wait for it to finish, or "
                                      "write into another directory") from None
@@ -198,7 +235,8 @@ def exclusive(folder: str | Path, what: str = ""):
     else:
         raise DirectoryInUse(f"{folder}: could not take its lock {lock}")
     try:
-        yield lock
+        with _heartbeat(lock):
+            yield lock
     finally:
         lock.unlink(missing_ok=True)
 

@@ -1,4 +1,5 @@
-"""Helpers of the sweep and distributed-benchmark tests: tiny configs, worker processes and the PostgreSQL URL."""
+"""Helpers of the sweep and distributed-benchmark tests: tiny configs, worker processes, the PostgreSQL URL and the
+Ray cluster's address."""
 
 from __future__ import annotations
 
@@ -39,8 +40,8 @@ validation: {{episodes: 4}}
 suite: {{scenarios: [bump, bank], heldout: 0, setups: [setup1], drivers: [hands_off], fidelities: [design], seeds: 2,
          policies: [passive, lqr]}}
 agents:
-  - {{label: ppo, config: {config}, total_timesteps: 1024, setups: [setup1],
-     set: {{num_envs: 8, algo.n_steps: 64, algo.batch_size: 256, algo.n_epochs: 2, eval.every_steps: 1024,
+  - {{label: ppo, config: {config}, total_timesteps: {steps}, setups: [setup1],
+     set: {{num_envs: 8, algo.n_steps: 64, algo.batch_size: 256, algo.n_epochs: 2, eval.every_steps: {steps},
            eval.scenarios: [bump], eval.baselines: [passive], eval.figure_scenario: bump,
            checkpoint_every_steps: 512}}}}
 workers: 2
@@ -54,10 +55,19 @@ def write_sweep_files(folder: Path, steps: int = 1024) -> tuple[Path, Path]:
     return config, space
 
 
-def write_benchmark(folder: Path) -> Path:
+def write_benchmark(folder: Path, steps: int = 1024) -> Path:
+    """A benchmark of two tiny PPO trainings (``steps`` each, a checkpoint every 512) and two cells."""
     path = folder / "tiny_bench.yaml"
-    path.write_text(TINY_BENCHMARK.format(config=REPO_ROOT / "configs" / "ppo_mixed_hands_off.yaml"))
+    path.write_text(TINY_BENCHMARK.format(config=REPO_ROOT / "configs" / "ppo_mixed_hands_off.yaml", steps=steps))
     return path
+
+
+def results_rows(bench_dir: Path) -> list[dict]:
+    """A benchmark's results.csv rows without their timing column (the one thing that differs between runs)."""
+    import csv
+
+    with open(bench_dir / "results.csv") as f:
+        return [{k: v for k, v in row.items() if k != "wall_time_s"} for row in csv.DictReader(f)]
 
 
 def aarb(*args: str, cwd: Path) -> subprocess.Popen:
@@ -93,3 +103,15 @@ def postgres_url() -> str:
     if os.environ.get("AARB_REQUIRE_POSTGRES"):
         pytest.fail("AARB_REQUIRE_POSTGRES is set but AARB_TEST_POSTGRES names no server")
     pytest.skip("no PostgreSQL server: set AARB_TEST_POSTGRES=postgresql://USER@HOST:PORT/DB (.ci/run starts one)")
+
+
+def ray_address() -> str:
+    """The test cluster's address (.ci/run starts a head and a second node); without one the test is skipped with
+    the reason, and fails when AARB_REQUIRE_RAY is set (CI must run these tests)."""
+    address = os.environ.get("AARB_TEST_RAY")
+    if address:
+        return address
+    if os.environ.get("AARB_REQUIRE_RAY"):
+        pytest.fail("AARB_REQUIRE_RAY is set but AARB_TEST_RAY names no cluster")
+    pytest.skip("no Ray cluster: set AARB_TEST_RAY=HOST:PORT of a cluster with two nodes (.ci/run starts one: "
+                "source .ci/ray.sh && ray_start)")

@@ -43,10 +43,8 @@ def test_a_raw_at_in_the_password_is_refused_before_connecting():
 
 
 @pytest.mark.parametrize("url, password", PASSWORDS.items())
-@pytest.mark.parametrize("command", [["sweep", "ppo_bump", "--space", "ppo_in_loop", "--trials", "2"],
-                                     ["bench", "--worker"]])
-def test_no_command_prints_a_password_of_an_unreachable_server(capsys, url, password, command):
-    status, out = run_cli(capsys, *command, "--storage", url)
+def test_no_command_prints_a_password_of_an_unreachable_server(capsys, url, password):
+    status, out = run_cli(capsys, "sweep", "ppo_bump", "--space", "ppo_in_loop", "--trials", "2", "--storage", url)
     assert status == 2
     assert password not in out, out
     assert "Traceback" not in out and "--storage" in out
@@ -63,7 +61,7 @@ def test_no_command_prints_a_password_of_an_unreachable_server(capsys, url, pass
     ["sweep", "--export", "s", "--output", "{dir}"],
     ["train", "--resume", "{file}"],
     ["sweep", "ppo_bump", "--space", "ppo_in_loop", "--trials", "1", "--storage", "journal:{file}/x.journal"],
-    ["bench", "--worker", "--storage", "{file}/x.journal"],
+    ["bench", "--status", "{file}"],
     ["bench", "--resume", "{dir}/missing"],
 ])
 def test_an_output_path_that_is_a_file_is_refused(tmp_path, capsys, argv):
@@ -82,7 +80,7 @@ def test_an_output_path_that_is_a_file_is_refused(tmp_path, capsys, argv):
     (["sweep", "ppo_bump", "--space", "ppo_in_loop", "--trials", "three"], "three"),
     (["sweep", "ppo_bump", "--space", "ppo_in_loop", "--trials", "2", "--seeds", "0"], "0"),
     (["bench", "--quick", "--seeds", "0"], "0"),
-    (["bench", "--worker", "--heartbeat", "0"], "0"),
+    (["sweep", "ppo_bump", "--space", "ppo_in_loop", "--trials", "2", "--heartbeat", "0"], "0"),
     (["eval", "--seeds", "0"], "0"),
     (["eval", "--heldout", "-2"], "-2"),
     (["eval", "--workers", "0"], "0"),

@@ -1,8 +1,6 @@
-"""Sweeps and the benchmark on a real PostgreSQL server (.ci/run starts one and sets AARB_TEST_POSTGRES):
-two workers share one study, a worker killed mid-trial has its trial retried by the other through Optuna's
-heartbeat, and a benchmark run by two workers equals the same benchmark on one machine."""
+"""Sweeps on a real PostgreSQL server (.ci/run starts one and sets AARB_TEST_POSTGRES): two workers share one
+study, and a worker killed mid-trial has its trial retried by the other through Optuna's heartbeat."""
 
-import csv
 import os
 import signal
 import time
@@ -10,14 +8,13 @@ import uuid
 
 import optuna
 import pytest
-from distributed import aarb, finish, postgres_url, write_benchmark, write_sweep_files
+from distributed import aarb, finish, postgres_url, write_sweep_files
 
 from agents.errors import ConfigError
 from agents.scale_out import studies
 from agents.scale_out.sweep import load as load_study
 
 pytestmark = [pytest.mark.slow, pytest.mark.integration]
-TIMING_COLUMNS = ("wall_time_s",)
 
 
 @pytest.fixture
@@ -74,30 +71,3 @@ def test_a_worker_killed_mid_trial_has_its_trial_retried_by_the_other(tmp_path, 
     retry = next(t for t in complete if t.user_attrs[studies.ORIGIN] == failed[0].number)
     assert retry.number != failed[0].number and retry.params == failed[0].params
     assert retry.user_attrs[studies.WORKER]["pid"] == survivor.pid
-
-
-def _rows(path):
-    with open(path) as f:
-        return [{k: v for k, v in row.items() if k not in TIMING_COLUMNS} for row in csv.DictReader(f)]
-
-
-def test_a_benchmark_run_by_two_workers_equals_the_single_machine_benchmark(tmp_path, url):
-    benchmark = write_benchmark(tmp_path)
-    single = tmp_path / "single"
-    finish(aarb("bench", str(benchmark), "--output-dir", str(single), cwd=tmp_path))
-    name = f"bench-{uuid.uuid4().hex[:8]}"
-    args = ("bench", str(benchmark), "--storage", url, "--study", name, "--output-dir", str(tmp_path / "shared"))
-    workers = [aarb(*args, "--worker", cwd=tmp_path), aarb(*args, "--worker", cwd=tmp_path)]
-    logs = [finish(w) for w in workers]
-    assert sum("done in" in log for log in logs) >= 2 and all("worker done" in log for log in logs)
-    finish(aarb(*args, "--report", cwd=tmp_path))
-    [single_dir] = list(single.glob("bench-*"))
-    shared_dir = tmp_path / "shared" / name
-    assert (shared_dir / "report.md").is_file()
-    expected, got = _rows(single_dir / "results.csv"), _rows(shared_dir / "results.csv")
-    assert len(expected) > 0 and got == expected
-    study = optuna.load_study(study_name=name, storage=studies.open_storage(url))
-    keys = {t.user_attrs["job"] for t in _complete(study) if not t.user_attrs.get("duplicate")}
-    expected_jobs = {f"train:ppo_hands_off_setup1_s{s}" for s in (0, 1)} | {
-        f"cell:{scenario}/setup1/hands_off/design" for scenario in ("bump", "bank")}
-    assert keys == expected_jobs, keys  # every job done; the rows above hold each once

@@ -10,6 +10,7 @@ import shutil
 import socket
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -80,11 +81,26 @@ def test_a_lock_being_written_is_not_taken_and_an_old_unreadable_one_is(tmp_path
         pass
 
 
-def test_a_lock_of_another_host_is_refused_naming_it(tmp_path):
-    (tmp_path / LOCK).write_text(json.dumps({"host": socket.gethostname() + "-other", "pid": 1, "command": "x"}))
-    with pytest.raises(DirectoryInUse, match=f"on host {socket.gethostname()}-other.*delete {tmp_path / LOCK}"):
+def test_a_lock_of_another_host_is_refused_while_its_heartbeat_beats_and_taken_over_once_silent(tmp_path):
+    lock = tmp_path / LOCK
+    lock.write_text(json.dumps({"host": socket.gethostname() + "-other", "pid": 1, "command": "x"}))
+    with pytest.raises(DirectoryInUse, match=f"'x' \\(pid 1 on host {socket.gethostname()}-other"):
         with exclusive(tmp_path):
             pass
+    silent = time.time() - agents_io.LOCK_STALE_S - 1  # its node was lost: no beat for LOCK_STALE_S
+    os.utime(lock, (silent, silent))
+    with exclusive(tmp_path, "mine"):
+        assert json.loads(lock.read_text())["command"] == "mine"
+    assert not lock.exists()
+
+
+def test_the_owner_of_a_lock_refreshes_it_while_it_holds_it(tmp_path, monkeypatch):
+    monkeypatch.setattr(agents_io, "LOCK_BEAT_S", 0.05)
+    with exclusive(tmp_path):
+        old = time.time() - 100
+        os.utime(tmp_path / LOCK, (old, old))
+        time.sleep(0.3)
+        assert time.time() - (tmp_path / LOCK).stat().st_mtime < 1
 
 
 def test_a_second_eval_into_a_directory_in_use_is_refused(tmp_path, capsys):
@@ -262,3 +278,20 @@ def test_a_killed_command_leaves_no_worker_behind(tmp_path):
     alive = [pid for pid in workers if Path(f"/proc/{pid}").exists()
              and Path(f"/proc/{pid}/stat").read_text().split()[2] != "Z"]
     assert not alive, f"workers {alive} outlived their killed parent"
+
+
+def test_a_lock_of_a_killed_process_not_yet_reaped_is_stale(tmp_path):
+    """A process killed with SIGKILL whose parent has not reaped it (a zombie: an init that never reaps, or a
+    parent killed with it, as a lost Ray node's workers) answers kill(pid, 0): it must count as gone."""
+    child = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
+    try:
+        (tmp_path / LOCK).write_text(json.dumps({**agents_io.process_record(child.pid), "command": "training"}))
+        child.kill()
+        deadline = time.monotonic() + 10
+        while Path(f"/proc/{child.pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z":
+            assert time.monotonic() < deadline
+            time.sleep(0.01)
+        with exclusive(tmp_path, "mine"):
+            assert json.loads((tmp_path / LOCK).read_text())["command"] == "mine"
+    finally:
+        child.wait()

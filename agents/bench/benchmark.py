@@ -46,7 +46,7 @@ from agents.evaluation.run import write_evaluation
 from agents.evaluation.suite import Suite, parse_suite
 from agents.evaluation.tuning import GRID, SUFFIX, TUNING_FIDELITY, tune_all, tuned_options, tuning_env
 from agents.io import HISTORY, exclusive, new_run_dir, read_sealed, read_selection, write_atomic_text, write_sealed
-from agents.pool import spawn_map
+from agents.pool import on_cluster, running_on, spawn_map
 from agents.protocol.report import protocol_text
 from agents.protocol.splits import MAX_EPISODES, Split, check_disjoint, write_manifests
 from agents.protocol.statistics import learning_curves
@@ -220,21 +220,28 @@ def load_benchmark(path: str | Path = DEFAULT_BENCHMARK, quick: bool = False, se
 # --- training ---------------------------------------------------------------------------------------------
 
 def train_task(args) -> dict:
-    """Train (or resume, or skip when finished) one agent in a worker process; its log goes to train.log."""
-    config_dict, run_dir, reference_cache = args
+    """Train (or skip when finished) one agent in a worker process; its log goes to train.log. An unfinished run
+    resumes from its checkpoints, or with ``afresh`` starts again from step 0 (on a cluster: a training lost with
+    its node gives the numbers it would have given, as a resumed one does not: its env fleet's state is not in the
+    checkpoints)."""
+    config_dict, run_dir, reference_cache, afresh = args
     from agents.training.train import train_in
 
     run_dir = Path(run_dir)
     summary_file = run_dir / "summary.json"
     if summary_file.is_file():
         return {**json.loads(summary_file.read_text()), "run_dir": str(run_dir), "skipped": True}
-    train_in(parse(config_dict, str(run_dir / "config.yaml"), default_name=run_dir.name), run_dir, reference_cache)
+    train_in(parse(config_dict, str(run_dir / "config.yaml"), default_name=run_dir.name), run_dir, reference_cache,
+             afresh=afresh)
     return {**json.loads(summary_file.read_text()), "run_dir": str(run_dir), "skipped": False}
 
 
 def train_agents(bench: Benchmark, bench_dir: Path, log=print) -> list[dict]:
-    """Every training of the benchmark, ``bench.workers`` at a time; their summaries in benchmark order."""
-    tasks = [(t.config, str(bench_dir / "train" / t.name), str(bench_dir / "references")) for t in bench.trainings]
+    """Every training of the benchmark, ``bench.workers`` at a time (on a cluster: as its CPUs allow, each
+    unfinished one from step 0); their summaries in benchmark order."""
+    afresh = on_cluster()
+    tasks = [(t.config, str(bench_dir / "train" / t.name), str(bench_dir / "references"), afresh)
+             for t in bench.trainings]
 
     def done(i, r):
         t = bench.trainings[i]
@@ -394,25 +401,42 @@ def resolved_dict(bench: Benchmark, quick: bool) -> dict:
 
 
 def run_benchmark(path: str | Path = DEFAULT_BENCHMARK, quick: bool = False, output_dir: str | None = None,
-                  resume: str | Path | None = None, seeds: int | None = None, log=print) -> Path:
-    """Train, tune, evaluate and report; returns the report's path."""
+                  resume: str | Path | None = None, seeds: int | None = None, log=print,
+                  ray: str | None = None) -> Path:
+    """Train, tune, evaluate and report; returns the report's path. ``ray``: the address of a Ray cluster
+    (``auto`` or ``HOST:PORT``) whose nodes run every task (``agents.scale_out.ray_cluster``), None: this machine."""
     start = time.perf_counter()
     if resume is not None:
         bench_dir = Path(resume)
         bench, quick = resolved_benchmark(bench_dir)
     else:
         bench = load_benchmark(path, quick=quick, seeds=seeds)
-        root = Path(output_dir or bench.output_dir)
-        bench_dir = new_run_dir(root, "bench", tag="quick" if quick else "")
-        write_atomic_text(bench_dir / "benchmark.yaml", yaml.safe_dump(resolved_dict(bench, quick), sort_keys=False))
-    with exclusive(bench_dir, f"aarb bench {bench.source}"):
-        return _run(bench, bench_dir, quick, start, log)
+    cluster = None
+    if ray is not None:  # connected before the directory is made: an unreachable cluster leaves nothing behind
+        from agents.scale_out.ray_cluster import RayCluster
+
+        cluster = RayCluster(ray)
+    try:
+        if resume is None:
+            root = Path(output_dir or bench.output_dir)
+            bench_dir = new_run_dir(root, "bench", tag="quick" if quick else "")
+            write_atomic_text(bench_dir / "benchmark.yaml",
+                              yaml.safe_dump(resolved_dict(bench, quick), sort_keys=False))
+        with exclusive(bench_dir, f"aarb bench {bench.source}"):
+            if cluster is None:
+                return _run(bench, bench_dir, quick, start, log, f"{bench.workers} workers")
+            cluster.check_nodes(bench_dir)
+            with running_on(cluster):
+                return _run(bench, bench_dir, quick, start, log, f"a Ray cluster of {cluster.describe()}")
+    finally:
+        if cluster is not None:
+            cluster.close()
 
 
-def _run(bench: Benchmark, bench_dir: Path, quick: bool, start: float, log) -> Path:
+def _run(bench: Benchmark, bench_dir: Path, quick: bool, start: float, log, how: str) -> Path:
     manifests = bench.manifests()
     write_manifests(bench_dir, manifests)
-    log(f"benchmark {bench_dir}: {len(bench.trainings)} trainings ({len(bench.seeds)} seeds each), "
+    log(f"benchmark {bench_dir} on {how}: {len(bench.trainings)} trainings ({len(bench.seeds)} seeds each), "
         f"{len(bench.suite.cells())} cells; splits: "
         + ", ".join(f"{n} {m['sha256'][:12]}" for n, m in manifests.items()))
     train_start = time.perf_counter()
@@ -427,7 +451,7 @@ def _run(bench: Benchmark, bench_dir: Path, quick: bool, start: float, log) -> P
     eval_s = time.perf_counter() - eval_start
     return write_benchmark_report(bench, bench_dir, quick, summaries, specs, rows, series,
                                   {"training": train_s, "evaluation": eval_s, "total": time.perf_counter() - start},
-                                  log=log)
+                                  log=log, how=how)
 
 
 def write_benchmark_report(bench: Benchmark, bench_dir: Path, quick: bool, summaries: list[dict], specs: list,
@@ -475,7 +499,8 @@ def main_args(args) -> int:
         benchmark = resolve(args.benchmark, "benchmark") if args.benchmark else DEFAULT_BENCHMARK
         if args.seeds is not None and args.resume:
             raise ConfigError("--seeds and --resume: a resumed benchmark keeps its seeds")
-        run_benchmark(benchmark, quick=args.quick, output_dir=args.output_dir, resume=args.resume, seeds=args.seeds)
+        run_benchmark(benchmark, quick=args.quick, output_dir=args.output_dir, resume=args.resume, seeds=args.seeds,
+                      ray=args.ray)
     except ConfigError as error:
         print(f"aarb bench: error: {error}", file=sys.stderr)
         return 2

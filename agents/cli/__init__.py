@@ -158,12 +158,15 @@ def _eval(args: argparse.Namespace) -> int:
 
 
 def _bench(args: argparse.Namespace) -> int:
-    if args.storage or args.worker or args.report or args.status:  # the benchmark as jobs shared by workers
-        if not (args.worker or args.report or args.status):
-            return fail("bench", "--storage goes with --worker, --report or --status")
-        from agents.scale_out.jobs import main_args as distributed
+    if args.status:
+        from agents.bench.status import bench_status
+        from agents.errors import ConfigError
 
-        return distributed(args)
+        try:
+            print(bench_status(args.status))
+        except ConfigError as error:
+            return fail("bench", str(error))
+        return 0
     from agents.bench.benchmark import main_args
 
     return main_args(args)
@@ -310,17 +313,12 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--resume", metavar="BENCH_DIR", type=run_dir, help="finish an interrupted benchmark")
     bench.add_argument("--seeds", type=count(1), metavar="N", help="training seeds per agent (0 .. N-1; default: the "
                                                               "benchmark file's, 3)")
-    bench.add_argument("--storage", type=storage_url,
-                       help="run the benchmark as jobs in an Optuna storage shared by workers: "
-                            "postgresql://USER:PASSWORD@HOST:PORT/DB (default with --worker: the "
-                            "embedded journal runs/optuna.journal)")
-    bench.add_argument("--worker", action="store_true", help="take the benchmark's jobs (trainings, tuning, cells) "
-                                                             "until every one is done; start one per machine or core")
-    bench.add_argument("--report", action="store_true", help="write the report once every job is done")
-    bench.add_argument("--status", action="store_true", help="the distributed benchmark's progress")
-    bench.add_argument("--study", help="the study's name (default: bench-<hash of the resolved benchmark>)")
-    bench.add_argument("--heartbeat", type=count(1), default=60, metavar="SECONDS",
-                       help="PostgreSQL: a job silent for 3 heartbeats is failed and queued again (default 60)")
+    bench.add_argument("--ray", nargs="?", const="auto", metavar="ADDRESS",
+                       help="run every training, the tuning and every cell as tasks on a running Ray cluster: "
+                            "auto (the cluster this machine is a node of) or the head's HOST:PORT; the "
+                            "benchmark's directory must be on a file system every node shares")
+    bench.add_argument("--status", metavar="BENCH_DIR", type=run_dir,
+                       help="a benchmark's progress (trainings, tuning, cells, report), read from its directory")
     bench.set_defaults(handler=_bench)
 
     from agents.cli import leaderboard, vehicle

@@ -40,13 +40,14 @@ def cell_key(suite, cell, specs) -> str:
     return hashlib.sha256(text.encode()).hexdigest()
 
 
-def _path(cache_dir: str | Path, cell) -> Path:
+def cell_file(cache_dir: str | Path, cell) -> Path:
+    """Where a cell of an evaluation is kept in its cache folder."""
     return Path(cache_dir) / f"{cell.slug}.pkl"
 
 
 def load(cache_dir: str | Path, cell, key: str):
     """(rows, series) of the cell saved with this key, or None."""
-    data = read_sealed(_path(cache_dir, cell))
+    data = read_sealed(cell_file(cache_dir, cell))
     if data is None:
         return None
     try:
@@ -59,4 +60,4 @@ def load(cache_dir: str | Path, cell, key: str):
 
 
 def store(cache_dir: str | Path, cell, key: str, rows: list[dict], series: dict) -> None:
-    write_sealed(_path(cache_dir, cell), pickle.dumps({"key": key, "rows": rows, "series": series}))
+    write_sealed(cell_file(cache_dir, cell), pickle.dumps({"key": key, "rows": rows, "series": series}))

@@ -221,17 +221,22 @@ def resume(run_dir: str | Path, progress_bar: bool | None = None, log=print) -> 
 
 
 def train_in(config: ExperimentConfig, run_dir: str | Path, reference_cache: str | Path,
-             on_evaluation=None) -> Path:
-    """Train ``config`` in ``run_dir`` (resumed when it holds a checkpoint), its log lines appended to
-    ``run_dir/train.log``: a benchmark's or a sweep's training, with no output of its own."""
+             on_evaluation=None, afresh: bool = False) -> Path:
+    """Train ``config`` in ``run_dir`` (resumed when it holds a checkpoint; with ``afresh`` from step 0, whatever
+    an earlier attempt left), its log lines appended to ``run_dir/train.log``: a benchmark's or a sweep's
+    training, with no output of its own."""
     run_dir = Path(run_dir)
-    resume = (run_dir / CHECKPOINTS / "latest.json").is_file()
-    run_dir.mkdir(parents=True, exist_ok=True)
-    with open(run_dir / "train.log", "a") as log_file:
+    with exclusive(run_dir, f"training {config.name}"), open(run_dir / "train.log", "a") as log_file:
         def log(line: str) -> None:
             log_file.write(line + "\n")
             log_file.flush()
 
+        resume = (run_dir / CHECKPOINTS / "latest.json").is_file()
+        if afresh and (resume or (run_dir / "tb").exists()):
+            log(f"an earlier attempt of {run_dir.name} was lost: training again from step 0")
+            start_afresh(run_dir)
+            shutil.rmtree(run_dir / "tb", ignore_errors=True)
+            resume = False
         return train(config, run_dir=run_dir, resume=resume, progress_bar=False, log=log,
                      reference_cache=Path(reference_cache), on_evaluation=on_evaluation)
 
