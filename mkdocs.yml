@@ -84,6 +84,7 @@ nav:
       - agents/imitation-residual.md
       - agents/robust.md
       - agents/sweeps.md
+      - agents/cluster.md
       - agents/rl-zoo3.md
   - Evaluation:
       - evaluation/protocol.md

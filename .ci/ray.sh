@@ -1,8 +1,8 @@
-# A throw-away two-node Ray cluster on this machine for the tests that need one (sourced by .ci/run):
+# A throw-away two-node Ray cluster on this machine for the tests that need one (sourced by .ci/tests and make test-ray):
 #   ray_start  starts a head and a second node (one CPU each, dashboard off, token authentication with a new token
 #              that is never printed) and exports AARB_TEST_RAY (the head's address) and RAY_AUTH_TOKEN_PATH; in
 #              .ci/run's network namespace, whose only interface is loopback, nothing listens beyond it;
-#   ray_stop   stops both nodes and deletes the token (.ci/run traps it on exit, failure included).
+#   ray_stop   stops both nodes and deletes the token (.ci/tests traps it on exit, failure included).
 RAY_TMP=""
 RAY_BIN="${RAY_BIN:-.venv/bin}"
 
@@ -25,7 +25,15 @@ ray_start() {
 
 ray_stop() {
     [ -n "$RAY_TMP" ] || return 0
-    "$RAY_BIN/ray" stop --force > /dev/null 2>&1 || true
+    # this cluster's processes only (`ray stop` would stop every Ray node of the machine): those naming its head's
+    # port, and their children (each raylet's agents and workers)
+    local port="${AARB_TEST_RAY##*:}" pid
+    if [ -n "$port" ]; then
+        for pid in $(pgrep -f "[:=]$port( |$)" || true); do
+            pkill -KILL -P "$pid" 2>/dev/null || true
+            kill -KILL "$pid" 2>/dev/null || true
+        done
+    fi
     rm -rf "$RAY_TMP"
     RAY_TMP=""
 }

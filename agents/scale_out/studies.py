@@ -1,4 +1,4 @@
-"""Optuna studies as shared work queues: the storage (an embedded journal file or a PostgreSQL server), a
+"""Optuna studies of the sweeps as shared work queues: the storage (an embedded journal file or a PostgreSQL server), a
 study created once and recognised as this project's, a fixed budget of queued slots, and dead workers'
 trials retried.
 
@@ -32,7 +32,7 @@ from agents.io import check_output_dir, process_alive, process_record
 
 DEFAULT_JOURNAL = Path("runs") / "optuna.journal"
 IDENTITY = "aarb_gym"
-"""The study user attribute holding what defines the study (its kind, config, space or benchmark)."""
+"""The study user attribute holding what defines the study (its kind, config and space)."""
 SLOT = "slot"
 """User attribute of a queued slot: a trial without it was created beyond the budget (a race) and is failed."""
 WORKER = "worker"
@@ -323,11 +323,6 @@ def work(study, objective, log=print, poll_s: float = POLL_S) -> int:
         if not _states(study, "RUNNING"):
             return ran
         time.sleep(poll_s)
-
-
-def pending(study) -> bool:
-    """Whether a trial waits or runs."""
-    return bool(_states(study, "WAITING") or _states(study, "RUNNING"))
 
 
 def progress(study) -> dict:
