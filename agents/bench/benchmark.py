@@ -15,7 +15,8 @@ Everything goes to ``<output_dir>/bench-<timestamp>/``: ``splits.json`` (every s
 ``references/`` (the validation split's passive and clairvoyant costs per env, shared by the trainings),
 ``train/<label>_<driver>_<setup>_s<seed>/`` (one run directory per training, with its TensorBoard logs),
 ``tuning.json``, ``benchmark.yaml`` (the resolved benchmark), ``results.csv``, ``results.json``, ``protocol.json``,
-``series.npz``, ``report.md`` and ``figures/``. Trainings run in ``workers`` processes (one torch thread each).
+``series.npz``, ``report.md`` and ``figures/``. Trainings run in ``workers`` processes (one torch thread each), or
+with ``--ray ADDRESS`` every task on a Ray cluster's nodes (``agents.scale_out.ray_cluster``; the same files).
 ``--resume BENCH_DIR`` skips finished trainings, resumes interrupted ones from their checkpoints, keeps the tuning
 and finished cells, and refuses a best model chosen on another split.
 """
@@ -401,36 +402,25 @@ def resolved_dict(bench: Benchmark, quick: bool) -> dict:
 
 
 def run_benchmark(path: str | Path = DEFAULT_BENCHMARK, quick: bool = False, output_dir: str | None = None,
-                  resume: str | Path | None = None, seeds: int | None = None, log=print,
-                  ray: str | None = None) -> Path:
-    """Train, tune, evaluate and report; returns the report's path. ``ray``: the address of a Ray cluster
-    (``auto`` or ``HOST:PORT``) whose nodes run every task (``agents.scale_out.ray_cluster``), None: this machine."""
+                  resume: str | Path | None = None, seeds: int | None = None, log=print, cluster=None) -> Path:
+    """Train, tune, evaluate and report; returns the report's path. ``cluster``: where every task runs (a
+    connected ``agents.scale_out.ray_cluster.RayCluster``: its nodes are checked before any work, then
+    ``agents.pool.running_on`` it), None: this machine's processes."""
     start = time.perf_counter()
     if resume is not None:
         bench_dir = Path(resume)
         bench, quick = resolved_benchmark(bench_dir)
     else:
         bench = load_benchmark(path, quick=quick, seeds=seeds)
-    cluster = None
-    if ray is not None:  # connected before the directory is made: an unreachable cluster leaves nothing behind
-        from agents.scale_out.ray_cluster import RayCluster
-
-        cluster = RayCluster(ray)
-    try:
-        if resume is None:
-            root = Path(output_dir or bench.output_dir)
-            bench_dir = new_run_dir(root, "bench", tag="quick" if quick else "")
-            write_atomic_text(bench_dir / "benchmark.yaml",
-                              yaml.safe_dump(resolved_dict(bench, quick), sort_keys=False))
-        with exclusive(bench_dir, f"aarb bench {bench.source}"):
-            if cluster is None:
-                return _run(bench, bench_dir, quick, start, log, f"{bench.workers} workers")
-            cluster.check_nodes(bench_dir)
-            with running_on(cluster):
-                return _run(bench, bench_dir, quick, start, log, f"a Ray cluster of {cluster.describe()}")
-    finally:
-        if cluster is not None:
-            cluster.close()
+        root = Path(output_dir or bench.output_dir)
+        bench_dir = new_run_dir(root, "bench", tag="quick" if quick else "")
+        write_atomic_text(bench_dir / "benchmark.yaml", yaml.safe_dump(resolved_dict(bench, quick), sort_keys=False))
+    with exclusive(bench_dir, f"aarb bench {bench.source}"):
+        if cluster is None:
+            return _run(bench, bench_dir, quick, start, log, f"{bench.workers} workers")
+        cluster.check_nodes(bench_dir)
+        with running_on(cluster):
+            return _run(bench, bench_dir, quick, start, log, f"a Ray cluster of {cluster.describe()}")
 
 
 def _run(bench: Benchmark, bench_dir: Path, quick: bool, start: float, log, how: str) -> Path:
@@ -494,13 +484,14 @@ def write_benchmark_report(bench: Benchmark, bench_dir: Path, quick: bool, summa
     return report
 
 
-def main_args(args) -> int:
+def main_args(args, cluster=None) -> int:
+    """``aarb bench``; ``cluster``: the connected cluster of ``--ray`` (``run_benchmark``), None: this machine."""
     try:
         benchmark = resolve(args.benchmark, "benchmark") if args.benchmark else DEFAULT_BENCHMARK
         if args.seeds is not None and args.resume:
             raise ConfigError("--seeds and --resume: a resumed benchmark keeps its seeds")
         run_benchmark(benchmark, quick=args.quick, output_dir=args.output_dir, resume=args.resume, seeds=args.seeds,
-                      ray=args.ray)
+                      cluster=cluster)
     except ConfigError as error:
         print(f"aarb bench: error: {error}", file=sys.stderr)
         return 2

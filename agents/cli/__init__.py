@@ -158,18 +158,29 @@ def _eval(args: argparse.Namespace) -> int:
 
 
 def _bench(args: argparse.Namespace) -> int:
+    from agents.bench.benchmark import main_args
+    from agents.errors import ConfigError
+
     if args.status:
         from agents.bench.status import bench_status
-        from agents.errors import ConfigError
 
         try:
             print(bench_status(args.status))
         except ConfigError as error:
             return fail("bench", str(error))
         return 0
-    from agents.bench.benchmark import main_args
+    if args.ray is None:
+        return main_args(args)
+    from agents.scale_out.ray_cluster import RayCluster
 
-    return main_args(args)
+    try:  # connected before the benchmark's directory is made: an unreachable cluster leaves nothing behind
+        cluster = RayCluster(args.ray)
+    except ConfigError as error:
+        return fail("bench", str(error))
+    try:
+        return main_args(args, cluster)
+    finally:
+        cluster.close()
 
 
 def _sweep(args: argparse.Namespace) -> int:

@@ -70,7 +70,8 @@ def node_probe():
 
         try:
             installed = version("aarb-gym")
-            import agents.bench.benchmark  # noqa: F401  (what the tasks import)
+            import aarb_env  # noqa: F401  (the packages the tasks import)
+            import agents  # noqa: F401
         except (PackageNotFoundError, ImportError) as error:
             return f"aarb-gym is not installed there ({error}); install aarb-gym[ray] {expected_version} on it"
         if installed != expected_version:
