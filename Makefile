@@ -31,11 +31,18 @@ docs: $(STAMP)
 docs-serve: $(STAMP)
 	$(DOCS_ENV) $(BIN)/mkdocs serve
 
-# Every test but the long end-to-end runs: about 10 minutes on 2 cores as CI runs it (with the PostgreSQL and Ray
-# tests, .ci/tests starting the server and the cluster, and the wheel check beside it; without them they skip), about 4 minutes of it the
-# fault-injection tests. CI as a whole, from a fresh clone's set-up to the tests' summary: about 11 minutes.
+# Every test but the long end-to-end runs, in two pytest processes side by side on the 2 cores: the fault-injection
+# tests (marker `faults`: commands in subprocesses, about 4 minutes) beside all the others (with coverage); the
+# faults' log follows the others' and both must pass. Times: see docs/development.md#test-tiers (measured as CI
+# runs it, with the PostgreSQL and Ray tests, .ci/tests starting the server and the cluster, and the wheel check
+# beside it; without them those tests skip).
+FAULTS_LOG := $(VENV)/faults.log
 test: $(STAMP)
-	$(BIN)/python -m pytest -m "not long" --cov=aarb_env --cov=baselines --cov=agents --cov-branch --cov-report=
+	@$(BIN)/python -m pytest -m "faults and not long" -p no:cacheprovider > $(FAULTS_LOG) 2>&1 & faults=$$!; \
+	$(BIN)/python -m pytest -m "not long and not faults" --durations=25 --cov=aarb_env --cov=baselines \
+		--cov=agents --cov-branch --cov-report=; others=$$?; \
+	wait $$faults; status=$$?; echo "--- the fault-injection tests (exit status $$status) ---"; cat $(FAULTS_LOG); \
+	[ $$others = 0 ] && [ $$status = 0 ]
 	@$(BIN)/python tools/coverage_line.py
 
 # The long end-to-end runs (marker `long` in pyproject.toml; about 13 minutes): the quick benchmark, sweep workers,

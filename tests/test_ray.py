@@ -1,6 +1,6 @@
-"""The benchmark on a real two-node Ray cluster (.ci/run starts a head and a second node and sets AARB_TEST_RAY):
-its results equal the single-machine benchmark's row for row, and they stay equal when the second node is killed in
-the middle of a training. Without a cluster those two skip; the bad-input and pool tests need none."""
+"""The benchmark on a real two-node Ray cluster (.ci/tests starts a head and a second node and sets AARB_TEST_RAY):
+with the second node killed in the middle of a training, its results equal the single-machine benchmark's row for
+row. Without a cluster that test skips; the bad-input, status and pool tests need none."""
 
 import json
 import os
@@ -38,23 +38,6 @@ def _json_rows(bench_dir: Path) -> list[dict]:
             for row in json.loads((bench_dir / "results.json").read_text())["rows"]]
 
 
-@pytest.mark.slow
-@pytest.mark.integration
-def test_a_benchmark_on_two_nodes_writes_the_single_machine_results_row_for_row(benchmark, single, tmp_path):
-    address = ray_address()
-    out = tmp_path / "cluster"
-    text = finish(aarb("bench", str(benchmark), "--output-dir", str(out), "--ray", address, cwd=tmp_path))
-    [bench_dir] = out.glob("bench-*")
-    assert "on a Ray cluster of 2 nodes, 2 CPUs" in text
-    assert sum(line.startswith("trained ppo_") for line in text.splitlines()) == 2  # one line per finished unit
-    expected = results_rows(single)
-    assert len(expected) > 0 and results_rows(bench_dir) == expected
-    assert _json_rows(bench_dir) == _json_rows(single)
-    assert sorted(p.name for p in (bench_dir / "figures").iterdir()) == sorted(
-        p.name for p in (single / "figures").iterdir())
-    assert "a Ray cluster of 2 nodes" in (bench_dir / "report.md").read_text()
-
-
 def _processes() -> dict[int, tuple[int, str]]:
     """{pid: (parent pid, command line)} of this machine's processes."""
     found = {}
@@ -84,7 +67,8 @@ def _under(pid: int, ancestor: int, processes) -> bool:
 
 @pytest.mark.slow
 @pytest.mark.integration
-def test_losing_a_node_mid_training_leaves_the_results_of_the_single_machine_benchmark(benchmark, single, tmp_path):
+def test_a_benchmark_on_two_nodes_losing_one_mid_training_gives_the_single_machine_results(benchmark, single,
+                                                                                          tmp_path):
     address = ray_address()
     out = tmp_path / "cluster"
     driver = aarb("bench", str(benchmark), "--output-dir", str(out), "--ray", address, cwd=tmp_path)
@@ -107,9 +91,15 @@ def test_losing_a_node_mid_training_leaves_the_results_of_the_single_machine_ben
         os.kill(pid, signal.SIGKILL)
     text = finish(driver)
     [bench_dir] = out.glob("bench-*")
-    assert results_rows(bench_dir) == results_rows(single)
-    assert _json_rows(bench_dir) == _json_rows(single)
+    assert "on a Ray cluster of 2 nodes, 2 CPUs" in text  # both nodes at the start; the second took a training
+    assert sum(line.startswith("trained ppo_") for line in text.splitlines()) == 2  # one line per finished unit
     assert "was lost: training again from step 0" in (victim / "train.log").read_text(), text[-2000:]
+    expected = results_rows(single)  # the single-machine report, row for row
+    assert len(expected) > 0 and results_rows(bench_dir) == expected
+    assert _json_rows(bench_dir) == _json_rows(single)
+    assert sorted(p.name for p in (bench_dir / "figures").iterdir()) == sorted(
+        p.name for p in (single / "figures").iterdir())
+    assert "a Ray cluster of 2 nodes" in (bench_dir / "report.md").read_text()
 
 
 def test_an_unreachable_cluster_is_named_before_anything_is_written(benchmark, tmp_path):
@@ -216,3 +206,23 @@ def test_status_reads_a_benchmark_s_progress_from_its_directory(single, tmp_path
     text = capsys.readouterr().out
     assert "trainings: 1 of 2 done" in text and "cells: 1 of 2 evaluated" in text and "not written yet" in text
     assert f"ppo_hands_off_setup1_s1: under way (checkpoint at {STEPS:,} of {STEPS:,} steps)" in text
+
+    # a second benchmark into a directory another is writing: refused before any work, naming the first
+    import subprocess
+    import sys
+
+    from agents import io as agents_io
+
+    other = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
+    try:
+        (partial / agents_io.LOCK).write_text(json.dumps({**agents_io.process_record(other.pid), "since": "10:00",
+                                                          "command": "aarb bench tiny_bench.yaml"}))
+        assert main(["bench", "--status", str(partial)]) == 0
+        assert "running: 'aarb bench tiny_bench.yaml'" in capsys.readouterr().out
+        assert main(["bench", "--resume", str(partial)]) == 2
+        error = capsys.readouterr().err
+        assert f"is being written by 'aarb bench tiny_bench.yaml' (pid {other.pid}" in error, error
+        assert (partial / "train" / "ppo_hands_off_setup1_s1" / "summary.json").exists() is False
+    finally:
+        other.kill()
+        other.wait()
