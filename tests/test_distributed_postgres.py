@@ -10,7 +10,6 @@ import optuna
 import pytest
 from distributed import aarb, finish, postgres_url, write_sweep_files
 
-from agents.errors import ConfigError
 from agents.scale_out import studies
 from agents.scale_out.sweep import load as load_study
 
@@ -47,18 +46,21 @@ def test_a_worker_killed_mid_trial_has_its_trial_retried_by_the_other(tmp_path, 
     name = f"kill-{uuid.uuid4().hex[:8]}"
     args = ("sweep", str(config), "--space", str(space), "--storage", url, "--study", name, "--heartbeat", "1")
     victim = aarb(*args, "--trials", "3", cwd=tmp_path)
+    storage = studies.open_storage(url, 1)  # one connection pool for the whole wait, disposed at the end
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline:
         time.sleep(0.5)
         try:
-            running = load_study(url, name, heartbeat_s=1).get_trials(states=(optuna.trial.TrialState.RUNNING,))
-        except ConfigError:
+            running = optuna.load_study(study_name=name, storage=storage).get_trials(
+                states=(optuna.trial.TrialState.RUNNING,))
+        except KeyError:  # not created yet
             continue
         checkpoints = list(tmp_path.glob("runs/sweep-*/trial-*/seed-0/checkpoints/latest.json"))
         if running and studies.WORKER in running[0].user_attrs and checkpoints:
             break  # in the middle of its first trial's training
     else:
         pytest.fail("the first worker never started a trial")
+    storage.engine.dispose()
     os.kill(victim.pid, signal.SIGKILL)  # no chance to clean up: only the heartbeat tells
     victim.wait()
     survivor = aarb(*args, cwd=tmp_path)
