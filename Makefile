@@ -55,7 +55,7 @@ test-long: $(STAMP)
 test-fast: $(STAMP)
 	$(BIN)/python -m pytest -m "not slow and not integration"
 
-# The fault-injection tests alone (each long command killed and run again; part of make test): about 4 minutes (224 s).
+# The fault-injection tests alone (each long command killed and run again; part of make test): about 4 minutes.
 test-faults: $(STAMP)
 	$(BIN)/python -m pytest -m faults
 
