@@ -215,14 +215,12 @@ def exclusive(folder: str | Path, what: str = ""):
             if owner.get("pid") == os.getpid() and owner.get("host") == mine["host"]:
                 yield lock  # this process holds it already (a benchmark's evaluation in its own directory)
                 return
-            if owner and owner.get("host") != mine["host"] and _age_s(lock) < LOCK_STALE_S:
+            here = owner.get("host") == mine["host"]
+            if owner and (process_alive(owner) if here else _age_s(lock) < LOCK_STALE_S):
+                where = "" if here else f" on host {owner.get('host')}"
                 raise DirectoryInUse(f"{folder} is being written by {owner.get('command', '?')!r} (pid "
-                                     f"{owner.get('pid')} on host {owner.get('host')}, since {owner.get('since')});"
-                                     " wait for it to finish, or write into another directory") from None
-            if owner and owner.get("host") == mine["host"] and process_alive(owner):
-                raise DirectoryInUse(f"{folder} is being written by {owner.get('command', '?')!r} (pid "
-                                     f"{owner.get('pid')}, since {owner.get('since')}); wait for it to finish, or "
-                                     "write into another directory") from None
+                                     f"{owner.get('pid')}{where}, since {owner.get('since')}); wait for it to "
+                                     "finish, or write into another directory") from None
             lock.unlink(missing_ok=True)  # stale: its owner is gone (or the file was left unreadable)
             continue
         try:
