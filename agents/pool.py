@@ -12,6 +12,7 @@ import contextlib
 import ctypes
 import ctypes.util
 import multiprocessing
+import os
 import signal
 import sys
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -20,12 +21,16 @@ PR_SET_PDEATHSIG = 1
 """prctl(2): the signal a process gets when the thread that created it ends."""
 
 
-def die_with_parent() -> None:
-    """Ask the kernel to SIGKILL this process when its parent ends (Linux; elsewhere nothing)."""
+def die_with_parent(parent: int | None = None) -> None:
+    """Ask the kernel to SIGKILL this process when its parent ends (Linux; elsewhere nothing). ``parent``: the pid
+    of the parent that started it. When that one is gone already (killed while this process was starting up, before
+    it got here: the kernel then sends nothing), end now."""
     if not sys.platform.startswith("linux"):
         return
     libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6", use_errno=True)
     libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+    if parent is not None and os.getppid() != parent:
+        os._exit(1)
 
 
 _cluster = None
@@ -68,7 +73,7 @@ def spawn_map(fn, tasks: list, workers: int = 1, on_done=None, isolated: bool = 
     if not tasks:
         return results
     with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
-                             initializer=die_with_parent) as pool:
+                             initializer=die_with_parent, initargs=(os.getpid(),)) as pool:
         futures = {pool.submit(fn, task): i for i, task in enumerate(tasks)}
         for future in as_completed(futures):
             i = futures[future]

@@ -272,12 +272,23 @@ def test_a_killed_command_leaves_no_worker_behind(tmp_path):
     assert len(workers) >= 2, "the pool did not start"
     os.kill(process.pid, signal.SIGKILL)
     process.wait()
-    deadline = time.monotonic() + 10
+    deadline = time.monotonic() + 30  # a worker still starting up ends when it gets to die_with_parent
     while time.monotonic() < deadline and any(Path(f"/proc/{pid}").exists() for pid in workers):
         time.sleep(0.1)
     alive = [pid for pid in workers if Path(f"/proc/{pid}").exists()
              and Path(f"/proc/{pid}/stat").read_text().split()[2] != "Z"]
     assert not alive, f"workers {alive} outlived their killed parent"
+
+
+def test_a_worker_whose_parent_died_while_it_started_ends_at_once():
+    """The kernel sends the parent-death signal only for a death after prctl: a pool worker whose command was
+    killed while it was still starting up (seen in CI under load) must notice that its parent is another now."""
+    code = "import os; from agents.pool import die_with_parent; die_with_parent({}); print('alive')"
+    gone = subprocess.run([sys.executable, "-c", code.format(os.getpid() + 10**6)], capture_output=True, text=True,
+                          cwd=REPO)
+    assert gone.returncode == 1 and gone.stdout == ""
+    alive = subprocess.run([sys.executable, "-c", code.format(os.getpid())], capture_output=True, text=True, cwd=REPO)
+    assert alive.returncode == 0 and alive.stdout == "alive\n", alive.stderr
 
 
 def test_a_lock_of_a_killed_process_not_yet_reaped_is_stale(tmp_path):
