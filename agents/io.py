@@ -151,11 +151,11 @@ def process_alive(record: dict) -> bool:
         return False
     except PermissionError:
         return True
-    fields = _stat(pid)
+    fields = _stat(pid)  # read once: its state, then its start time
     if fields and fields[0] in ("Z", "X"):  # killed, not yet reaped by its parent (or by an init that never reaps)
         return False
     start = record.get("start")
-    return start is None or _start_ticks(pid) == start
+    return start is None or (fields is not None and len(fields) > 19 and fields[19] == start)
 
 
 def _age_s(path: Path) -> float:

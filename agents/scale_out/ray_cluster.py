@@ -106,7 +106,6 @@ class RayCluster:
             ray.init(address=address, logging_level=logging.ERROR, log_to_driver=False)
         except (ConnectionError, RuntimeError, ValueError) as error:
             raise ClusterError(f"--ray {address}: {error}") from None
-        self.address = address
         self.ray = ray
 
     def nodes(self) -> list[dict]:
